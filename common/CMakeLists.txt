@@ -1,0 +1,6 @@
+add_subdirectory(status)
+add_subdirectory(motion)
+add_subdirectory(kinematics)
+add_subdirectory(collision)
+add_subdirectory(config)
+add_subdirectory(rpc)

@@ -1,0 +1,63 @@
+#pragma once
+// The cell as the collision checker sees it: named obstacles, the gripper, the workpiece types that
+// can be held, allowed pairs and the safety margin. Plain data; FCL stays inside collision_model.cc.
+#include <Eigen/Geometry>
+#include <string>
+#include <vector>
+
+#include "cellplan/v1/types.pb.h"
+
+namespace cellplan::collision {
+
+struct TriangleMesh {
+  std::vector<Eigen::Vector3d> vertices;
+  std::vector<Eigen::Vector3i> triangles;
+};
+
+struct Shape {
+  enum class Kind { kBox, kCylinder, kSphere, kMesh };
+  Kind kind = Kind::kBox;
+  Eigen::Vector3d box_size = Eigen::Vector3d::Zero();  // full edge lengths
+  double radius = 0;
+  double length = 0;  // cylinder, along local z
+  TriangleMesh mesh;
+};
+
+struct Obstacle {
+  std::string name;
+  Shape shape;
+  Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();  // in the cell frame
+};
+
+struct Gripper {
+  double length = 0;        // flange to TCP, m
+  double open_width = 0;    // m
+  double closed_width = 0;  // m
+  Eigen::Vector3d body_size = Eigen::Vector3d::Zero();
+  Eigen::Vector3d finger_size = Eigen::Vector3d::Zero();
+};
+
+struct WorkpieceType {
+  std::string name;
+  Shape shape;
+  Eigen::Isometry3d grasp_offset = Eigen::Isometry3d::Identity();  // in the TCP frame
+};
+
+struct CellModel {
+  std::string name;
+  std::vector<Obstacle> obstacles;
+  Gripper gripper;
+  std::vector<WorkpieceType> workpiece_types;
+  std::vector<std::pair<std::string, std::string>> allowed_collisions;
+  double safety_margin = 0.005;  // m
+};
+
+// Validates and converts; reads mesh files (STL, via assimp) named by path. Errors are
+// StatusError(INVALID_ARGUMENT) naming the field, e.g. "cell.obstacles[2].shape.mesh.path".
+CellModel CellFromProto(const cellplan::v1::CellModel& msg, const std::string& field = "cell");
+
+// Reads an STL file (ASCII or binary). Throws StatusError(INVALID_ARGUMENT, field) if unreadable.
+TriangleMesh LoadStlFile(const std::string& path, double scale, const std::string& field);
+TriangleMesh LoadStlBytes(const std::string& bytes, double scale, const std::string& field);
+
+}  // namespace cellplan::collision

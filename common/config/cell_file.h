@@ -1,0 +1,25 @@
+#pragma once
+// The cell file (YAML) a user writes: the robot, the obstacles, the gripper and the workpiece types.
+// See deploy/demo/cell.yaml for the format.
+#include <string>
+
+#include "cellplan/v1/types.pb.h"
+
+namespace cellplan::config {
+
+struct CellFile {
+  cellplan::v1::RobotModel robot;
+  cellplan::v1::CellModel cell;
+};
+
+// Throws StatusError(INVALID_ARGUMENT) naming the file and the YAML key path (and line) at fault.
+// Mesh paths are resolved relative to the file's folder and their bytes embedded in the message.
+CellFile LoadCellFile(const std::string& path);
+CellFile ParseCellYaml(const std::string& yaml_text, const std::string& base_dir,
+                       const std::string& source_name);
+
+// A stable hash of the robot and cell content (hex), for caches keyed by cell.
+std::string CellContentHash(const cellplan::v1::RobotModel& robot,
+                            const cellplan::v1::CellModel& cell);
+
+}  // namespace cellplan::config

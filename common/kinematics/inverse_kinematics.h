@@ -1,0 +1,44 @@
+#pragma once
+// Closed-form inverse kinematics for arms of the UR geometry: up to 8 branches, each expanded into
+// every +-2pi variant inside the joint limits, each checked by forward kinematics.
+#include <vector>
+
+#include "common/kinematics/robot_model.h"
+
+namespace cellplan::kinematics {
+
+struct IkOptions {
+  double position_tolerance = 1e-6;  // m
+  double rotation_tolerance = 1e-6;  // rad
+};
+
+enum class IkRejectReason { kOutOfReach, kFkMiss, kJointLimit };
+
+struct IkSolution {
+  Joints q;
+  int branch = 0;  // 0..7
+};
+
+struct IkRejection {
+  int branch = -1;  // -1: the pose as a whole is out of reach
+  IkRejectReason reason = IkRejectReason::kOutOfReach;
+  Joints q = Joints::Zero();  // the offending solution, when there is one
+  std::string detail;
+};
+
+struct IkResult {
+  std::vector<IkSolution> solutions;  // within limits, FK-verified
+  std::vector<IkRejection> rejected;  // why each branch (or the pose) was dropped
+};
+
+// `tcp_pose` is the TCP in the cell frame. Wrist singularities (q5 ~ 0) give a defined answer
+// (q6 = 0 convention), never NaN.
+IkResult SolveIk(const RobotModel& robot, const Eigen::Isometry3d& tcp_pose,
+                 const IkOptions& options = {});
+
+// The raw closed form on a flange pose in the robot base frame: writes up to 8 solutions, wrapped to
+// (-pi, pi], and returns how many. No limit or FK checks; for benchmarks and SolveIk.
+int ClosedFormIk(const RobotModel& robot, const Eigen::Isometry3d& flange_in_base,
+                 std::array<Joints, 8>* solutions, std::array<int, 8>* branches);
+
+}  // namespace cellplan::kinematics

@@ -1,0 +1,23 @@
+#pragma once
+// Conversion of the wire types into the kinematic model, validating as it goes: every error is a
+// StatusError(INVALID_ARGUMENT) naming the field (e.g. "robot.v_max[2]", "workpieces[3].grasp_poses[0]").
+#include <string>
+
+#include "cellplan/v1/types.pb.h"
+#include "common/kinematics/robot_model.h"
+
+namespace cellplan::kinematics {
+
+RobotModel RobotFromProto(const cellplan::v1::RobotModel& msg, const std::string& field = "robot");
+
+// A rigid transform: 16 finite numbers, rotation orthonormal within 1e-6 with det +1, last row
+// 0 0 0 1. An empty Pose (no numbers) is the identity only when `empty_is_identity`.
+Eigen::Isometry3d PoseFromProto(const cellplan::v1::Pose& msg, const std::string& field,
+                                bool empty_is_identity = false);
+void PoseToProto(const Eigen::Isometry3d& pose, cellplan::v1::Pose* msg);
+
+// Exactly kDof finite numbers.
+Joints JointsFromProto(const cellplan::v1::JointConfig& msg, const std::string& field);
+void JointsToProto(const Joints& q, cellplan::v1::JointConfig* msg);
+
+}  // namespace cellplan::kinematics
