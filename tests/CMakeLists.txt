@@ -1,9 +1,12 @@
-# cellplan_add_test(NAME LABEL <unit|contract|e2e> SOURCES ... LIBS ...)
-# One executable per test file group; gtest_discover_tests registers each case with its label.
+# cellplan_add_test(NAME LABEL <unit|contract|e2e> SOURCES ... LIBS ... [TIMEOUT s])
+# gtest_discover_tests registers each case with its label.
 function(cellplan_add_test name)
   cmake_parse_arguments(ARG "" "LABEL;TIMEOUT" "SOURCES;LIBS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
   target_link_libraries(${name} PRIVATE ${ARG_LIBS} GTest::gtest GTest::gtest_main GTest::gmock)
+  target_compile_definitions(${name} PRIVATE
+    CELLPLAN_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}"
+    CELLPLAN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   if(NOT ARG_TIMEOUT)
     set(ARG_TIMEOUT 120)
   endif()
@@ -13,11 +16,12 @@ function(cellplan_add_test name)
     DISCOVERY_TIMEOUT 60)
 endfunction()
 
-# Each domain's tests live in their own folder; a folder is picked up once it has a CMakeLists.txt.
-foreach(dir
-    unit/status unit/motion unit/rpc unit/kinematics unit/collision unit/config
-    unit/ik unit/sequencing unit/path unit/gateway
-    contract e2e bench)
+# Each domain's tests live in their own folder (unit/<domain>, contract/<service>, e2e, bench/<domain>);
+# a folder is picked up once it has a CMakeLists.txt.
+file(GLOB _test_dirs LIST_DIRECTORIES true RELATIVE ${CMAKE_CURRENT_SOURCE_DIR}
+  unit/* contract/* e2e bench/*)
+list(SORT _test_dirs)
+foreach(dir ${_test_dirs})
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
     add_subdirectory(${dir})
   endif()

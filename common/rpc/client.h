@@ -1,0 +1,76 @@
+#pragma once
+// A ZeroMQ DEALER client: many requests in flight at once over one connection per endpoint, a
+// deadline per request, late replies dropped, retries with backoff only on UNAVAILABLE for
+// idempotent methods, and calls spread over several replicas of one service (least in-flight first).
+#include <google/protobuf/message.h>
+
+#include <chrono>
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "common/status/status.h"
+
+namespace cellplan::rpc {
+
+struct ClientOptions {
+  // Replicas of one service. Each entry may be a comma-separated list, and a tcp host name that
+  // resolves to several addresses counts as one replica per address (docker compose --scale).
+  std::vector<std::string> endpoints;
+  int max_attempts = 4;  // for idempotent calls that get UNAVAILABLE
+  std::chrono::milliseconds initial_backoff{20};
+  // A replica that does not answer (no reply and no connection) is UNAVAILABLE after this long;
+  // the call is then retried elsewhere if idempotent.
+  std::chrono::milliseconds unavailable_after{2000};
+  size_t max_payload_bytes = 64u << 20;
+};
+
+struct CallOptions {
+  std::chrono::milliseconds deadline{0};  // 0 = none
+  bool idempotent = false;
+};
+
+class Client {
+ public:
+  explicit Client(ClientOptions options);
+  ~Client();
+  Client(const Client&) = delete;
+  Client& operator=(const Client&) = delete;
+
+  // Blocking unary call; thread-safe (many threads may call at once). On a non-OK status the
+  // response is left untouched and the status carries the server's message and field.
+  Status Call(const std::string& method, const google::protobuf::Message& request,
+              google::protobuf::Message* response, const CallOptions& options = {});
+
+  // Blocking streaming call: on_item is called on the calling thread with each item's payload,
+  // in arrival order; returns the stream's final status.
+  Status CallStreamRaw(const std::string& method, const google::protobuf::Message& request,
+                       const std::function<void(const std::string& payload)>& on_item,
+                       const CallOptions& options = {});
+
+  template <class Item>
+  Status CallStream(const std::string& method, const google::protobuf::Message& request,
+                    const std::function<void(const Item&)>& on_item,
+                    const CallOptions& options = {}) {
+    Status parse_error;
+    Status s = CallStreamRaw(method, request, [&](const std::string& payload) {
+      Item item;
+      if (!item.ParseFromString(payload)) {
+        parse_error = {StatusCode::kDataLoss, "stream item does not parse as " + item.GetTypeName(),
+                       ""};
+        return;
+      }
+      on_item(item);
+    }, options);
+    return parse_error.ok() ? s : parse_error;
+  }
+
+  size_t replica_count() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace cellplan::rpc
