@@ -1,0 +1,76 @@
+#!/usr/bin/env bash
+# cellplan's one entry point: install what is missing, build, test, run the demo, launch services.
+#   ./cellplan.sh demo | test | build | up [--replicas ik=2,path=3] | down | bench [--quick] | fuzz
+set -euo pipefail
+
+ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
+BUILD="$ROOT/build"
+BIN="$BUILD/bin"
+RUN_DIR="${CELLPLAN_RUN_DIR:-$ROOT/.cache/run}"
+
+# Debian 12 packages the build, the tests and the demo need.
+PACKAGES=(
+  build-essential cmake ninja-build ccache pkg-config
+  protobuf-compiler libprotobuf-dev
+  libzmq3-dev cppzmq-dev
+  libeigen3-dev libfcl-dev libompl-dev
+  libboost-serialization-dev libboost-filesystem-dev libboost-system-dev libboost-program-options-dev
+  libspdlog-dev libfmt-dev libyaml-cpp-dev nlohmann-json3-dev libcli11-dev libassimp-dev
+  libgtest-dev libgmock-dev libbenchmark-dev
+  python3 python3-yaml
+)
+
+log() { printf '[cellplan] %s\n' "$*" >&2; }
+
+install_deps() {
+  local missing=()
+  for p in "${PACKAGES[@]}"; do
+    dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+  done
+  [ ${#missing[@]} -eq 0 ] && return 0
+  log "installing missing Debian packages: ${missing[*]}"
+  local sudo=""
+  [ "$(id -u)" -ne 0 ] && sudo="sudo"
+  $sudo apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
+}
+
+build() {
+  install_deps
+  cd "$ROOT"
+  if [ ! -f "$BUILD/CMakeCache.txt" ]; then
+    cmake --preset release >/dev/null
+  fi
+  local jobs
+  jobs="$(nproc)"
+  cmake --build --preset release -j "$jobs"
+}
+
+run_tests() {
+  build
+  cd "$ROOT"
+  # Every label: unit, contract, e2e. The exit code is ctest's.
+  ctest --test-dir "$BUILD" --output-on-failure -j "$(nproc)" "$@"
+}
+
+case "${1:-}" in
+  build) build ;;
+  test) shift; run_tests "$@" ;;
+  up) shift; build; exec "$ROOT/deploy/launch.sh" up "$@" ;;
+  down) exec "$ROOT/deploy/launch.sh" down ;;
+  demo) shift; build; exec "$ROOT/deploy/demo/run_demo.sh" "$@" ;;
+  bench) shift; build; exec "$ROOT/tests/bench/run_bench.sh" "$@" ;;
+  fuzz) shift; install_deps; exec "$ROOT/tests/fuzz/run_fuzz.sh" "$@" ;;
+  *)
+    cat >&2 <<USAGE
+usage: ./cellplan.sh <command>
+  demo                      install, build, start the services, plan a 10-workpiece demo task, stop
+  test                      install, build, run every test (ctest labels unit, contract, e2e)
+  build                     install missing Debian packages and build the Release preset (build/bin/)
+  up [--replicas ik=N,path=M]  start the services and the gateway on loopback (like docker compose)
+  down                      stop what 'up' started
+  bench [--quick]           run the benchmarks and regenerate tests/bench/REPORT.md
+  fuzz [--seconds N]        run the libFuzzer targets for a bounded time
+USAGE
+    exit 2 ;;
+esac
