@@ -1,0 +1,28 @@
+# One image with every cellplan executable: the services share most of their libraries (protobuf,
+# ZeroMQ, FCL, OMPL), so one build stage and one runtime layer serve all four and the client; each
+# compose service just runs a different command.
+FROM debian:bookworm AS build
+RUN apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends \
+      build-essential cmake ninja-build ccache pkg-config protobuf-compiler libprotobuf-dev \
+      libzmq3-dev cppzmq-dev libeigen3-dev libfcl-dev libompl-dev libboost-serialization-dev \
+      libboost-filesystem-dev libboost-system-dev libboost-program-options-dev libspdlog-dev \
+      libfmt-dev libyaml-cpp-dev nlohmann-json3-dev libcli11-dev libassimp-dev \
+    && rm -rf /var/lib/apt/lists/*
+WORKDIR /src
+COPY . .
+RUN cmake -S . -B /build -G Ninja -DCMAKE_BUILD_TYPE=Release \
+      -DCELLPLAN_BUILD_TESTS=OFF -DCELLPLAN_BUILD_BENCH=OFF \
+    && cmake --build /build --target cellplan-ik cellplan-seq cellplan-path cellplan-gateway cellplan
+
+FROM debian:bookworm-slim AS runtime
+RUN apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends \
+      libprotobuf32 libzmq5 libfcl0.7 libompl16 libboost-serialization1.74.0 \
+      libboost-filesystem1.74.0 libboost-system1.74.0 libspdlog1.10 libfmt9 libyaml-cpp0.7 \
+      libassimp5 libccd2 liboctomap1.9 \
+    && rm -rf /var/lib/apt/lists/*
+COPY --from=build /build/bin/cellplan-ik /build/bin/cellplan-seq /build/bin/cellplan-path \
+                  /build/bin/cellplan-gateway /build/bin/cellplan /usr/local/bin/
+COPY deploy/demo /opt/cellplan/demo
+RUN useradd --system --create-home cellplan && mkdir -p /var/cache/cellplan \
+    && chown cellplan /var/cache/cellplan
+USER cellplan
