@@ -18,8 +18,12 @@ endfunction()
 
 # Each domain's tests live in their own folder (unit/<domain>, contract/<service>, e2e, bench/<domain>);
 # a folder is picked up once it has a CMakeLists.txt.
-file(GLOB _test_dirs LIST_DIRECTORIES true RELATIVE ${CMAKE_CURRENT_SOURCE_DIR}
-  unit/* contract/* e2e bench/*)
+set(_globs unit/* contract/* e2e fuzz)
+if(CELLPLAN_BUILD_BENCH)
+  find_package(benchmark REQUIRED)
+  list(APPEND _globs bench/*)
+endif()
+file(GLOB _test_dirs LIST_DIRECTORIES true RELATIVE ${CMAKE_CURRENT_SOURCE_DIR} ${_globs})
 list(SORT _test_dirs)
 foreach(dir ${_test_dirs})
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
