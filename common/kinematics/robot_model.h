@@ -10,6 +10,12 @@
 namespace cellplan::kinematics {
 
 inline constexpr int kDof = 6;
+
+// Default joint acceleration limit, rad/s^2, for every joint of every preset. Universal Robots
+// publish joint speeds but no per-joint acceleration limit; pi rad/s^2 (180 deg/s^2) reaches the
+// UR5's 180 deg/s in 1 s, a little above URScript's movej default (1.4 rad/s^2) and well inside
+// what the arms do under load. Override per joint with RobotModel.a_max.
+inline constexpr double kDefaultAccelerationLimit = M_PI;
 using Joints = Eigen::Matrix<double, kDof, 1>;
 
 struct DhRow {
@@ -32,6 +38,18 @@ struct RobotModel {
   // Radii (m) of the primitive capsule model for links 0 (base) .. 6 (wrist 3 / flange).
   std::array<double, kDof + 1> link_radius{};
 };
+
+// The standard DH table of the UR geometry: alpha = (pi/2, 0, 0, pi/2, -pi/2, 0), a1 = a4 = a5 = a6 = 0.
+std::array<DhRow, kDof> UrDhTable(double d1, double a2, double a3, double d4, double d5, double d6);
+
+// A model with the UR defaults (limits +-2pi, elbow +-pi; 180 deg/s; kDefaultAccelerationLimit;
+// UR joint names; UR5-sized link radii) and an all-zero DH table to be filled in; model = "custom".
+RobotModel MakeDefaultRobot();
+
+// Throws StatusError(INVALID_ARGUMENT, "<field>[i].<member>") unless `dh` has the UR geometry the
+// closed-form IK needs: alpha = (pi/2, 0, 0, pi/2, -pi/2, 0) and a1 = a4 = a5 = a6 = 0 (within
+// 1e-9), a2, a3 non-zero, all finite. d2 and d3 may be non-zero (they add to d4).
+void CheckUrGeometry(const std::array<DhRow, kDof>& dh, const std::string& field);
 
 // ur3, ur3e, ur5, ur5e, ur10, ur10e. Throws StatusError(INVALID_ARGUMENT, field) for other names.
 RobotModel MakePresetRobot(std::string_view preset, std::string_view field = "robot.preset");
