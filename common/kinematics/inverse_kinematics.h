@@ -1,6 +1,8 @@
 #pragma once
 // Closed-form inverse kinematics for arms of the UR geometry: up to 8 branches, each expanded into
 // every +-2pi variant inside the joint limits, each checked by forward kinematics.
+#include <array>
+#include <string>
 #include <vector>
 
 #include "common/kinematics/robot_model.h"
@@ -13,6 +15,7 @@ struct IkOptions {
 };
 
 enum class IkRejectReason { kOutOfReach, kFkMiss, kJointLimit };
+const char* IkRejectReasonName(IkRejectReason reason);
 
 struct IkSolution {
   Joints q;
@@ -31,8 +34,17 @@ struct IkResult {
   std::vector<IkRejection> rejected;  // why each branch (or the pose) was dropped
 };
 
+// Position (m) and rotation angle (rad) between two poses.
+struct PoseError {
+  double position = 0;
+  double rotation = 0;
+};
+PoseError ComparePoses(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b);
+
 // `tcp_pose` is the TCP in the cell frame. Wrist singularities (q5 ~ 0) give a defined answer
-// (q6 = 0 convention), never NaN.
+// (q6 = 0 convention), never NaN. Solutions of one branch are consecutive and differ only by
+// multiples of 2pi (same geometry). Branches the elbow cannot reach are rejected as kOutOfReach;
+// a pose with no solution at all gives one kOutOfReach rejection with branch -1.
 IkResult SolveIk(const RobotModel& robot, const Eigen::Isometry3d& tcp_pose,
                  const IkOptions& options = {});
 

@@ -1,0 +1,211 @@
+#include "common/kinematics/inverse_kinematics.h"
+
+#include <cmath>
+#include <cstdio>
+
+#include "common/kinematics/forward_kinematics.h"
+
+namespace cellplan::kinematics {
+namespace {
+
+// Arguments of acos/asin a hair outside [-1, 1] come from rounding at the workspace boundary;
+// beyond this they mean "out of reach".
+constexpr double kClampSlack = 1e-9;
+// Below this |sin q5| the wrist is singular: q4 and q6 turn about one axis and q6 = 0 is chosen.
+constexpr double kWristSingular = 1e-10;
+
+double WrapPi(double x) {
+  // To (-pi, pi].
+  x = std::remainder(x, 2 * M_PI);
+  if (x <= -M_PI) x += 2 * M_PI;
+  return x;
+}
+
+bool SafeClamp(double* x) {
+  if (*x > 1 + kClampSlack || *x < -1 - kClampSlack || !std::isfinite(*x)) return false;
+  *x = std::clamp(*x, -1.0, 1.0);
+  return true;
+}
+
+// Inverse of the DH transform of a row at DH angle theta (offset already applied).
+Eigen::Isometry3d DhInverse(const DhRow& row, double theta) {
+  DhRow r = row;
+  r.theta_offset = 0;
+  return DhTransform(r, theta).inverse(Eigen::Isometry);
+}
+
+const char* ReasonName(IkRejectReason r) {
+  switch (r) {
+    case IkRejectReason::kOutOfReach: return "out of reach";
+    case IkRejectReason::kFkMiss: return "FK miss";
+    case IkRejectReason::kJointLimit: return "joint limit";
+  }
+  return "?";
+}
+
+}  // namespace
+
+const char* IkRejectReasonName(IkRejectReason reason) { return ReasonName(reason); }
+
+int ClosedFormIk(const RobotModel& robot, const Eigen::Isometry3d& flange_in_base,
+                 std::array<Joints, 8>* solutions, std::array<int, 8>* branches) {
+  // Hawkins (2013), "Analytic Inverse Kinematics for the Universal Robots UR-5/UR-10 Arms", in DH
+  // angles theta_i = q_i + theta_offset_i. Branch = 4 * shoulder + 2 * wrist + elbow.
+  const auto& dh = robot.dh;
+  const Eigen::Matrix3d& r06 = flange_in_base.linear();
+  const Eigen::Vector3d p06 = flange_in_base.translation();
+  // d2 and d3 run along the parallel axes, so they add to the wrist offset d4.
+  const double d4 = dh[1].d + dh[2].d + dh[3].d;
+  const double d6 = dh[5].d;
+  const double a2 = dh[1].a, a3 = dh[2].a;
+
+  // Wrist centre (origin of frame 5).
+  const Eigen::Vector3d p05 = p06 - d6 * r06.col(2);
+  const double rxy = std::hypot(p05.x(), p05.y());
+  if (!(rxy > std::abs(d4)) || rxy == 0) return 0;  // inside the cylinder around the base axis
+  double c1arg = d4 / rxy;
+  if (!SafeClamp(&c1arg)) return 0;
+  const double phi = std::atan2(p05.y(), p05.x());
+  const double psi = std::acos(c1arg);
+
+  int n = 0;
+  for (int i1 = 0; i1 < 2; ++i1) {
+    const double th1 = phi + M_PI / 2 + (i1 == 0 ? psi : -psi);
+    const double s1 = std::sin(th1), c1 = std::cos(th1);
+    // w = R06^T (s1, -c1, 0) = (c6 s5, -s6 s5, c5): the joint-2 axis seen from the flange.
+    const double wx = s1 * r06(0, 0) - c1 * r06(1, 0);
+    const double wy = s1 * r06(0, 1) - c1 * r06(1, 1);
+    const double wz = s1 * r06(0, 2) - c1 * r06(1, 2);
+    const double s5abs = std::hypot(wx, wy);
+    const Eigen::Isometry3d t10 = DhInverse(dh[0], th1);
+    for (int i5 = 0; i5 < 2; ++i5) {
+      const double sgn = (i5 == 0) ? 1.0 : -1.0;
+      const double th5 = std::atan2(sgn * s5abs, wz);
+      double th6;
+      if (s5abs < kWristSingular) {
+        th6 = dh[5].theta_offset;  // q6 = 0 by convention
+      } else {
+        th6 = std::atan2(-sgn * wy, sgn * wx);
+      }
+      const Eigen::Isometry3d t14 =
+          t10 * flange_in_base * DhInverse(dh[5], th6) * DhInverse(dh[4], th5);
+      const double x = t14(0, 3), y = t14(1, 3);
+      double c3 = (x * x + y * y - a2 * a2 - a3 * a3) / (2 * a2 * a3);
+      if (!SafeClamp(&c3)) continue;  // the elbow cannot reach
+      const double th3abs = std::acos(c3);
+      const double th234 = std::atan2(t14(1, 0), t14(0, 0));
+      for (int i3 = 0; i3 < 2; ++i3) {
+        const double th3 = (i3 == 0) ? th3abs : -th3abs;
+        const double th2 =
+            std::atan2(y, x) - std::atan2(a3 * std::sin(th3), a2 + a3 * std::cos(th3));
+        const double th4 = th234 - th2 - th3;
+        Joints& q = (*solutions)[n];
+        const double th[kDof] = {th1, th2, th3, th4, th5, th6};
+        for (int j = 0; j < kDof; ++j) q[j] = WrapPi(th[j] - dh[j].theta_offset);
+        (*branches)[n] = 4 * i1 + 2 * i5 + i3;
+        ++n;
+      }
+    }
+  }
+  return n;
+}
+
+PoseError ComparePoses(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b) {
+  PoseError e;
+  e.position = (a.translation() - b.translation()).norm();
+  const Eigen::Matrix3d r = a.linear().transpose() * b.linear();
+  // Angle of r, stable near 0: atan2(|vee(r - r^T)| / 2, (trace - 1) / 2).
+  const Eigen::Vector3d v(r(2, 1) - r(1, 2), r(0, 2) - r(2, 0), r(1, 0) - r(0, 1));
+  e.rotation = std::atan2(0.5 * v.norm(), 0.5 * (r.trace() - 1));
+  return e;
+}
+
+IkResult SolveIk(const RobotModel& robot, const Eigen::Isometry3d& tcp_pose,
+                 const IkOptions& options) {
+  IkResult result;
+  const Eigen::Isometry3d flange = robot.base.inverse(Eigen::Isometry) * tcp_pose *
+                                   Eigen::Translation3d(0, 0, -robot.tcp_offset_z);
+  std::array<Joints, 8> raw;
+  std::array<int, 8> branches;
+  const int n = ClosedFormIk(robot, flange, &raw, &branches);
+  if (n == 0) {
+    IkRejection rej;
+    rej.branch = -1;
+    rej.reason = IkRejectReason::kOutOfReach;
+    rej.detail = "out of reach: no closed-form solution for the pose";
+    result.rejected.push_back(std::move(rej));
+    return result;
+  }
+  // Branches the closed form skipped (elbow cannot reach) are out of reach.
+  std::array<bool, 8> seen{};
+  for (int i = 0; i < n; ++i) seen[branches[i]] = true;
+  for (int b = 0; b < 8; ++b) {
+    if (seen[b]) continue;
+    IkRejection rej;
+    rej.branch = b;
+    rej.reason = IkRejectReason::kOutOfReach;
+    rej.detail = "out of reach: the elbow cannot span the distance on this branch";
+    result.rejected.push_back(std::move(rej));
+  }
+
+  for (int i = 0; i < n; ++i) {
+    const Joints& q = raw[i];
+    const PoseError err = ComparePoses(FlangeInBase(robot, q), flange);
+    if (!(err.position <= options.position_tolerance) ||
+        !(err.rotation <= options.rotation_tolerance)) {
+      IkRejection rej;
+      rej.branch = branches[i];
+      rej.reason = IkRejectReason::kFkMiss;
+      rej.q = q;
+      char buf[160];
+      std::snprintf(buf, sizeof buf, "FK miss: position error %.3g m, rotation error %.3g rad",
+                    err.position, err.rotation);
+      rej.detail = buf;
+      result.rejected.push_back(std::move(rej));
+      continue;
+    }
+    // Every +-2pi variant of each joint inside the limits, as a Cartesian product.
+    std::array<std::array<double, 8>, kDof> values;
+    std::array<int, kDof> counts{};
+    int violating = -1;
+    for (int j = 0; j < kDof; ++j) {
+      const double lo = robot.lower[j], hi = robot.upper[j];
+      // Smallest k with q + 2 pi k >= lo.
+      int k = static_cast<int>(std::ceil((lo - q[j]) / (2 * M_PI) - 1e-12));
+      for (;; ++k) {
+        const double v = q[j] + 2 * M_PI * k;
+        if (v < lo - 1e-12) continue;
+        if (v > hi + 1e-12 || counts[j] == 8) break;
+        values[j][counts[j]++] = std::clamp(v, lo, hi);
+      }
+      if (counts[j] == 0 && violating < 0) violating = j;
+    }
+    if (violating >= 0) {
+      IkRejection rej;
+      rej.branch = branches[i];
+      rej.reason = IkRejectReason::kJointLimit;
+      rej.q = q;
+      char buf[200];
+      std::snprintf(buf, sizeof buf, "joint limit: %s = %.4f rad has no 2pi variant in [%.4f, %.4f]",
+                    robot.joint_names[violating].empty() ? ("joint " + std::to_string(violating + 1)).c_str()
+                                                         : robot.joint_names[violating].c_str(),
+                    q[violating], robot.lower[violating], robot.upper[violating]);
+      rej.detail = buf;
+      result.rejected.push_back(std::move(rej));
+      continue;
+    }
+    std::array<int, kDof> idx{};
+    while (true) {
+      IkSolution s;
+      s.branch = branches[i];
+      for (int j = 0; j < kDof; ++j) s.q[j] = values[j][idx[j]];
+      result.solutions.push_back(s);
+      int j = kDof - 1;
+      while (j >= 0 && ++idx[j] == counts[j]) idx[j--] = 0;
+      if (j < 0) break;
+    }
+  }
+  return result;
+}
+
+}  // namespace cellplan::kinematics
