@@ -1,0 +1,16 @@
+# End-to-end: the real launcher, all four processes, the real client. One port range per process.
+add_library(cellplan_e2e_support STATIC process.cc cluster.cc plan_checks.cc)
+target_include_directories(cellplan_e2e_support PUBLIC ${PROJECT_SOURCE_DIR})
+target_compile_definitions(cellplan_e2e_support PRIVATE
+  CELLPLAN_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}"
+  CELLPLAN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_link_libraries(cellplan_e2e_support PUBLIC nlohmann_json::nlohmann_json cellplan_kinematics)
+
+cellplan_add_test(plan_e2e_test LABEL e2e TIMEOUT 300 SOURCES plan_e2e_test.cc
+  LIBS cellplan_e2e_support yaml-cpp)
+# The e2e tests need every executable built.
+foreach(exe cellplan-ik cellplan-seq cellplan-path cellplan-gateway cellplan)
+  if(TARGET ${exe})
+    add_dependencies(plan_e2e_test ${exe})
+  endif()
+endforeach()

@@ -1,0 +1,175 @@
+#include "tests/e2e/plan_checks.h"
+
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <cmath>
+#include <set>
+#include <sstream>
+
+#include "common/kinematics/forward_kinematics.h"
+#include "common/kinematics/robot_model.h"
+
+namespace cellplan::e2e {
+namespace {
+
+using nlohmann::json;
+
+Eigen::Isometry3d ToPose(const std::vector<double>& m) {
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 4; ++c) T.matrix()(r, c) = m[4 * r + c];
+  return T;
+}
+
+bool SamePose(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b, double tol) {
+  return (a.translation() - b.translation()).norm() < tol &&
+         (a.linear() - b.linear()).norm() < tol;
+}
+
+// Same position and same z axis: equal up to a rotation about the pose's own z (symmetry).
+bool SameUpToZRotation(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b, double tol) {
+  return (a.translation() - b.translation()).norm() < tol &&
+         (a.linear().col(2) - b.linear().col(2)).norm() < tol;
+}
+
+std::vector<double> Vec(const json& j) { return j.get<std::vector<double>>(); }
+
+}  // namespace
+
+std::vector<std::string> CheckPlan(const json& plan, const PlanExpectations& expect) {
+  std::vector<std::string> problems;
+  auto fail = [&](const std::string& s) { problems.push_back(s); };
+  try {
+    if (plan.value("format", "") != "cellplan.plan/1") fail("format is not cellplan.plan/1");
+    const std::string status = plan.at("status");
+    const auto& robot_j = plan.at("robot");
+    kinematics::RobotModel robot = kinematics::MakePresetRobot(robot_j.at("model").get<std::string>());
+    robot.tcp_offset_z = robot_j.at("tcp_offset_z");
+    robot.base = ToPose(Vec(robot_j.at("base_pose")));
+    const std::vector<double> v_max = Vec(robot_j.at("v_max"));
+
+    // Every workpiece exactly once, either planned or reported unreachable.
+    const std::vector<std::string> order = plan.at("order");
+    std::set<std::string> seen;
+    for (const auto& id : order)
+      if (!seen.insert(id).second) fail("workpiece " + id + " appears twice in order");
+    std::set<std::string> unreachable;
+    for (const auto& u : plan.at("unreachable")) {
+      const std::string id = u.at("workpiece");
+      if (u.value("reason", "").empty()) fail("unreachable " + id + " has no reason");
+      if (seen.count(id)) fail("workpiece " + id + " is both planned and unreachable");
+      unreachable.insert(id);
+    }
+    for (const auto& id : expect.workpiece_ids)
+      if (!seen.count(id) && !unreachable.count(id)) fail("workpiece " + id + " silently dropped");
+    if (seen.size() + unreachable.size() != expect.workpiece_ids.size())
+      fail("order + unreachable do not match the task's workpieces");
+    if (status != (unreachable.empty() ? "OK" : "PARTIAL")) fail("status " + status + " is wrong");
+
+    // Precedence.
+    for (const auto& [a, b] : expect.precedence) {
+      const auto ia = std::find(order.begin(), order.end(), a);
+      const auto ib = std::find(order.begin(), order.end(), b);
+      if (ia != order.end() && ib != order.end() && ia > ib) fail(a + " must come before " + b);
+    }
+
+    // Picks: execution order, FK reproduces the poses, poses are the task's.
+    const auto& picks = plan.at("picks");
+    if (picks.size() != order.size()) fail("picks and order differ in length");
+    std::map<std::string, std::pair<std::vector<double>, std::vector<double>>> configs;
+    for (size_t i = 0; i < picks.size() && i < order.size(); ++i) {
+      const auto& p = picks[i];
+      const std::string id = p.at("workpiece");
+      if (id != order[i]) fail("picks[" + std::to_string(i) + "] is not order[" + std::to_string(i) + "]");
+      for (const char* stage : {"grasp", "putaway"}) {
+        const std::vector<double> q = Vec(p.at(std::string(stage) + "_config"));
+        const Eigen::Isometry3d pose = ToPose(Vec(p.at(std::string(stage) + "_pose")));
+        kinematics::Joints qj;
+        for (int k = 0; k < 6; ++k) qj[k] = q.at(k);
+        if (!SamePose(kinematics::ForwardKinematics(robot, qj), pose, 1e-5))
+          fail("FK of " + id + " " + stage + " config misses its pose");
+        const auto& known = std::string(stage) == "grasp" ? expect.grasp_poses : expect.putaway_poses;
+        if (auto it = known.find(id); it != known.end()) {
+          bool any = false;
+          for (const auto& m : it->second) any |= SameUpToZRotation(ToPose(m), pose, 1e-6);
+          if (!any) fail(id + " " + stage + " pose is none of the task's poses");
+        }
+        (std::string(stage) == "grasp" ? configs[id].first : configs[id].second) = q;
+      }
+    }
+
+    // Segments: chained, timed, within speed limits.
+    const auto& segments = plan.at("segments");
+    if (segments.size() != 2 * order.size() + 1) fail("expected 2N+1 segments");
+    std::vector<double> expected_from = expect.start;
+    double t_prev = 0.0;
+    std::string prev_to = "start";
+    for (size_t s = 0; s < segments.size(); ++s) {
+      const auto& seg = segments[s];
+      const std::string tag = "segments[" + std::to_string(s) + "]";
+      const std::string from = seg.at("from"), to = seg.at("to");
+      if (from != prev_to) fail(tag + " starts at " + from + ", previous ended at " + prev_to);
+      prev_to = to;
+      std::vector<double> goal;
+      if (to == "end") goal = expect.end;
+      else if (to.rfind("grasp:", 0) == 0) goal = configs[to.substr(6)].first;
+      else if (to.rfind("putaway:", 0) == 0) goal = configs[to.substr(8)].second;
+      const bool carrying = to.rfind("putaway:", 0) == 0;
+      if (carrying != !seg.at("holding").is_null()) fail(tag + " holding is wrong");
+      if (carrying && seg.at("holding") != to.substr(8)) fail(tag + " holds the wrong workpiece");
+      const auto& pts = seg.at("points");
+      if (pts.size() < 2) { fail(tag + " has fewer than 2 points"); continue; }
+      auto near = [](const std::vector<double>& a, const std::vector<double>& b) {
+        if (a.size() != b.size()) return false;
+        for (size_t k = 0; k < a.size(); ++k) if (std::abs(a[k] - b[k]) > 1e-6) return false;
+        return true;
+      };
+      if (!near(Vec(pts.front().at("q")), expected_from)) fail(tag + " does not start where the previous ended");
+      if (!goal.empty() && !near(Vec(pts.back().at("q")), goal)) fail(tag + " does not end at " + to);
+      expected_from = Vec(pts.back().at("q"));
+      for (size_t k = 0; k < pts.size(); ++k) {
+        const double t = pts[k].at("t");
+        if (k == 0 && std::abs(t - t_prev) > 1e-9) fail(tag + " t does not run on across segments");
+        if (k > 0 && !(t > t_prev)) { fail(tag + " t does not increase"); break; }
+        t_prev = t;
+        const std::vector<double> qd = Vec(pts[k].at("qd"));
+        for (size_t j = 0; j < qd.size(); ++j)
+          if (std::abs(qd[j]) > v_max[j] * (1 + 1e-6)) { fail(tag + " exceeds v_max"); break; }
+      }
+    }
+    if (std::abs(plan.at("motion_time_s").get<double>() - t_prev) > 1e-6)
+      fail("motion_time_s is not the trajectory's last t");
+    if (plan.at("sequence_motion_time_s").get<double>() > plan.at("motion_time_s").get<double>() + 1e-6)
+      fail("planned motion is faster than the straight joint-space sequence");
+    for (const char* k : {"ik", "sequencing", "path_planning", "first_segment", "total"})
+      if (!plan.at("timing_ms").contains(k)) fail(std::string("timing_ms.") + k + " missing");
+  } catch (const std::exception& e) {
+    fail(std::string("plan.json is malformed: ") + e.what());
+  }
+  return problems;
+}
+
+PlanExpectations ExpectationsFromTextTask(const std::string& text) {
+  PlanExpectations e;
+  std::istringstream in(text);
+  std::string line;
+  std::vector<std::vector<double>> rows;
+  while (std::getline(in, line)) {
+    std::istringstream ls(line);
+    std::vector<double> row;
+    double v;
+    while (ls >> v) row.push_back(v);
+    if (!row.empty()) rows.push_back(row);
+  }
+  e.start = rows.at(0);
+  e.end = rows.at(1);
+  for (size_t i = 2; i + 1 < rows.size(); i += 2) {
+    const std::string id = "wp" + std::to_string((i - 2) / 2);
+    e.workpiece_ids.push_back(id);
+    e.grasp_poses[id] = {rows[i]};
+    e.putaway_poses[id] = {rows[i + 1]};
+  }
+  return e;
+}
+
+}  // namespace cellplan::e2e

@@ -1,0 +1,27 @@
+#pragma once
+// Checks a plan.json ("cellplan.plan/1") against what any valid plan must satisfy.
+#include <nlohmann/json.hpp>
+
+#include <map>
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace cellplan::e2e {
+
+struct PlanExpectations {
+  std::vector<std::string> workpiece_ids;  // every id of the task
+  std::vector<double> start, end;          // configurations
+  std::vector<std::pair<std::string, std::string>> precedence;  // before, after
+  // Task poses per id (16 numbers each), when known: each chosen pose must be one of them up to a
+  // rotation about its own z axis.
+  std::map<std::string, std::vector<std::vector<double>>> grasp_poses, putaway_poses;
+};
+
+// Returns the problems found; empty means the plan is valid.
+std::vector<std::string> CheckPlan(const nlohmann::json& plan, const PlanExpectations& expect);
+
+// Reads the thesis's text task format back (for expectations).
+PlanExpectations ExpectationsFromTextTask(const std::string& text);
+
+}  // namespace cellplan::e2e

@@ -1,0 +1,160 @@
+// The product as a cell controller uses it: all four processes started by the real launcher, tasks
+// sent by the real `cellplan` client, plan.json checked for what every valid plan must satisfy.
+#include <gtest/gtest.h>
+#include <yaml-cpp/yaml.h>
+
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "tests/e2e/cluster.h"
+#include "tests/e2e/plan_checks.h"
+
+namespace cellplan::e2e {
+namespace {
+
+using nlohmann::json;
+
+class PlanE2E : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    ASSERT_TRUE(cluster_.started()) << cluster_.launch_log();
+    dir_ = MakeTempDir("cellplan-plan");
+  }
+
+  std::string GenTask(int n, int seed, const std::string& format) {
+    const RunResult r = cluster_.Client({"gen-task", "--workpieces", std::to_string(n), "--seed",
+                                         std::to_string(seed), "--format", format});
+    EXPECT_EQ(r.exit_code, 0) << r.err;
+    return r.out;
+  }
+
+  // Plans `task_text`; returns the client's result and fills `plan` when a plan file was written.
+  RunResult PlanTask(const std::string& task_text, const std::string& ext, json* plan) {
+    const std::string task = dir_ + "/task." + ext, out = dir_ + "/plan.json";
+    std::remove(out.c_str());
+    WriteFile(task, task_text);
+    const RunResult r = cluster_.Client({"plan", "--cell", SourceDir() + "/deploy/demo/cell.yaml",
+                                         "--task", task, "--out", out, "--urscript",
+                                         dir_ + "/plan.script", "--deadline-ms", "60000"},
+                                        std::chrono::seconds(90));
+    const std::string text = ReadFile(out);
+    if (!text.empty()) *plan = json::parse(text);
+    return r;
+  }
+
+  static PlanExpectations FromYaml(const std::string& text) {
+    PlanExpectations e;
+    const YAML::Node root = YAML::Load(text);
+    e.start = root["start"].as<std::vector<double>>();
+    e.end = root["end"].as<std::vector<double>>();
+    for (const auto& wp : root["workpieces"]) e.workpiece_ids.push_back(wp["id"].as<std::string>());
+    if (root["precedence"]) {
+      for (const auto& p : root["precedence"]) {
+        if (p.IsSequence()) e.precedence.emplace_back(p[0].as<std::string>(), p[1].as<std::string>());
+        else e.precedence.emplace_back(p["before"].as<std::string>(), p["after"].as<std::string>());
+      }
+    }
+    return e;
+  }
+
+  void PlanYamlAndCheck(int n, int seed) {
+    const std::string task = GenTask(n, seed, "yaml");
+    json plan;
+    const RunResult r = PlanTask(task, "yaml", &plan);
+    ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
+    const auto problems = CheckPlan(plan, FromYaml(task));
+    for (const auto& p : problems) ADD_FAILURE() << p;
+    EXPECT_EQ(plan["order"].size(), static_cast<size_t>(n));
+    EXPECT_FALSE(ReadFile(dir_ + "/plan.script").empty());
+  }
+
+  Cluster cluster_;
+  std::string dir_;
+};
+
+TEST_F(PlanE2E, OneWorkpieceYaml) { PlanYamlAndCheck(1, 11); }
+TEST_F(PlanE2E, TenWorkpiecesYaml) { PlanYamlAndCheck(10, 12); }
+TEST_F(PlanE2E, FortyWorkpiecesYaml) { PlanYamlAndCheck(40, 13); }
+
+TEST_F(PlanE2E, TenWorkpiecesThesisTextFormat) {
+  const std::string task = GenTask(10, 14, "txt");
+  json plan;
+  const RunResult r = PlanTask(task, "txt", &plan);
+  ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
+  for (const auto& p : CheckPlan(plan, ExpectationsFromTextTask(task))) ADD_FAILURE() << p;
+}
+
+TEST_F(PlanE2E, PrecedenceIsHonoured) {
+  std::string task = GenTask(6, 15, "yaml");
+  YAML::Node root = YAML::Load(task);
+  // Reverse the ids' natural order through constraints: wp5 before wp4 before ... before wp0.
+  YAML::Node prec(YAML::NodeType::Sequence);
+  std::vector<std::string> ids;
+  for (const auto& wp : root["workpieces"]) ids.push_back(wp["id"].as<std::string>());
+  for (size_t i = ids.size() - 1; i > 0; --i) {
+    YAML::Node pair(YAML::NodeType::Sequence);
+    pair.push_back(ids[i]);
+    pair.push_back(ids[i - 1]);
+    prec.push_back(pair);
+  }
+  root["precedence"] = prec;
+  YAML::Emitter out;
+  out << root;
+  task = out.c_str();
+  json plan;
+  const RunResult r = PlanTask(task, "yaml", &plan);
+  ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
+  const PlanExpectations e = FromYaml(task);
+  ASSERT_EQ(e.precedence.size(), ids.size() - 1);
+  for (const auto& p : CheckPlan(plan, e)) ADD_FAILURE() << p;
+  std::vector<std::string> reversed(ids.rbegin(), ids.rend());
+  EXPECT_EQ(plan["order"].get<std::vector<std::string>>(), reversed);
+}
+
+TEST_F(PlanE2E, UnreachableWorkpieceGivesPartialWithItsReason) {
+  std::string task = GenTask(3, 16, "txt");
+  // Move wp1's grasp pose (line 5: start, end, wp0 grasp, wp0 put-down, wp1 grasp) 3 m away.
+  std::istringstream in(task);
+  std::string line, edited;
+  for (int n = 1; std::getline(in, line); ++n) {
+    if (n == 5) {
+      std::istringstream ls(line);
+      std::vector<double> m(16);
+      for (double& v : m) ls >> v;
+      m[3] += 3.0;
+      line.clear();
+      for (double v : m) line += std::to_string(v) + "\t";
+    }
+    edited += line + "\n";
+  }
+  json plan;
+  const RunResult r = PlanTask(edited, "txt", &plan);
+  EXPECT_EQ(r.exit_code, 3) << r.out << r.err;
+  ASSERT_FALSE(plan.is_null()) << r.err;
+  EXPECT_EQ(plan["status"], "PARTIAL");
+  ASSERT_EQ(plan["unreachable"].size(), 1u);
+  EXPECT_EQ(plan["unreachable"][0]["workpiece"], "wp1");
+  EXPECT_FALSE(plan["unreachable"][0]["reason"].get<std::string>().empty());
+  for (const auto& p : CheckPlan(plan, ExpectationsFromTextTask(edited))) ADD_FAILURE() << p;
+}
+
+TEST_F(PlanE2E, MalformedTaskExitsTwoNamingTheLine) {
+  std::string task = GenTask(2, 17, "txt");
+  // Drop the last number of line 4 (wp0's put-down pose).
+  std::istringstream in(task);
+  std::string line, edited;
+  for (int n = 1; std::getline(in, line); ++n) {
+    if (n == 4) {
+      while (!line.empty() && (line.back() == '\t' || line.back() == ' ')) line.pop_back();
+      line = line.substr(0, line.find_last_of("\t "));
+    }
+    edited += line + "\n";
+  }
+  json plan;
+  const RunResult r = PlanTask(edited, "txt", &plan);
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("line 4"), std::string::npos) << r.err;
+}
+
+}  // namespace
+}  // namespace cellplan::e2e
