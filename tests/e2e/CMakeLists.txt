@@ -8,9 +8,16 @@ target_link_libraries(cellplan_e2e_support PUBLIC nlohmann_json::nlohmann_json c
 
 cellplan_add_test(plan_e2e_test LABEL e2e TIMEOUT 300 SOURCES plan_e2e_test.cc
   LIBS cellplan_e2e_support yaml-cpp)
+
+cellplan_add_test(reliability_e2e_test LABEL e2e TIMEOUT 400 SOURCES reliability_e2e_test.cc
+  LIBS cellplan_e2e_support)
+cellplan_add_test(bad_input_e2e_test LABEL e2e TIMEOUT 300 SOURCES bad_input_e2e_test.cc
+  LIBS cellplan_e2e_support cellplan_rpc proto)
 # The e2e tests need every executable built.
-foreach(exe cellplan-ik cellplan-seq cellplan-path cellplan-gateway cellplan)
-  if(TARGET ${exe})
-    add_dependencies(plan_e2e_test ${exe})
-  endif()
+foreach(t plan_e2e_test reliability_e2e_test bad_input_e2e_test)
+  foreach(exe cellplan-ik cellplan-seq cellplan-path cellplan-gateway cellplan)
+    if(TARGET ${exe})
+      add_dependencies(${t} ${exe})
+    endif()
+  endforeach()
 endforeach()
