@@ -1,0 +1,16 @@
+# Sequencing: the library (problem model, cost model, exact DP, iterated local search, GTSP files)
+# and the cellplan-seq executable.
+add_library(cellplan_sequencing STATIC
+  lib/precedence_graph.cc
+  lib/gtsp_problem.cc
+  lib/cluster_graph.cc
+  lib/exact_dp.cc
+  lib/layered_path.cc
+  lib/nearest_neighbour.cc
+  lib/ils_solver.cc
+  lib/gtsp_solver.cc
+  lib/sequencing_problem.cc
+  lib/sequencing_solver.cc
+)
+target_include_directories(cellplan_sequencing PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(cellplan_sequencing PUBLIC cellplan_status cellplan_motion)

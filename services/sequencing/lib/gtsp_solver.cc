@@ -1,0 +1,102 @@
+#include "services/sequencing/lib/gtsp_solver.h"
+
+#include <chrono>
+#include <string>
+
+#include "common/status/status.h"
+#include "services/sequencing/lib/cluster_graph.h"
+#include "services/sequencing/lib/exact_dp.h"
+#include "services/sequencing/lib/ils_solver.h"
+#include "services/sequencing/lib/nearest_neighbour.h"
+
+namespace cellplan::sequencing {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double MsSince(Clock::time_point t0) {
+  return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+}
+
+[[noreturn]] void ThrowNoTour(const std::string& how) {
+  throw StatusError(Status{StatusCode::kFailedPrecondition,
+                           how + ": every tour uses a forbidden (missing) arc", "forbidden"});
+}
+
+}  // namespace
+
+uint64_t DefaultStallIterations(int num_clusters) { return 100 + 8ull * num_clusters; }
+
+GtspSolution SolveGtsp(const GtspProblem& problem, const SolveOptions& options) {
+  const Clock::time_point t0 = Clock::now();
+  ValidateGtspProblem(problem);
+  if (!(options.time_budget_ms > 0)) ThrowInvalidArgument("time_budget_ms", "must be positive");
+  const auto budget = std::chrono::duration_cast<Clock::duration>(
+      std::chrono::duration<double, std::milli>(options.time_budget_ms));
+  const Clock::time_point deadline = t0 + budget;
+  const ClusterGraph g = BuildClusterGraph(problem);
+
+  GtspSolution out;
+  const bool fits_memory = g.m - 1 <= kExactMaxClusters &&
+                           EstimateExactBytes(g) <= options.exact_max_bytes;
+  const bool fits = fits_memory && EstimateExactOps(g) <= options.exact_max_ops;
+  if (options.solver == SolverChoice::kExact && !fits_memory) {
+    throw StatusError(Status{StatusCode::kResourceExhausted,
+                             "exact solver needs about " +
+                                 std::to_string(EstimateExactBytes(g) / (1 << 20)) +
+                                 " MiB for " + std::to_string(g.m - 1) + " clusters",
+                             "solver"});
+  }
+  if (options.solver == SolverChoice::kExact ||
+      (options.solver == SolverChoice::kAuto && fits)) {
+    // In auto mode leave part of the budget to the heuristic in case the estimate was wrong.
+    const Clock::time_point dp_deadline =
+        options.solver == SolverChoice::kExact ? deadline : t0 + budget * 7 / 10;
+    ExactResult exact = SolveExactDp(g, dp_deadline);
+    out.stats.states = exact.states;
+    if (exact.status == ExactStatus::kInfeasible) ThrowNoTour("exact solver proved");
+    if (exact.status == ExactStatus::kOptimal) {
+      out.tour = ToProblemTour(g, exact.nodes);
+      out.cost = TourCost(problem, out.tour);
+      out.proven_optimal = true;
+      out.stats.solver = "exact-dp";
+      out.stats.lower_bound = out.cost;
+      out.stats.solve_ms = MsSince(t0);
+      return out;
+    }
+    if (options.solver == SolverChoice::kExact) {
+      throw StatusError(Status{StatusCode::kDeadlineExceeded,
+                               "exact solver did not finish within " +
+                                   std::to_string(options.time_budget_ms) + " ms",
+                               "time_budget_ms"});
+    }
+  }
+  IlsOptions ils;
+  ils.deadline = deadline;
+  ils.seed = options.seed;
+  ils.max_iterations = options.max_iterations;
+  ils.stall_iterations =
+      options.stall_iterations ? options.stall_iterations : DefaultStallIterations(g.m);
+  IlsResult h = SolveIls(g, NearestNeighbourTour(g), ils);
+  if (h.cost >= kPenaltyThreshold) ThrowNoTour("heuristic found no tour that avoids them");
+  out.tour = ToProblemTour(g, h.nodes);
+  out.cost = TourCost(problem, out.tour);
+  out.stats.solver = "heuristic-ils";
+  out.stats.iterations = h.iterations;
+  out.stats.solve_ms = MsSince(t0);
+  return out;
+}
+
+GtspSolution SolveGtspNearestNeighbour(const GtspProblem& problem) {
+  const Clock::time_point t0 = Clock::now();
+  ValidateGtspProblem(problem);
+  const ClusterGraph g = BuildClusterGraph(problem);
+  GtspSolution out;
+  out.tour = ToProblemTour(g, NearestNeighbourTour(g));
+  out.cost = TourCost(problem, out.tour);
+  out.stats.solver = "nearest-neighbour";
+  out.stats.solve_ms = MsSince(t0);
+  return out;
+}
+
+}  // namespace cellplan::sequencing

@@ -1,0 +1,14 @@
+#pragma once
+// For a fixed cluster order, the best node of every cluster, exactly: a shortest path through the
+// layers of candidates, run once per node of the root cluster (the order is a cycle).
+#include <vector>
+
+#include "services/sequencing/lib/cluster_graph.h"
+
+namespace cellplan::sequencing {
+
+// `order` lists clusters, order[0] == 0. Writes one node per position to *nodes; returns the cost.
+double BestNodesForOrder(const ClusterGraph& g, const std::vector<int>& order,
+                         std::vector<int>* nodes);
+
+}  // namespace cellplan::sequencing

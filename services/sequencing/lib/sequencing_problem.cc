@@ -1,0 +1,130 @@
+#include "services/sequencing/lib/sequencing_problem.h"
+
+#include <cmath>
+#include <unordered_map>
+
+#include "common/status/status.h"
+#include "services/sequencing/lib/precedence_graph.h"
+
+namespace cellplan::sequencing {
+namespace {
+
+std::string Idx(const std::string& base, size_t i) { return base + "[" + std::to_string(i) + "]"; }
+
+void CheckConfig(const Config& q, size_t dof, const std::string& field) {
+  if (q.size() != dof) {
+    ThrowInvalidArgument(field, "has " + std::to_string(q.size()) + " joints, expected " +
+                                    std::to_string(dof) + " (as start)");
+  }
+  for (size_t j = 0; j < q.size(); ++j) {
+    if (!std::isfinite(q[j])) ThrowInvalidArgument(Idx(field, j), std::isnan(q[j]) ? "is NaN" : "is infinite");
+  }
+}
+
+void CheckLimits(const std::vector<double>& v, size_t dof, const std::string& field) {
+  if (v.size() != dof) {
+    ThrowInvalidArgument(field, "has " + std::to_string(v.size()) + " entries, expected " +
+                                    std::to_string(dof) + " (one per joint)");
+  }
+  for (size_t j = 0; j < v.size(); ++j) {
+    if (std::isnan(v[j])) ThrowInvalidArgument(Idx(field, j), "is NaN");
+    if (!(v[j] > 0) || !std::isfinite(v[j])) {
+      ThrowInvalidArgument(Idx(field, j), "must be positive and finite, got " + std::to_string(v[j]));
+    }
+  }
+}
+
+void CheckDwell(double d, const std::string& field) {
+  if (!std::isfinite(d) || d < 0) ThrowInvalidArgument(field, "must be a finite value >= 0");
+}
+
+const char* KindName(SeqNodeRef::Kind k) {
+  switch (k) {
+    case SeqNodeRef::Kind::kStart: return "START";
+    case SeqNodeRef::Kind::kGrasp: return "GRASP";
+    case SeqNodeRef::Kind::kPutaway: return "PUTAWAY";
+    case SeqNodeRef::Kind::kEnd: return "END";
+  }
+  return "?";
+}
+
+}  // namespace
+
+void ValidateSequencingProblem(const SequencingProblem& p) {
+  if (p.start.empty()) ThrowInvalidArgument("start", "no joint values");
+  const size_t dof = p.start.size();
+  CheckConfig(p.start, dof, "start");
+  CheckConfig(p.end, dof, "end");
+  CheckLimits(p.v_max, dof, "v_max");
+  CheckLimits(p.a_max, dof, "a_max");
+  CheckDwell(p.grasp_dwell_s, "grasp_dwell_s");
+  CheckDwell(p.putaway_dwell_s, "putaway_dwell_s");
+  std::unordered_map<std::string, size_t> index;
+  for (size_t i = 0; i < p.workpieces.size(); ++i) {
+    const SeqWorkpiece& w = p.workpieces[i];
+    const std::string field = Idx("workpieces", i);
+    if (w.id.empty()) ThrowInvalidArgument(field + ".id", "is empty");
+    if (auto [it, fresh] = index.emplace(w.id, i); !fresh) {
+      ThrowInvalidArgument(field + ".id", "duplicate id \"" + w.id + "\" (also workpieces[" +
+                                              std::to_string(it->second) + "])");
+    }
+    if (w.grasp.empty()) ThrowInvalidArgument(field + ".grasp", "no candidate configuration");
+    if (w.putaway.empty()) ThrowInvalidArgument(field + ".putaway", "no candidate configuration");
+    if (w.grasp.size() > 65535 || w.putaway.size() > 65535) {
+      ThrowInvalidArgument(field, "more than 65535 candidate configurations");
+    }
+    for (size_t k = 0; k < w.grasp.size(); ++k) CheckConfig(w.grasp[k], dof, Idx(field + ".grasp", k));
+    for (size_t k = 0; k < w.putaway.size(); ++k) CheckConfig(w.putaway[k], dof, Idx(field + ".putaway", k));
+  }
+  std::vector<std::pair<int, int>> pairs;
+  for (size_t i = 0; i < p.precedence.size(); ++i) {
+    const auto& [a, b] = p.precedence[i];
+    const std::string field = Idx("precedence", i);
+    auto ia = index.find(a);
+    if (ia == index.end()) ThrowInvalidArgument(field + ".before", "unknown workpiece id \"" + a + "\"");
+    auto ib = index.find(b);
+    if (ib == index.end()) ThrowInvalidArgument(field + ".after", "unknown workpiece id \"" + b + "\"");
+    pairs.emplace_back(static_cast<int>(ia->second), static_cast<int>(ib->second));
+  }
+  const std::vector<int> cycle = FindPrecedenceCycle(static_cast<int>(p.workpieces.size()), pairs);
+  if (!cycle.empty()) {
+    std::string text;
+    for (int c : cycle) text += p.workpieces[c].id + " -> ";
+    ThrowInvalidArgument("precedence", "cycle " + text + p.workpieces[cycle.front()].id);
+  }
+  for (size_t i = 0; i < p.forbidden.size(); ++i) {
+    const SeqForbiddenArc& arc = p.forbidden[i];
+    const std::string field = Idx("forbidden", i);
+    int wp[2] = {-1, -1};
+    const SeqNodeRef* ends[2] = {&arc.from, &arc.to};
+    const char* names[2] = {".from", ".to"};
+    for (int e = 0; e < 2; ++e) {
+      const SeqNodeRef& n = *ends[e];
+      if (n.kind != SeqNodeRef::Kind::kGrasp && n.kind != SeqNodeRef::Kind::kPutaway) continue;
+      auto it = index.find(n.workpiece);
+      if (it == index.end()) {
+        ThrowInvalidArgument(field + names[e] + ".workpiece", "unknown workpiece id \"" + n.workpiece + "\"");
+      }
+      wp[e] = static_cast<int>(it->second);
+      const SeqWorkpiece& w = p.workpieces[wp[e]];
+      const size_t count = n.kind == SeqNodeRef::Kind::kGrasp ? w.grasp.size() : w.putaway.size();
+      if (n.candidate < 0 || static_cast<size_t>(n.candidate) >= count) {
+        ThrowInvalidArgument(field + names[e] + ".candidate",
+                             "index " + std::to_string(n.candidate) + " out of range (" +
+                                 std::to_string(count) + " candidates)");
+      }
+    }
+    using K = SeqNodeRef::Kind;
+    const K f = arc.from.kind, t = arc.to.kind;
+    const bool is_move = (f == K::kStart && (t == K::kGrasp || t == K::kEnd)) ||
+                         (f == K::kGrasp && t == K::kPutaway && wp[0] == wp[1]) ||
+                         (f == K::kPutaway && t == K::kGrasp && wp[0] != wp[1]) ||
+                         (f == K::kPutaway && t == K::kEnd);
+    if (!is_move) {
+      ThrowInvalidArgument(field, std::string("not a move of the sequencing graph (") +
+                                      KindName(f) + " -> " + KindName(t) + ")");
+    }
+  }
+}
+
+}  // namespace cellplan::sequencing

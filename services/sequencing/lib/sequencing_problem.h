@@ -1,0 +1,48 @@
+#pragma once
+// The workpiece sequencing problem: from the start configuration, for each workpiece one grasp
+// configuration then one put-down configuration, in some order, to the end configuration;
+// minimise the total motion time (common/motion MoveTime per move, plus dwell per grasp and per
+// put-down). Optional precedence ("a before b") and forbidden moves.
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace cellplan::sequencing {
+
+using Config = std::vector<double>;  // joint angles, rad
+
+struct SeqWorkpiece {
+  std::string id;
+  std::vector<Config> grasp;    // candidate grasp configurations
+  std::vector<Config> putaway;  // candidate put-down configurations
+};
+
+// A node of the sequencing graph, as the gateway names it when it forbids a move.
+struct SeqNodeRef {
+  enum class Kind { kStart, kGrasp, kPutaway, kEnd };
+  Kind kind = Kind::kStart;
+  std::string workpiece;  // kGrasp / kPutaway
+  int candidate = 0;      // index into grasp / putaway
+};
+
+struct SeqForbiddenArc {
+  SeqNodeRef from, to;
+};
+
+struct SequencingProblem {
+  Config start, end;
+  std::vector<double> v_max, a_max;  // rad/s, rad/s^2, per joint
+  double grasp_dwell_s = 0;
+  double putaway_dwell_s = 0;
+  std::vector<SeqWorkpiece> workpieces;
+  std::vector<std::pair<std::string, std::string>> precedence;  // (before, after) workpiece ids
+  std::vector<SeqForbiddenArc> forbidden;
+};
+
+// Throws StatusError(INVALID_ARGUMENT) naming the field: empty or mismatched joint counts, NaN or
+// infinite values, non-positive limits, negative dwell, empty or duplicate ids, a workpiece with
+// no candidates ("workpieces[2].grasp: no candidate configuration"), unknown precedence ids,
+// precedence cycles (named by id), forbidden arcs that name unknown nodes or are not moves.
+void ValidateSequencingProblem(const SequencingProblem& problem);
+
+}  // namespace cellplan::sequencing

@@ -1,0 +1,276 @@
+#include "services/sequencing/lib/sequencing_solver.h"
+
+#include <chrono>
+#include <limits>
+#include <unordered_map>
+
+#include "common/motion/motion_time.h"
+#include "common/status/status.h"
+#include "services/sequencing/lib/gtsp_problem.h"
+#include "services/sequencing/lib/gtsp_solver.h"
+
+namespace cellplan::sequencing {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+using K = SeqNodeRef::Kind;
+
+// Forbidden moves, indexed densely.
+struct ForbiddenSets {
+  std::vector<std::vector<uint8_t>> start_grasp;    // [j][g]
+  std::vector<std::vector<uint8_t>> grasp_put;      // [j][g * P_j + p]
+  std::vector<std::vector<uint8_t>> put_end;        // [i][p]
+  // put(i,p) -> grasp(j,g): keyed by ((i,p) node, (j,g) global grasp id)
+  std::vector<std::vector<uint8_t>> put_grasp;      // [put node][global grasp]
+  bool start_end = false;
+};
+
+struct Reduction {
+  GtspProblem gtsp;
+  std::vector<int> node_wp, node_put;     // GTSP node -> (workpiece, put-down index)
+  std::vector<uint16_t> arc_grasp;        // n*n: best grasp of the arc's target workpiece
+  std::vector<uint16_t> start_grasp;      // n: best grasp from the start
+  double dwell_total = 0;
+};
+
+double Move(const SequencingProblem& p, const Config& a, const Config& b) {
+  return motion::MoveTime(a, b, p.v_max, p.a_max);
+}
+
+ForbiddenSets BuildForbidden(const SequencingProblem& p, const std::vector<int>& put_offset,
+                             const std::vector<int>& grasp_offset, int n_put, int n_grasp) {
+  ForbiddenSets f;
+  const size_t nw = p.workpieces.size();
+  f.start_grasp.resize(nw);
+  f.grasp_put.resize(nw);
+  f.put_end.resize(nw);
+  for (size_t j = 0; j < nw; ++j) {
+    const auto& w = p.workpieces[j];
+    f.start_grasp[j].assign(w.grasp.size(), 0);
+    f.grasp_put[j].assign(w.grasp.size() * w.putaway.size(), 0);
+    f.put_end[j].assign(w.putaway.size(), 0);
+  }
+  if (p.forbidden.empty()) return f;
+  std::unordered_map<std::string, int> index;
+  for (size_t i = 0; i < nw; ++i) index[p.workpieces[i].id] = static_cast<int>(i);
+  for (const SeqForbiddenArc& arc : p.forbidden) {
+    const int wf = arc.from.kind == K::kGrasp || arc.from.kind == K::kPutaway ? index[arc.from.workpiece] : -1;
+    const int wt = arc.to.kind == K::kGrasp || arc.to.kind == K::kPutaway ? index[arc.to.workpiece] : -1;
+    const int cf = arc.from.candidate, ct = arc.to.candidate;
+    if (arc.from.kind == K::kStart && arc.to.kind == K::kEnd) {
+      f.start_end = true;
+    } else if (arc.from.kind == K::kStart) {
+      f.start_grasp[wt][ct] = 1;
+    } else if (arc.from.kind == K::kGrasp) {
+      f.grasp_put[wt][cf * p.workpieces[wt].putaway.size() + ct] = 1;
+    } else if (arc.to.kind == K::kEnd) {
+      f.put_end[wf][cf] = 1;
+    } else {
+      if (f.put_grasp.empty()) f.put_grasp.assign(n_put, std::vector<uint8_t>(n_grasp, 0));
+      f.put_grasp[put_offset[wf] + cf][grasp_offset[wt] + ct] = 1;
+    }
+  }
+  return f;
+}
+
+Reduction Reduce(const SequencingProblem& p) {
+  Reduction r;
+  const int nw = static_cast<int>(p.workpieces.size());
+  std::vector<int> put_offset(nw + 1, 0), grasp_offset(nw + 1, 0);
+  for (int i = 0; i < nw; ++i) {
+    put_offset[i + 1] = put_offset[i] + static_cast<int>(p.workpieces[i].putaway.size());
+    grasp_offset[i + 1] = grasp_offset[i] + static_cast<int>(p.workpieces[i].grasp.size());
+  }
+  const int n = put_offset[nw], ng = grasp_offset[nw];
+  const ForbiddenSets forb = BuildForbidden(p, put_offset, grasp_offset, n, ng);
+  GtspProblem& g = r.gtsp;
+  g.kind = TourKind::kPath;
+  g.num_nodes = n;
+  g.clusters.resize(nw);
+  r.node_wp.resize(n);
+  r.node_put.resize(n);
+  for (int i = 0; i < nw; ++i) {
+    for (int k = put_offset[i]; k < put_offset[i + 1]; ++k) {
+      g.clusters[i].push_back(k);
+      r.node_wp[k] = i;
+      r.node_put[k] = k - put_offset[i];
+    }
+  }
+  // grasp(j,g) -> put(j,p'): the move while carrying j.
+  std::vector<std::vector<double>> carry(nw);
+  for (int j = 0; j < nw; ++j) {
+    const auto& w = p.workpieces[j];
+    const size_t np = w.putaway.size();
+    carry[j].resize(w.grasp.size() * np);
+    for (size_t a = 0; a < w.grasp.size(); ++a)
+      for (size_t b = 0; b < np; ++b)
+        carry[j][a * np + b] = forb.grasp_put[j][a * np + b] ? kNoArc : Move(p, w.grasp[a], w.putaway[b]);
+  }
+  // Best grasp between a source configuration and each put-down of j.
+  auto best_via_grasp = [&](int j, const std::vector<double>& to_grasp, double* cost_out,
+                            uint16_t* grasp_out) {
+    const auto& w = p.workpieces[j];
+    const size_t np = w.putaway.size();
+    for (size_t b = 0; b < np; ++b) {
+      double best = kNoArc;
+      uint16_t arg = 0;
+      for (size_t a = 0; a < w.grasp.size(); ++a) {
+        const double c = to_grasp[a] + carry[j][a * np + b];
+        if (c < best) best = c, arg = static_cast<uint16_t>(a);
+      }
+      cost_out[b] = best;
+      grasp_out[b] = arg;
+    }
+  };
+  g.start_cost.assign(n, kNoArc);
+  g.end_cost.assign(n, kNoArc);
+  g.cost.assign(static_cast<size_t>(n) * n, kNoArc);
+  r.start_grasp.assign(n, 0);
+  r.arc_grasp.assign(static_cast<size_t>(n) * n, 0);
+  std::vector<double> to_grasp;
+  for (int j = 0; j < nw; ++j) {
+    const auto& w = p.workpieces[j];
+    to_grasp.resize(w.grasp.size());
+    for (size_t a = 0; a < w.grasp.size(); ++a)
+      to_grasp[a] = forb.start_grasp[j][a] ? kNoArc : Move(p, p.start, w.grasp[a]);
+    best_via_grasp(j, to_grasp, &g.start_cost[put_offset[j]], &r.start_grasp[put_offset[j]]);
+  }
+  for (int i = 0; i < nw; ++i) {
+    const auto& wi = p.workpieces[i];
+    for (size_t b = 0; b < wi.putaway.size(); ++b) {
+      const int u = put_offset[i] + static_cast<int>(b);
+      g.end_cost[u] = forb.put_end[i][b] ? kNoArc : Move(p, wi.putaway[b], p.end);
+      for (int j = 0; j < nw; ++j) {
+        if (j == i) continue;
+        const auto& wj = p.workpieces[j];
+        to_grasp.resize(wj.grasp.size());
+        for (size_t a = 0; a < wj.grasp.size(); ++a) {
+          const bool no = !forb.put_grasp.empty() && forb.put_grasp[u][grasp_offset[j] + a];
+          to_grasp[a] = no ? kNoArc : Move(p, wi.putaway[b], wj.grasp[a]);
+        }
+        const size_t row = static_cast<size_t>(u) * n + put_offset[j];
+        best_via_grasp(j, to_grasp, &g.cost[row], &r.arc_grasp[row]);
+      }
+    }
+  }
+  r.dwell_total = nw * (p.grasp_dwell_s + p.putaway_dwell_s);
+  return r;
+}
+
+SequencingSolution FromTour(const SequencingProblem& p, const Reduction& r,
+                            const std::vector<int>& tour) {
+  SequencingSolution s;
+  int prev = -1;
+  for (int v : tour) {
+    const int i = r.node_wp[v];
+    s.order.push_back(i);
+    s.order_ids.push_back(p.workpieces[i].id);
+    s.grasp_index.push_back(prev < 0 ? r.start_grasp[v]
+                                     : r.arc_grasp[static_cast<size_t>(prev) * r.gtsp.num_nodes + v]);
+    s.putaway_index.push_back(r.node_put[v]);
+    prev = v;
+  }
+  s.motion_time_s = EvaluateSequence(p, s.order, s.grasp_index, s.putaway_index);
+  return s;
+}
+
+double MsSince(Clock::time_point t0) {
+  return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+}
+
+SequencingSolution SolveEmpty(const SequencingProblem& p) {
+  for (const auto& arc : p.forbidden) {
+    if (arc.from.kind == K::kStart && arc.to.kind == K::kEnd) {
+      throw StatusError(Status{StatusCode::kFailedPrecondition,
+                               "no workpieces and the move start -> end is forbidden", "forbidden"});
+    }
+  }
+  SequencingSolution s;
+  s.motion_time_s = Move(p, p.start, p.end);
+  s.proven_optimal = true;
+  s.stats.solver = "trivial";
+  s.stats.lower_bound = s.motion_time_s;
+  return s;
+}
+
+}  // namespace
+
+SequencingSolution SolveSequencing(const SequencingProblem& problem, const SolveOptions& options) {
+  const Clock::time_point t0 = Clock::now();
+  ValidateSequencingProblem(problem);
+  if (problem.workpieces.empty()) return SolveEmpty(problem);
+  const Reduction r = Reduce(problem);
+  const double matrix_ms = MsSince(t0);
+  SolveOptions rest = options;
+  rest.time_budget_ms = std::max(1.0, options.time_budget_ms - matrix_ms);
+  const GtspSolution g = SolveGtsp(r.gtsp, rest);
+  SequencingSolution s = FromTour(problem, r, g.tour);
+  s.proven_optimal = g.proven_optimal;
+  s.stats = g.stats;
+  s.stats.cost_matrix_ms = matrix_ms;
+  s.stats.solve_ms = MsSince(t0);
+  if (s.proven_optimal) s.stats.lower_bound = s.motion_time_s;
+  return s;
+}
+
+SequencingSolution SolveSequencingNearestNeighbour(const SequencingProblem& problem) {
+  const Clock::time_point t0 = Clock::now();
+  ValidateSequencingProblem(problem);
+  if (problem.workpieces.empty()) return SolveEmpty(problem);
+  const Reduction r = Reduce(problem);
+  const GtspSolution g = SolveGtspNearestNeighbour(r.gtsp);
+  SequencingSolution s = FromTour(problem, r, g.tour);
+  s.stats.solver = "nearest-neighbour";
+  s.stats.solve_ms = MsSince(t0);
+  return s;
+}
+
+double EvaluateSequence(const SequencingProblem& p, const std::vector<int>& order,
+                        const std::vector<int>& grasp_index, const std::vector<int>& putaway_index) {
+  const size_t nw = p.workpieces.size();
+  if (order.size() != nw || grasp_index.size() != nw || putaway_index.size() != nw) {
+    ThrowInvalidArgument("order", "needs one entry per workpiece");
+  }
+  std::vector<uint8_t> seen(nw, 0);
+  for (size_t k = 0; k < nw; ++k) {
+    if (order[k] < 0 || static_cast<size_t>(order[k]) >= nw || seen[order[k]]) {
+      ThrowInvalidArgument("order[" + std::to_string(k) + "]", "not a permutation of the workpieces");
+    }
+    seen[order[k]] = 1;
+    const auto& w = p.workpieces[order[k]];
+    if (grasp_index[k] < 0 || static_cast<size_t>(grasp_index[k]) >= w.grasp.size())
+      ThrowInvalidArgument("grasp_index[" + std::to_string(k) + "]", "out of range");
+    if (putaway_index[k] < 0 || static_cast<size_t>(putaway_index[k]) >= w.putaway.size())
+      ThrowInvalidArgument("putaway_index[" + std::to_string(k) + "]", "out of range");
+  }
+  auto is_forbidden = [&](K fk, int fw, int fc, K tk, int tw, int tc) {
+    for (const auto& a : p.forbidden) {
+      if (a.from.kind != fk || a.to.kind != tk) continue;
+      if (fw >= 0 && (a.from.workpiece != p.workpieces[fw].id || a.from.candidate != fc)) continue;
+      if (tw >= 0 && (a.to.workpiece != p.workpieces[tw].id || a.to.candidate != tc)) continue;
+      return true;
+    }
+    return false;
+  };
+  double total = 0;
+  const Config* at = &p.start;
+  K at_kind = K::kStart;
+  int at_w = -1, at_c = 0;
+  for (size_t k = 0; k < nw; ++k) {
+    const int i = order[k];
+    const auto& w = p.workpieces[i];
+    if (is_forbidden(at_kind, at_w, at_c, K::kGrasp, i, grasp_index[k])) return kNoArc;
+    if (is_forbidden(K::kGrasp, i, grasp_index[k], K::kPutaway, i, putaway_index[k])) return kNoArc;
+    total += Move(p, *at, w.grasp[grasp_index[k]]) +
+             Move(p, w.grasp[grasp_index[k]], w.putaway[putaway_index[k]]) + p.grasp_dwell_s +
+             p.putaway_dwell_s;
+    at = &w.putaway[putaway_index[k]];
+    at_kind = K::kPutaway;
+    at_w = i;
+    at_c = putaway_index[k];
+  }
+  if (is_forbidden(at_kind, at_w, at_c, K::kEnd, -1, 0)) return kNoArc;
+  return total + Move(p, *at, p.end);
+}
+
+}  // namespace cellplan::sequencing

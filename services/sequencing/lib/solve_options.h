@@ -1,0 +1,36 @@
+#pragma once
+// How a sequencing or GTSP solve is run, and what it reports about itself.
+#include <cstdint>
+#include <string>
+
+namespace cellplan::sequencing {
+
+enum class SolverChoice {
+  kAuto,       // exact while it fits the budgets, otherwise the heuristic
+  kExact,      // exact or RESOURCE_EXHAUSTED
+  kHeuristic,  // iterated local search only
+};
+
+struct SolveOptions {
+  SolverChoice solver = SolverChoice::kAuto;
+  double time_budget_ms = 1000;  // wall time for the whole solve; the heuristic stops at it
+  uint64_t seed = 1;
+  // The exact solver is used (kAuto) only while its estimated work and memory fit these.
+  double exact_max_ops = 4e8;             // estimated inner-loop operations
+  double exact_max_bytes = 512.0 * (1 << 20);
+  // Heuristic stopping rules besides the deadline (0 = unlimited). Reaching them before the
+  // deadline makes the answer independent of machine speed.
+  uint64_t max_iterations = 0;
+  uint64_t stall_iterations = 0;  // perturbations without improving the best; 0 = auto (by size)
+};
+
+struct SolveStats {
+  std::string solver;  // "exact-dp", "heuristic-ils", "trivial"
+  double solve_ms = 0;
+  double cost_matrix_ms = 0;
+  uint64_t iterations = 0;
+  uint64_t states = 0;
+  double lower_bound = 0;  // the optimum when proven, else 0 (unknown)
+};
+
+}  // namespace cellplan::sequencing
