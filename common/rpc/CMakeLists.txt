@@ -3,6 +3,8 @@ add_library(cellplan_rpc STATIC
   envelope.cc
   endpoints.cc
   server.cc
+  client.cc
+  service_main.cc
 )
 target_include_directories(cellplan_rpc PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(cellplan_rpc

@@ -24,6 +24,9 @@ struct ClientOptions {
   // the call is then retried elsewhere if idempotent.
   std::chrono::milliseconds unavailable_after{2000};
   size_t max_payload_bytes = 64u << 20;
+  // Host names are looked up again this often (0 = never), so replicas added or removed by
+  // docker compose --scale are picked up.
+  std::chrono::milliseconds re_resolve_interval{5000};
 };
 
 struct CallOptions {

@@ -16,7 +16,9 @@ std::string Trim(const std::string& s) {
   return s.substr(b, e - b + 1);
 }
 
-std::vector<std::string> Split(const std::vector<std::string>& entries) {
+}  // namespace
+
+std::vector<std::string> SplitEndpoints(const std::vector<std::string>& entries) {
   std::vector<std::string> out;
   for (const auto& entry : entries) {
     size_t start = 0;
@@ -30,6 +32,8 @@ std::vector<std::string> Split(const std::vector<std::string>& entries) {
   }
   return out;
 }
+
+namespace {
 
 // Splits "tcp://HOST:PORT" into host and port; false for anything else.
 bool SplitTcp(const std::string& endpoint, std::string* host, std::string* port) {
@@ -82,7 +86,7 @@ std::vector<std::string> ResolveEndpoints(const std::vector<std::string>& entrie
   auto add = [&](std::string e) {
     if (std::find(out.begin(), out.end(), e) == out.end()) out.push_back(std::move(e));
   };
-  for (const auto& item : Split(entries)) {
+  for (const auto& item : SplitEndpoints(entries)) {
     std::string host, port;
     if (!SplitTcp(item, &host, &port) || IsNumericHost(host)) {
       add(item);

@@ -13,6 +13,9 @@ namespace cellplan::rpc {
 // resolves it again when it connects). Duplicates are removed, order is kept.
 std::vector<std::string> ResolveEndpoints(const std::vector<std::string>& entries);
 
+// Splits each entry on commas and trims blanks; empty items are dropped.
+std::vector<std::string> SplitEndpoints(const std::vector<std::string>& entries);
+
 // True when an entry names a tcp host that is not numeric, i.e. resolving it again later may give
 // a different set of replicas.
 bool NeedsResolution(const std::string& endpoint);
