@@ -1,0 +1,105 @@
+#pragma once
+// A sparse probabilistic roadmap with lazy edge checks (LazyPRM-like) over joint space, built once
+// per (cell, context), queried concurrently, persisted to a file.
+//
+// Build: phase 1 samples collision-free nodes (uniform, Gaussian near obstacle surfaces for the
+// narrow passages, and perturbations of given task-like seed configurations) and links each to its
+// k nearest neighbours without checking the edges; the roadmap is usable right away. Phase 2 checks
+// every edge densely in the background; queries check the edges they use if phase 2 has not yet.
+// Edge states are atomics, so queries and the validator share them safely.
+//
+// Query: start and goal are linked to their k nearest nodes by unchecked edges, then lazy A*
+// (shortest path with the edges known invalid removed; check its unknown edges; repeat). The answer
+// is the shortest path of valid edges whatever phase 2 has got to, so it is deterministic.
+#include <atomic>
+#include <chrono>
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "services/path/lib/dense_validator.h"
+#include "services/path/lib/planning_space.h"
+
+namespace cellplan::path {
+
+struct RoadmapOptions {
+  int num_nodes = 1500;
+  int k_neighbors = 10;
+  int query_neighbors = 15;  // roadmap nodes start and goal are linked to
+  uint64_t seed = 1;
+  double gaussian_fraction = 0.3;  // share of nodes from Gaussian (obstacle-surface) sampling
+  double gaussian_sigma = 0.15;    // rad
+  double seed_fraction = 0.3;      // share of nodes perturbed from `seeds` (when there are seeds)
+  double seed_sigma = 0.25;        // rad
+  std::vector<Joints> seeds;       // task-like configurations, e.g. top-down IK above obstacle tops
+  DenseCheckOptions dense;
+
+  // Identifies what the options produce; stored in the cache file so changed options rebuild.
+  uint64_t Fingerprint() const;
+};
+
+enum class RoadmapQueryStatus { kFound, kDisconnected, kTimeout };
+
+struct RoadmapQueryResult {
+  RoadmapQueryStatus status = RoadmapQueryStatus::kDisconnected;
+  std::vector<Joints> path;  // start ... goal, when found
+  int edges_checked = 0;
+  int searches = 0;
+};
+
+struct RoadmapStats {
+  uint32_t nodes = 0;
+  uint32_t edges = 0;  // not known invalid
+  uint32_t edges_unknown = 0;
+  uint32_t edges_invalid = 0;
+  uint32_t components = 0;  // over the nodes, linking by edges not known invalid
+  uint32_t largest_component = 0;
+};
+
+// What the cache file header must match.
+struct RoadmapKey {
+  std::string cell_hash;
+  std::string context;
+  uint64_t options_fingerprint = 0;
+};
+
+class Roadmap {
+ public:
+  ~Roadmap();
+  // Phase 1. Returns null if `stop` was raised.
+  static std::unique_ptr<Roadmap> Sample(const PlanningSpace& space, const RoadmapOptions& options,
+                                         const std::atomic<bool>* stop = nullptr);
+  // Phase 2: checks every unknown edge; returns false if stopped before the end.
+  bool ValidateAllEdges(const PlanningSpace& space, const std::atomic<bool>* stop = nullptr);
+
+  RoadmapQueryResult Query(const PlanningSpace& space, const Joints& start, const Joints& goal,
+                           std::chrono::steady_clock::time_point deadline) const;
+
+  RoadmapStats Stats() const;
+  const std::vector<Joints>& nodes() const { return nodes_; }
+
+  // Own binary format: magic, version, key, nodes, edges with their states, FNV-1a checksum of
+  // all that. Written to a temporary file then renamed. Returns false (and why) on I/O failure.
+  bool Save(const std::string& file, const RoadmapKey& key, std::string* why) const;
+  // Null (and why) when the file is missing, of another version or key, truncated or corrupt.
+  static std::unique_ptr<Roadmap> Load(const std::string& file, const RoadmapKey& key,
+                                       const RoadmapOptions& options, std::string* why);
+
+ private:
+  struct Edge {
+    uint32_t u, v;
+    double cost;
+  };
+  enum EdgeState : uint8_t { kUnknown = 0, kValid = 1, kInvalid = 2 };
+  Roadmap() = default;
+  void BuildAdjacency();
+
+  RoadmapOptions options_;
+  std::vector<Joints> nodes_;
+  std::vector<Edge> edges_;
+  std::unique_ptr<std::atomic<uint8_t>[]> state_;
+  std::vector<std::vector<uint32_t>> adjacency_;  // edge ids per node
+};
+
+}  // namespace cellplan::path

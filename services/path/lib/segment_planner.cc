@@ -1,0 +1,164 @@
+#include "services/path/lib/segment_planner.h"
+
+#include <chrono>
+#include <cmath>
+#include <span>
+#include <sstream>
+
+#include "common/motion/motion_time.h"
+#include "common/status/status.h"
+#include "services/path/lib/dense_validator.h"
+#include "services/path/lib/rrt_connect.h"
+#include "services/path/lib/smoothing.h"
+
+namespace cellplan::path {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double MsSince(Clock::time_point t) {
+  return std::chrono::duration<double, std::milli>(Clock::now() - t).count();
+}
+
+void CheckEnd(const PlanningSpace& space, const Joints& q, const std::string& field,
+              const char* which) {
+  for (int j = 0; j < kDof; ++j) {
+    if (!std::isfinite(q[j])) {
+      ThrowInvalidArgument(field + ".q[" + std::to_string(j) + "]", std::string(which) +
+                           " joint " + std::to_string(j) + " is not finite");
+    }
+    if (q[j] < space.lower[j] || q[j] > space.upper[j]) {
+      std::ostringstream msg;
+      msg << which << " joint " << j << " = " << q[j] << " rad is outside its limits ["
+          << space.lower[j] << ", " << space.upper[j] << "]";
+      ThrowInvalidArgument(field + ".q[" + std::to_string(j) + "]", msg.str());
+    }
+  }
+}
+
+void CheckFree(const PlanningSpace& space, const Joints& q, const std::string& field,
+               const char* which) {
+  const StateCheck c = space.check(q);
+  if (!c.valid) {
+    throw StatusError(Status{StatusCode::kFailedPrecondition,
+                             std::string(which) + " configuration is in collision: " + c.body_a +
+                                 " touches " + c.body_b,
+                             field});
+  }
+}
+
+std::string Blocked(const MotionCheck& m) {
+  return "blocked(" + m.failure.body_a + "/" + m.failure.body_b + ")";
+}
+
+}  // namespace
+
+SegmentResult PlanOneSegment(const PlanningSpace& space, const Roadmap* roadmap,
+                             const SegmentRequest& request) {
+  const Clock::time_point t_begin = Clock::now();
+  const double budget = request.time_budget_ms > 0 ? request.time_budget_ms : kDefaultBudgetMs;
+  const Clock::time_point deadline =
+      t_begin + std::chrono::microseconds(static_cast<int64_t>(budget * 1000));
+  CheckEnd(space, request.start, request.field + ".start", "start");
+  CheckEnd(space, request.goal, request.field + ".goal", "goal");
+  CheckFree(space, request.start, request.field + ".start", "start");
+  CheckFree(space, request.goal, request.field + ".goal", "goal");
+
+  SegmentResult out;
+  const DenseCheckOptions dense;
+  std::vector<std::string> tried;
+
+  // 1. The straight joint-space segment: the fastest move whenever it is free.
+  const MotionCheck direct = CheckMotion(space, request.start, request.goal, dense);
+  if (direct.valid) {
+    out.planner = "direct";
+    out.raw_path = {request.start, request.goal};
+    tried.push_back("direct:ok");
+  } else {
+    tried.push_back("direct:" + Blocked(direct));
+  }
+  // 2. The roadmap (lazy A*), given at most half the budget so the fallback keeps its share.
+  if (out.planner.empty() && roadmap) {
+    const Clock::time_point rm_deadline = Clock::now() + (deadline - Clock::now()) / 2;
+    const RoadmapQueryResult q = roadmap->Query(space, request.start, request.goal, rm_deadline);
+    if (q.status == RoadmapQueryStatus::kFound) {
+      out.planner = "roadmap";
+      out.raw_path = q.path;
+      tried.push_back("roadmap:ok");
+    } else {
+      tried.push_back(q.status == RoadmapQueryStatus::kTimeout ? "roadmap:timeout"
+                                                               : "roadmap:disconnected");
+    }
+  } else if (out.planner.empty()) {
+    tried.push_back("roadmap:not-ready");
+  }
+  // 3. RRTConnect within the rest of the budget; its OMPL motion check is coarser than ours, so a
+  //    path that fails our dense check is discarded and the planner runs again with another seed.
+  for (int attempt = 0; out.planner.empty() && Clock::now() < deadline; ++attempt) {
+    RrtOptions ro;
+    ro.seed = request.seed * 7919 + attempt + 1;
+    RrtResult r = PlanRrtConnect(space, request.start, request.goal, deadline, ro);
+    if (r.status != RrtStatus::kFound) {
+      tried.push_back("rrtconnect:timeout");
+      break;
+    }
+    const MotionCheck mc = CheckPath(space, r.path, dense);
+    if (mc.valid) {
+      out.planner = "rrtconnect";
+      out.raw_path = std::move(r.path);
+      tried.push_back("rrtconnect:ok");
+    } else {
+      tried.push_back("rrtconnect:rejected-by-dense-check");
+    }
+  }
+  std::string tried_str;
+  for (const std::string& t : tried) tried_str += (tried_str.empty() ? "" : ",") + t;
+  out.tried = tried_str;
+  out.plan_ms = MsSince(t_begin);
+  if (out.planner.empty()) {
+    throw StatusError(Status{StatusCode::kDeadlineExceeded,
+                             "no path within " + std::to_string(static_cast<int>(budget)) +
+                                 " ms; tried " + tried_str,
+                             request.field});
+  }
+
+  // Smoothing: at most 25 ms, not counted against the planning budget's fallback share.
+  Clock::time_point t = Clock::now();
+  std::vector<Joints> smoothed = out.raw_path;
+  if (!request.skip_smoothing && smoothed.size() > 2) {
+    SmoothingOptions so;
+    so.seed = request.seed;
+    so.budget_ms = 25;
+    smoothed = SmoothPath(space, std::move(smoothed), so);
+  }
+  out.smooth_ms = MsSince(t);
+
+  // The independent re-check of the final polyline; the raw path is the fallback.
+  t = Clock::now();
+  smoothed.front() = request.start;
+  smoothed.back() = request.goal;
+  if (smoothed.size() > 2 || out.planner != "direct") {
+    if (!CheckPath(space, smoothed, dense).valid) {
+      smoothed = out.raw_path;
+      if (!CheckPath(space, smoothed, dense).valid) {
+        throw StatusError(Status{StatusCode::kInternal,
+                                 "planned path failed the dense re-check; tried " + tried_str,
+                                 request.field});
+      }
+    }
+  }
+  out.waypoints = std::move(smoothed);
+  out.trajectory = TimeParameterize(space, out.waypoints);
+  out.validate_ms = MsSince(t);
+  for (size_t i = 0; i + 1 < out.waypoints.size(); ++i) {
+    out.path_length_rad += (out.waypoints[i + 1] - out.waypoints[i]).norm();
+  }
+  out.straight_duration_s = motion::MoveTime(
+      std::span<const double>(request.start.data(), kDof),
+      std::span<const double>(request.goal.data(), kDof),
+      std::span<const double>(space.v_max.data(), kDof),
+      std::span<const double>(space.a_max.data(), kDof));
+  return out;
+}
+
+}  // namespace cellplan::path

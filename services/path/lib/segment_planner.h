@@ -1,0 +1,44 @@
+#pragma once
+// One segment, end to end: input checks, the direct joint-space segment, the roadmap, RRTConnect as
+// fallback, smoothing, the independent dense re-check, timing. Socket-free; the service wraps it.
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "services/path/lib/planning_space.h"
+#include "services/path/lib/roadmap.h"
+#include "services/path/lib/time_parameterization.h"
+
+namespace cellplan::path {
+
+struct SegmentRequest {
+  Joints start = Joints::Zero();
+  Joints goal = Joints::Zero();
+  double time_budget_ms = 0;  // 0 = kDefaultBudgetMs
+  uint64_t seed = 0;
+  bool skip_smoothing = false;
+  std::string field = "segment";  // prefix of error fields: "segment.start", "segments[2].goal"
+};
+
+inline constexpr double kDefaultBudgetMs = 2000;
+
+struct SegmentResult {
+  std::string planner;  // "direct", "roadmap", "rrtconnect"
+  std::vector<Joints> raw_path;
+  std::vector<Joints> waypoints;  // smoothed, validated; start and goal exactly
+  Trajectory trajectory;
+  double straight_duration_s = 0;
+  double plan_ms = 0, smooth_ms = 0, validate_ms = 0;
+  std::string tried;  // e.g. "direct:blocked(forearm/post),roadmap:disconnected,rrtconnect:found"
+  double path_length_rad = 0;  // sum over segments of the joint-space L2 length
+};
+
+
+// `roadmap` may be null (not built yet): the roadmap step is then skipped.
+// Throws StatusError: INVALID_ARGUMENT (limits, field named), FAILED_PRECONDITION (start or goal
+// in collision, naming the end and the two bodies), DEADLINE_EXCEEDED (nothing found in budget,
+// saying what was tried).
+SegmentResult PlanOneSegment(const PlanningSpace& space, const Roadmap* roadmap,
+                             const SegmentRequest& request);
+
+}  // namespace cellplan::path

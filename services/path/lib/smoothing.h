@@ -1,0 +1,35 @@
+#pragma once
+// Path shortening within a time budget: greedy vertex reduction, then random partial shortcuts
+// (straight joint-space segments between two points anywhere on the path), then vertex reduction
+// again. A step is kept only if its new segment passes the dense check, so a step that would break
+// validity is undone before it lands; the caller still re-validates the whole result.
+#include <chrono>
+#include <cstdint>
+#include <vector>
+
+#include "services/path/lib/dense_validator.h"
+#include "services/path/lib/planning_space.h"
+
+namespace cellplan::path {
+
+struct SmoothingOptions {
+  double budget_ms = 20;
+  int max_shortcuts = 60;  // bound on attempts, so that the result is reproducible on fast machines
+  uint64_t seed = 1;
+  DenseCheckOptions dense;
+};
+
+struct SmoothingStats {
+  int shortcuts_tried = 0;
+  int shortcuts_kept = 0;
+  int vertices_removed = 0;
+  bool budget_hit = false;
+};
+
+// Path cost used for shortening: sum of MotionCost over segments.
+double PathCost(const PlanningSpace& space, const std::vector<Joints>& path);
+
+std::vector<Joints> SmoothPath(const PlanningSpace& space, std::vector<Joints> path,
+                               const SmoothingOptions& options, SmoothingStats* stats = nullptr);
+
+}  // namespace cellplan::path
