@@ -1,0 +1,190 @@
+#include "gateway/client/gen_task.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <numeric>
+#include <random>
+#include <vector>
+
+#include "common/status/status.h"
+#include "gateway/pose_math.h"
+
+namespace cellplan::client {
+namespace {
+
+// Demo-cell geometry (issue 3), metres.
+constexpr double kTrayCx = 0.40, kTrayCy = -0.30, kTrayW = 0.40, kTrayH = 0.30;
+constexpr double kTrayMargin = 0.01;  // keep clear of the tray rim
+constexpr double kGap = 0.006;        // between neighbouring workpieces
+constexpr double kBoxW = 0.05, kBoxH = 0.03;
+constexpr double kGraspZ = 0.04, kPutawayZ = 0.06;
+constexpr int kSlotsX = 5, kSlotsY = 8;
+constexpr double kSlotX0 = 0.30, kSlotY0 = 0.175, kSlotStep = 0.05;
+
+// Uniform in [0, 1) from the raw 64-bit engine output: portable, unlike std distributions.
+double Uniform01(std::mt19937_64& rng) { return (rng() >> 11) * 0x1.0p-53; }
+double Uniform(std::mt19937_64& rng, double lo, double hi) { return lo + (hi - lo) * Uniform01(rng); }
+uint64_t Below(std::mt19937_64& rng, uint64_t n) { return static_cast<uint64_t>(Uniform01(rng) * n); }
+
+template <class T>
+void Shuffle(std::vector<T>& v, std::mt19937_64& rng) {  // Fisher-Yates, portable
+  for (size_t i = v.size(); i > 1; --i) std::swap(v[i - 1], v[Below(rng, i)]);
+}
+
+// Axis-aligned extent of the box footprint rotated by yaw.
+void Extent(double yaw, double* w, double* h) {
+  double c = std::abs(std::cos(yaw)), s = std::abs(std::sin(yaw));
+  *w = kBoxW * c + kBoxH * s;
+  *h = kBoxW * s + kBoxH * c;
+}
+
+// TCP pointing down (tool z = -cell z), rotated by yaw about the vertical.
+Eigen::Matrix4d DownPose(double x, double y, double z, double yaw) {
+  Eigen::Matrix4d m = Eigen::Matrix4d::Identity();
+  m.block<3, 3>(0, 0) = posemath::RpyToMatrix(M_PI, 0, yaw);
+  m.block<3, 1>(0, 3) = Eigen::Vector3d(x, y, z);
+  return m;
+}
+
+void FormatNumber(std::string* out, double v) {
+  char buf[40];
+  if (std::abs(v) < 5e-16) v = 0;  // no "-0" or 1e-17 noise in files people read
+  std::snprintf(buf, sizeof buf, "%.12g", v);
+  *out += buf;
+}
+
+}  // namespace
+
+cellplan::v1::Task GenerateDemoTask(const GenTaskOptions& options) {
+  const int n = options.workpieces;
+  if (n < 0 || n > kSlotsX * kSlotsY)
+    ThrowInvalidArgument("workpieces", "the demo cell's fixture has 40 slots; asked for " +
+                                           std::to_string(n) + " workpieces (0..40)");
+  std::mt19937_64 rng(options.seed);
+  cellplan::v1::Task task;
+  const double home[6] = {M_PI / 2, -M_PI / 2, M_PI / 2, -M_PI / 2, -M_PI / 2, 0};
+  for (double q : home) {
+    task.mutable_start()->add_q(q);
+    task.mutable_end()->add_q(q);
+  }
+  if (n == 0) return task;
+
+  // The usable tray area is cut into a grid of cells, one workpiece per cell, so that no two
+  // overlap however dense the tray is; the grid shape that leaves the most slack is chosen.
+  const double uw = kTrayW - 2 * kTrayMargin, uh = kTrayH - 2 * kTrayMargin;
+  int best_cols = 1;
+  double best_slack = -1e9;
+  for (int cols = 1; cols <= n; ++cols) {
+    int rows = (n + cols - 1) / cols;
+    double cw = uw / cols - kGap, ch = uh / rows - kGap;
+    double slack = std::max(std::min(cw - kBoxW, ch - kBoxH), std::min(cw - kBoxH, ch - kBoxW));
+    if (slack > best_slack + 1e-12) {
+      best_slack = slack;
+      best_cols = cols;
+    }
+  }
+  const int cols = best_cols, rows = (n + cols - 1) / cols;
+  const double cw = uw / cols, ch = uh / rows;
+  std::vector<int> cells(cols * rows);
+  std::iota(cells.begin(), cells.end(), 0);
+  Shuffle(cells, rng);
+  std::vector<int> slots(kSlotsX * kSlotsY);
+  std::iota(slots.begin(), slots.end(), 0);
+  Shuffle(slots, rng);
+
+  for (int i = 0; i < n; ++i) {
+    const int cell = cells[i];
+    const double x0 = kTrayCx - uw / 2 + (cell % cols + 0.5) * cw;
+    const double y0 = kTrayCy - uh / 2 + (cell / cols + 0.5) * ch;
+    const double room_w = cw - kGap, room_h = ch - kGap;
+    double yaw = 0, w = 0, h = 0;
+    bool fits = false;
+    for (int attempt = 0; attempt < 64 && !fits; ++attempt) {
+      yaw = Uniform(rng, -M_PI, M_PI);
+      Extent(yaw, &w, &h);
+      fits = w <= room_w && h <= room_h;
+    }
+    if (!fits) {  // a tight cell: lie along whichever side fits, flipped at random
+      yaw = (kBoxW <= room_w && kBoxH <= room_h) ? 0.0 : M_PI / 2;
+      if (Uniform01(rng) < 0.5) yaw -= M_PI;
+      Extent(yaw, &w, &h);
+    }
+    const double jx = std::max(0.0, (room_w - w) / 2), jy = std::max(0.0, (room_h - h) / 2);
+    const double x = x0 + Uniform(rng, -jx, jx), y = y0 + Uniform(rng, -jy, jy);
+    const int slot = slots[i];
+    const double sx = kSlotX0 + (slot % kSlotsX) * kSlotStep;
+    const double sy = kSlotY0 + (slot / kSlotsX) * kSlotStep;
+
+    auto* wp = task.add_workpieces();
+    wp->set_id("wp" + std::to_string(i));
+    wp->set_symmetry(2);
+    posemath::ToProto(DownPose(x, y, kGraspZ, yaw), wp->add_grasp_poses());
+    posemath::ToProto(DownPose(sx, sy, kPutawayZ, 0), wp->add_putaway_poses());
+  }
+  return task;
+}
+
+std::string TaskToYaml(const cellplan::v1::Task& task) {
+  std::string out = "# cellplan task (poses: TCP in the cell frame, 4x4 row-major)\n";
+  auto list = [&](const auto& values) {
+    out += "[";
+    for (int i = 0; i < values.size(); ++i) {
+      if (i) out += ", ";
+      FormatNumber(&out, values[i]);
+    }
+    out += "]";
+  };
+  out += "start: ";
+  list(task.start().q());
+  out += "\nend: ";
+  list(task.end().q());
+  out += "\n";
+  if (task.grasp_dwell_s() != 0 || task.putaway_dwell_s() != 0) {
+    out += "dwell: {grasp: ";
+    FormatNumber(&out, task.grasp_dwell_s());
+    out += ", putaway: ";
+    FormatNumber(&out, task.putaway_dwell_s());
+    out += "}\n";
+  }
+  out += task.workpieces().empty() ? "workpieces: []\n" : "workpieces:\n";
+  for (const auto& w : task.workpieces()) {
+    out += "  - id: " + w.id() + "\n";
+    if (!w.type().empty()) out += "    type: " + w.type() + "\n";
+    out += "    symmetry: " + std::to_string(std::max<uint32_t>(1, w.symmetry())) + "\n";
+    for (int k = 0; k < 2; ++k) {
+      const auto& poses = k == 0 ? w.grasp_poses() : w.putaway_poses();
+      out += k == 0 ? "    grasp_poses:\n" : "    putaway_poses:\n";
+      for (const auto& p : poses) {
+        out += "      - ";
+        list(p.m());
+        out += "\n";
+      }
+    }
+  }
+  if (!task.precedence().empty()) {
+    out += "precedence:\n";
+    for (const auto& p : task.precedence()) out += "  - [" + p.before() + ", " + p.after() + "]\n";
+  }
+  return out;
+}
+
+std::string TaskToText(const cellplan::v1::Task& task) {
+  std::string out;
+  auto line = [&](const auto& values) {
+    for (int i = 0; i < values.size(); ++i) {
+      if (i) out += "\t";
+      FormatNumber(&out, values[i]);
+    }
+    out += "\n";
+  };
+  line(task.start().q());
+  line(task.end().q());
+  for (const auto& w : task.workpieces()) {
+    line(w.grasp_poses(0).m());
+    line(w.putaway_poses(0).m());
+  }
+  return out;
+}
+
+}  // namespace cellplan::client

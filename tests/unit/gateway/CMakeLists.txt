@@ -1,0 +1,3 @@
+cellplan_add_test(gateway_client_test LABEL unit
+  SOURCES task_file_test.cc gen_task_test.cc plan_output_test.cc
+  LIBS cellplan_client nlohmann_json::nlohmann_json)

@@ -1,0 +1,107 @@
+#include "gateway/client/gen_task.h"
+
+#include <gtest/gtest.h>
+
+#include <Eigen/Core>
+
+#include <cmath>
+#include <set>
+
+#include "common/status/status.h"
+#include "gateway/client/task_file.h"
+
+namespace cellplan::client {
+namespace {
+
+TEST(GenTask, DeterministicPerSeedAndDifferentAcrossSeeds) {
+  auto a = GenerateDemoTask({10, 7});
+  auto b = GenerateDemoTask({10, 7});
+  auto c = GenerateDemoTask({10, 8});
+  EXPECT_EQ(a.SerializeAsString(), b.SerializeAsString());
+  EXPECT_NE(a.SerializeAsString(), c.SerializeAsString());
+}
+
+TEST(GenTask, WorkpiecesLieOnTheTrayApartAndGoToDistinctSlots) {
+  for (int n : {1, 10, 25, 40}) {
+    for (uint64_t seed : {1, 2, 3}) {
+      auto t = GenerateDemoTask({n, seed});
+      ASSERT_EQ(t.workpieces_size(), n);
+      EXPECT_NEAR(t.start().q(0), M_PI / 2, 1e-12);
+      EXPECT_EQ(t.start().SerializeAsString(), t.end().SerializeAsString());
+      std::set<std::pair<long, long>> slots;
+      for (int i = 0; i < n; ++i) {
+        const auto& w = t.workpieces(i);
+        EXPECT_EQ(w.symmetry(), 2u);
+        const auto& g = w.grasp_poses(0).m();
+        EXPECT_NEAR(g[10], -1, 1e-12);  // tool z down
+        EXPECT_NEAR(g[11], 0.04, 1e-12);
+        // Footprint corners inside the tray (0.40 x 0.30 centred (0.40, -0.30)).
+        for (double sx : {-0.025, 0.025})
+          for (double sy : {-0.015, 0.015}) {
+            double x = g[3] + g[0] * sx + g[1] * sy, y = g[7] + g[4] * sx + g[5] * sy;
+            EXPECT_GT(x, 0.20);
+            EXPECT_LT(x, 0.60);
+            EXPECT_GT(y, -0.45);
+            EXPECT_LT(y, -0.15);
+          }
+        const auto& p = w.putaway_poses(0).m();
+        EXPECT_NEAR(p[11], 0.06, 1e-12);
+        EXPECT_NEAR(p[10], -1, 1e-12);
+        long ix = std::lround((p[3] - 0.30) / 0.05), iy = std::lround((p[7] - 0.175) / 0.05);
+        EXPECT_GE(ix, 0);
+        EXPECT_LE(ix, 4);
+        EXPECT_GE(iy, 0);
+        EXPECT_LE(iy, 7);
+        EXPECT_TRUE(slots.insert({ix, iy}).second) << "slot used twice";
+        // Workpieces far enough apart that their boxes cannot overlap at any yaw... or, when
+        // closer, still separated: check with the separating axis test on the footprints.
+        for (int j = 0; j < i; ++j) {
+          const auto& h = t.workpieces(j).grasp_poses(0).m();
+          Eigen::Vector2d ca(g[3], g[7]), cb(h[3], h[7]);
+          Eigen::Vector2d axes[4] = {{g[0], g[4]}, {g[1], g[5]}, {h[0], h[4]}, {h[1], h[5]}};
+          bool separated = false;
+          for (const auto& ax : axes) {
+            auto radius = [&](const auto& m) {
+              return 0.025 * std::abs(ax.dot(Eigen::Vector2d(m[0], m[4]))) +
+                     0.015 * std::abs(ax.dot(Eigen::Vector2d(m[1], m[5])));
+            };
+            if (std::abs(ax.dot(ca - cb)) > radius(g) + radius(h)) separated = true;
+          }
+          EXPECT_TRUE(separated) << "workpieces " << i << " and " << j << " overlap, n=" << n;
+        }
+      }
+    }
+  }
+}
+
+TEST(GenTask, MoreThanFortyIsAnError) {
+  try {
+    GenerateDemoTask({41, 1});
+    FAIL();
+  } catch (const StatusError& e) {
+    EXPECT_EQ(e.status().field, "workpieces");
+  }
+}
+
+TEST(GenTask, YamlAndTextRoundTrip) {
+  auto t = GenerateDemoTask({6, 11});
+  TaskContext ctx;
+  ctx.default_type = "box";
+  auto y = ParseTaskYaml(TaskToYaml(t), "gen.yaml", ctx);
+  ASSERT_EQ(y.workpieces_size(), 6);
+  auto x = ParseTaskText(TaskToText(t), "gen.txt", ctx);
+  ASSERT_EQ(x.workpieces_size(), 6);
+  for (int i = 0; i < 6; ++i) {
+    EXPECT_EQ(y.workpieces(i).id(), t.workpieces(i).id());
+    EXPECT_EQ(y.workpieces(i).symmetry(), 2u);
+    EXPECT_EQ(x.workpieces(i).symmetry(), 1u);  // the text format has none
+    for (int k = 0; k < 16; ++k) {
+      EXPECT_NEAR(y.workpieces(i).grasp_poses(0).m(k), t.workpieces(i).grasp_poses(0).m(k), 1e-11);
+      EXPECT_NEAR(x.workpieces(i).putaway_poses(0).m(k), t.workpieces(i).putaway_poses(0).m(k), 1e-11);
+    }
+  }
+  EXPECT_EQ(ParseTaskYaml(TaskToYaml(GenerateDemoTask({0, 1})), "e.yaml", ctx).workpieces_size(), 0);
+}
+
+}  // namespace
+}  // namespace cellplan::client
