@@ -1,0 +1,3 @@
+cellplan_add_test(rpc_envelope_test LABEL unit
+  SOURCES envelope_test.cc endpoints_test.cc
+  LIBS cellplan_rpc)
