@@ -1,0 +1,5 @@
+add_library(cellplan_collision STATIC cell_model.cc collision_model.cc)
+target_include_directories(cellplan_collision PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(cellplan_collision
+  PUBLIC proto cellplan_kinematics cellplan_status Eigen3::Eigen
+  PRIVATE fcl assimp::assimp)

@@ -52,6 +52,13 @@ struct CellModel {
   double safety_margin = 0.005;  // m
 };
 
+// A mesh replacing the primitive model of one robot link (from v1::RobotModel.link_meshes).
+struct LinkMesh {
+  int link = 0;  // 0 = base, 1..6 = the link after joint i
+  TriangleMesh mesh;
+  Eigen::Isometry3d offset = Eigen::Isometry3d::Identity();  // mesh frame in the link's DH frame
+};
+
 // Validates and converts; reads mesh files (STL, via assimp) named by path. Errors are
 // StatusError(INVALID_ARGUMENT) naming the field, e.g. "cell.obstacles[2].shape.mesh.path".
 CellModel CellFromProto(const cellplan::v1::CellModel& msg, const std::string& field = "cell");
@@ -59,5 +66,13 @@ CellModel CellFromProto(const cellplan::v1::CellModel& msg, const std::string& f
 // Reads an STL file (ASCII or binary). Throws StatusError(INVALID_ARGUMENT, field) if unreadable.
 TriangleMesh LoadStlFile(const std::string& path, double scale, const std::string& field);
 TriangleMesh LoadStlBytes(const std::string& bytes, double scale, const std::string& field);
+
+// Converts a Shape message (box/cylinder/sphere/mesh), validating sizes. `field` names the Shape.
+Shape ShapeFromProto(const cellplan::v1::Shape& msg, const std::string& field);
+
+// The robot's optional link meshes (v1::RobotModel.link_meshes), validated: link 0..6, each at most
+// once. `field` names the RobotModel (e.g. "robot").
+std::vector<LinkMesh> LinkMeshesFromProto(const cellplan::v1::RobotModel& msg,
+                                          const std::string& field = "robot");
 
 }  // namespace cellplan::collision

@@ -1,5 +1,15 @@
 #pragma once
 // Collision checking of the arm, its gripper and what it holds against itself and the cell (FCL).
+//
+// Bodies: the links "base", "shoulder", "upper_arm", "forearm", "wrist1", "wrist2", "wrist3"
+// (capsules along the DH offsets, radii RobotModel::link_radius; or an STL mesh per link); the
+// gripper "gripper.body" (palm box on the flange) and "gripper.finger_left"/"_right" (boxes whose
+// tips end at the TCP, closing along the tool y axis: open_width apart when empty-handed,
+// closed_width when holding); the held piece "held:<type>" at TCP * grasp_offset; the obstacles by
+// their names. Allowed pairs match a body by its name or a group prefix ("gripper" matches
+// "gripper.finger_left", "held" matches "held:box").
+// Margin: two bodies closer than cell.safety_margin collide. Primitives are inflated by half the
+// margin each (by the whole margin against a mesh); mesh-mesh pairs use FCL distance.
 #include <memory>
 #include <string>
 #include <vector>
@@ -20,6 +30,9 @@ class CollisionModel {
  public:
   // Throws StatusError(INVALID_ARGUMENT) on bad geometry.
   CollisionModel(const kinematics::RobotModel& robot, const CellModel& cell);
+  // With STL meshes replacing the primitive model of some links (see LinkMeshesFromProto).
+  CollisionModel(const kinematics::RobotModel& robot, const CellModel& cell,
+                 const std::vector<LinkMesh>& link_meshes);
   ~CollisionModel();
   CollisionModel(const CollisionModel&) = delete;
   CollisionModel& operator=(const CollisionModel&) = delete;
@@ -35,6 +48,10 @@ class CollisionModel {
   const kinematics::RobotModel& robot() const;
   const CellModel& cell() const;
   std::vector<std::string> BodyNames() const;
+  // The robot-robot pairs Check tests in a context (after adjacency, allowed pairs and pairs that
+  // touch in every configuration were removed); for tests and diagnostics.
+  std::vector<std::pair<std::string, std::string>> CheckedSelfPairs(
+      const std::string& holding = "") const;
 
  private:
   struct Impl;

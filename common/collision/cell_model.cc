@@ -1,0 +1,257 @@
+#include "common/collision/cell_model.h"
+
+#include <assimp/postprocess.h>
+#include <assimp/scene.h>
+
+#include <assimp/Importer.hpp>
+#include <cerrno>
+#include <cmath>
+#include <cstring>
+#include <fstream>
+#include <iterator>
+#include <set>
+#include <sstream>
+
+#include "common/kinematics/robot_proto.h"
+#include "common/status/status.h"
+
+namespace cellplan::collision {
+namespace {
+
+std::string Num(double v) {
+  std::ostringstream out;
+  out << v;
+  return out.str();
+}
+
+// A strictly positive, finite length.
+double PositiveLength(double v, const std::string& field) {
+  if (!std::isfinite(v)) ThrowInvalidArgument(field, "must be finite, got " + Num(v));
+  if (v <= 0) ThrowInvalidArgument(field, "must be > 0 m, got " + Num(v));
+  return v;
+}
+
+double NonNegativeLength(double v, const std::string& field) {
+  if (!std::isfinite(v)) ThrowInvalidArgument(field, "must be finite, got " + Num(v));
+  if (v < 0) ThrowInvalidArgument(field, "must be >= 0 m, got " + Num(v));
+  return v;
+}
+
+double MeshScale(double scale, const std::string& field) {
+  if (!std::isfinite(scale)) ThrowInvalidArgument(field, "must be finite, got " + Num(scale));
+  if (scale < 0) ThrowInvalidArgument(field, "must be > 0 (0 means 1), got " + Num(scale));
+  return scale == 0 ? 1.0 : scale;
+}
+
+// Flattens every mesh of the scene (with its node transforms) into one triangle list.
+void AppendNode(const aiScene* scene, const aiNode* node, const aiMatrix4x4& parent, double scale,
+                TriangleMesh* out) {
+  const aiMatrix4x4 tf = parent * node->mTransformation;
+  for (unsigned m = 0; m < node->mNumMeshes; ++m) {
+    const aiMesh* mesh = scene->mMeshes[node->mMeshes[m]];
+    const int base = static_cast<int>(out->vertices.size());
+    for (unsigned v = 0; v < mesh->mNumVertices; ++v) {
+      const aiVector3D p = tf * mesh->mVertices[v];
+      out->vertices.emplace_back(scale * p.x, scale * p.y, scale * p.z);
+    }
+    for (unsigned f = 0; f < mesh->mNumFaces; ++f) {
+      const aiFace& face = mesh->mFaces[f];
+      if (face.mNumIndices != 3) continue;  // points/lines left over after triangulation
+      out->triangles.emplace_back(base + static_cast<int>(face.mIndices[0]),
+                                  base + static_cast<int>(face.mIndices[1]),
+                                  base + static_cast<int>(face.mIndices[2]));
+    }
+  }
+  for (unsigned c = 0; c < node->mNumChildren; ++c) AppendNode(scene, node->mChildren[c], tf, scale, out);
+}
+
+TriangleMesh FromScene(const aiScene* scene, double scale, const std::string& field,
+                       const std::string& what) {
+  TriangleMesh out;
+  if (scene->mRootNode) AppendNode(scene, scene->mRootNode, aiMatrix4x4(), scale, &out);
+  if (out.triangles.empty()) ThrowInvalidArgument(field, what + ": the mesh has no triangles");
+  for (const auto& v : out.vertices) {
+    if (!v.allFinite()) ThrowInvalidArgument(field, what + ": the mesh has a non-finite vertex");
+  }
+  return out;
+}
+
+constexpr unsigned kImportFlags = aiProcess_Triangulate | aiProcess_JoinIdenticalVertices;
+
+}  // namespace
+
+TriangleMesh LoadStlFile(const std::string& path, double scale, const std::string& field) {
+  scale = MeshScale(scale, field);
+  std::ifstream in(path, std::ios::binary);
+  if (!in) {
+    ThrowInvalidArgument(field, "cannot read '" + path + "': " + std::strerror(errno));
+  }
+  std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  if (in.bad()) ThrowInvalidArgument(field, "cannot read '" + path + "': read error");
+  if (bytes.empty()) ThrowInvalidArgument(field, "cannot read '" + path + "': the file is empty");
+  Assimp::Importer importer;
+  const aiScene* scene =
+      importer.ReadFileFromMemory(bytes.data(), bytes.size(), kImportFlags, "stl");
+  if (!scene) {
+    ThrowInvalidArgument(field, "cannot read '" + path + "': not an STL file (" +
+                                    importer.GetErrorString() + ")");
+  }
+  return FromScene(scene, scale, field, "'" + path + "'");
+}
+
+TriangleMesh LoadStlBytes(const std::string& bytes, double scale, const std::string& field) {
+  scale = MeshScale(scale, field);
+  if (bytes.empty()) ThrowInvalidArgument(field, "the inline STL is empty");
+  Assimp::Importer importer;
+  const aiScene* scene =
+      importer.ReadFileFromMemory(bytes.data(), bytes.size(), kImportFlags, "stl");
+  if (!scene) {
+    ThrowInvalidArgument(field, std::string("the inline bytes are not an STL file (") +
+                                    importer.GetErrorString() + ")");
+  }
+  return FromScene(scene, scale, field, "inline STL");
+}
+
+Shape ShapeFromProto(const v1::Shape& msg, const std::string& field) {
+  Shape shape;
+  switch (msg.kind_case()) {
+    case v1::Shape::kBox:
+      shape.kind = Shape::Kind::kBox;
+      shape.box_size = {PositiveLength(msg.box().x(), field + ".box.x"),
+                        PositiveLength(msg.box().y(), field + ".box.y"),
+                        PositiveLength(msg.box().z(), field + ".box.z")};
+      break;
+    case v1::Shape::kCylinder:
+      shape.kind = Shape::Kind::kCylinder;
+      shape.radius = PositiveLength(msg.cylinder().radius(), field + ".cylinder.radius");
+      shape.length = PositiveLength(msg.cylinder().length(), field + ".cylinder.length");
+      break;
+    case v1::Shape::kSphere:
+      shape.kind = Shape::Kind::kSphere;
+      shape.radius = PositiveLength(msg.sphere().radius(), field + ".sphere.radius");
+      break;
+    case v1::Shape::kMesh: {
+      shape.kind = Shape::Kind::kMesh;
+      const v1::Mesh& mesh = msg.mesh();
+      const double scale = MeshScale(mesh.scale(), field + ".mesh.scale");
+      if (!mesh.stl().empty()) {
+        shape.mesh = LoadStlBytes(mesh.stl(), scale, field + ".mesh.stl");
+      } else if (!mesh.path().empty()) {
+        shape.mesh = LoadStlFile(mesh.path(), scale, field + ".mesh.path");
+      } else {
+        ThrowInvalidArgument(field + ".mesh", "needs a path or inline stl bytes");
+      }
+      break;
+    }
+    case v1::Shape::KIND_NOT_SET:
+      ThrowInvalidArgument(field, "missing shape: set one of box, cylinder, sphere, mesh");
+  }
+  return shape;
+}
+
+std::vector<LinkMesh> LinkMeshesFromProto(const v1::RobotModel& msg, const std::string& field) {
+  std::vector<LinkMesh> out;
+  std::set<int> seen;
+  for (int i = 0; i < msg.link_meshes_size(); ++i) {
+    const v1::LinkMesh& lm = msg.link_meshes(i);
+    const std::string f = field + ".link_meshes[" + std::to_string(i) + "]";
+    if (lm.link() > 6) {
+      ThrowInvalidArgument(f + ".link", "must be 0 (base) .. 6, got " + std::to_string(lm.link()));
+    }
+    if (!seen.insert(static_cast<int>(lm.link())).second) {
+      ThrowInvalidArgument(f + ".link", "link " + std::to_string(lm.link()) + " has two meshes");
+    }
+    LinkMesh link;
+    link.link = static_cast<int>(lm.link());
+    v1::Shape shape;
+    *shape.mutable_mesh() = lm.mesh();
+    link.mesh = ShapeFromProto(shape, f).mesh;
+    link.offset = kinematics::PoseFromProto(lm.offset(), f + ".offset", /*empty_is_identity=*/true);
+    out.push_back(std::move(link));
+  }
+  return out;
+}
+
+CellModel CellFromProto(const v1::CellModel& msg, const std::string& field) {
+  CellModel cell;
+  cell.name = msg.name();
+
+  std::set<std::string> names;
+  for (int i = 0; i < msg.obstacles_size(); ++i) {
+    const v1::Obstacle& o = msg.obstacles(i);
+    const std::string f = field + ".obstacles[" + std::to_string(i) + "]";
+    if (o.name().empty()) ThrowInvalidArgument(f + ".name", "an obstacle needs a name");
+    if (!names.insert(o.name()).second) {
+      ThrowInvalidArgument(f + ".name", "duplicate obstacle name '" + o.name() + "'");
+    }
+    Obstacle obstacle;
+    obstacle.name = o.name();
+    obstacle.shape = ShapeFromProto(o.shape(), f + ".shape");
+    obstacle.pose = kinematics::PoseFromProto(o.pose(), f + ".pose", /*empty_is_identity=*/true);
+    cell.obstacles.push_back(std::move(obstacle));
+  }
+
+  const v1::Gripper& g = msg.gripper();
+  const std::string gf = field + ".gripper";
+  cell.gripper.length = NonNegativeLength(g.length(), gf + ".length");
+  cell.gripper.open_width = NonNegativeLength(g.open_width(), gf + ".open_width");
+  cell.gripper.closed_width = NonNegativeLength(g.closed_width(), gf + ".closed_width");
+  if (cell.gripper.closed_width > cell.gripper.open_width) {
+    ThrowInvalidArgument(gf + ".closed_width", "must not exceed open_width (" +
+                                                   Num(cell.gripper.open_width) + " m), got " +
+                                                   Num(cell.gripper.closed_width));
+  }
+  if (g.has_body()) {
+    cell.gripper.body_size = {PositiveLength(g.body().x(), gf + ".body.x"),
+                              PositiveLength(g.body().y(), gf + ".body.y"),
+                              PositiveLength(g.body().z(), gf + ".body.z")};
+  }
+  if (g.has_finger()) {
+    cell.gripper.finger_size = {PositiveLength(g.finger().x(), gf + ".finger.x"),
+                                PositiveLength(g.finger().y(), gf + ".finger.y"),
+                                PositiveLength(g.finger().z(), gf + ".finger.z")};
+  }
+  if ((g.has_body() || g.has_finger()) && cell.gripper.length <= 0) {
+    ThrowInvalidArgument(gf + ".length", "must be > 0 when the gripper has a body or fingers");
+  }
+
+  std::set<std::string> types;
+  for (int i = 0; i < msg.workpiece_types_size(); ++i) {
+    const v1::WorkpieceType& t = msg.workpiece_types(i);
+    const std::string f = field + ".workpiece_types[" + std::to_string(i) + "]";
+    if (t.name().empty()) ThrowInvalidArgument(f + ".name", "a workpiece type needs a name");
+    if (!types.insert(t.name()).second) {
+      ThrowInvalidArgument(f + ".name", "duplicate workpiece type '" + t.name() + "'");
+    }
+    WorkpieceType type;
+    type.name = t.name();
+    type.shape = ShapeFromProto(t.shape(), f + ".shape");
+    type.grasp_offset =
+        kinematics::PoseFromProto(t.grasp_offset(), f + ".grasp_offset", /*empty_is_identity=*/true);
+    cell.workpiece_types.push_back(std::move(type));
+  }
+
+  for (int i = 0; i < msg.allowed_collisions_size(); ++i) {
+    const v1::AllowedPair& p = msg.allowed_collisions(i);
+    const std::string f = field + ".allowed_collisions[" + std::to_string(i) + "]";
+    if (p.a().empty()) ThrowInvalidArgument(f + ".a", "empty body name");
+    if (p.b().empty()) ThrowInvalidArgument(f + ".b", "empty body name");
+    cell.allowed_collisions.emplace_back(p.a(), p.b());
+  }
+
+  if (!std::isfinite(msg.safety_margin())) {
+    ThrowInvalidArgument(field + ".safety_margin", "must be finite");
+  }
+  if (msg.safety_margin() < 0) {
+    ThrowInvalidArgument(field + ".safety_margin",
+                         "must be >= 0 m (0 = default 0.005), got " + Num(msg.safety_margin()));
+  }
+  if (msg.no_safety_margin()) {
+    cell.safety_margin = 0;
+  } else if (msg.safety_margin() > 0) {
+    cell.safety_margin = msg.safety_margin();
+  }
+  return cell;
+}
+
+}  // namespace cellplan::collision

@@ -1,0 +1,513 @@
+#include "common/collision/collision_model.h"
+
+#include <algorithm>
+#include <cmath>
+#include <fcl/geometry/bvh/BVH_model.h>
+#include <fcl/geometry/shape/box.h>
+#include <fcl/geometry/shape/capsule.h>
+#include <fcl/geometry/shape/cylinder.h>
+#include <fcl/geometry/shape/sphere.h>
+#include <fcl/math/bv/OBBRSS.h>
+#include <fcl/narrowphase/collision.h>
+#include <fcl/narrowphase/distance.h>
+#include <random>
+#include <set>
+
+#include "common/kinematics/forward_kinematics.h"
+#include "common/status/status.h"
+
+namespace cellplan::collision {
+namespace {
+
+using Geometry = std::shared_ptr<fcl::CollisionGeometryd>;
+
+// How a body's geometry reaches the margin: primitives are inflated (exact for spheres, capsules
+// and the sides of cylinders; conservative at box corners), meshes are not.
+struct BodyGeometry {
+  Geometry half;  // inflated by margin/2 (primitives); the raw mesh otherwise
+  Geometry full;  // inflated by the whole margin (primitives); the raw mesh otherwise
+  bool is_mesh = false;
+  // Raw shape's bounding box in its own frame.
+  Eigen::Vector3d aabb_center = Eigen::Vector3d::Zero();
+  Eigen::Vector3d aabb_half = Eigen::Vector3d::Zero();
+};
+
+struct Aabb {
+  Eigen::Vector3d lo, hi;
+};
+
+Geometry MakeMeshGeometry(const TriangleMesh& mesh) {
+  auto bvh = std::make_shared<fcl::BVHModel<fcl::OBBRSSd>>();
+  std::vector<fcl::Vector3d> points(mesh.vertices.begin(), mesh.vertices.end());
+  std::vector<fcl::Triangle> tris;
+  tris.reserve(mesh.triangles.size());
+  for (const auto& t : mesh.triangles) tris.emplace_back(t.x(), t.y(), t.z());
+  bvh->beginModel(static_cast<int>(tris.size()), static_cast<int>(points.size()));
+  bvh->addSubModel(points, tris);
+  bvh->endModel();
+  return bvh;
+}
+
+// A primitive shape inflated by `d` (d = 0: the shape itself).
+Geometry MakePrimitive(const Shape& s, double d) {
+  switch (s.kind) {
+    case Shape::Kind::kBox:
+      return std::make_shared<fcl::Boxd>(s.box_size.x() + 2 * d, s.box_size.y() + 2 * d,
+                                         s.box_size.z() + 2 * d);
+    case Shape::Kind::kCylinder:
+      return std::make_shared<fcl::Cylinderd>(s.radius + d, s.length + 2 * d);
+    case Shape::Kind::kSphere:
+      return std::make_shared<fcl::Sphered>(s.radius + d);
+    case Shape::Kind::kMesh:
+      break;
+  }
+  return nullptr;
+}
+
+BodyGeometry MakeGeometry(const Shape& s, double margin) {
+  BodyGeometry g;
+  if (s.kind == Shape::Kind::kMesh) {
+    g.is_mesh = true;
+    g.half = g.full = MakeMeshGeometry(s.mesh);
+    Eigen::Vector3d lo = Eigen::Vector3d::Constant(INFINITY), hi = -lo;
+    for (const auto& v : s.mesh.vertices) {
+      lo = lo.cwiseMin(v);
+      hi = hi.cwiseMax(v);
+    }
+    g.aabb_center = (lo + hi) / 2;
+    g.aabb_half = (hi - lo) / 2;
+    return g;
+  }
+  g.half = MakePrimitive(s, margin / 2);
+  g.full = MakePrimitive(s, margin);
+  switch (s.kind) {
+    case Shape::Kind::kBox: g.aabb_half = s.box_size / 2; break;
+    case Shape::Kind::kCylinder: g.aabb_half = {s.radius, s.radius, s.length / 2}; break;
+    case Shape::Kind::kSphere: g.aabb_half = Eigen::Vector3d::Constant(s.radius); break;
+    case Shape::Kind::kMesh: break;
+  }
+  return g;
+}
+
+// A capsule (segment p0-p1 in the link frame, radius r) as a body geometry and its local pose.
+BodyGeometry MakeCapsule(double radius, double length, double margin) {
+  BodyGeometry g;
+  length = std::max(length, 1e-6);
+  g.half = std::make_shared<fcl::Capsuled>(radius + margin / 2, length);
+  g.full = std::make_shared<fcl::Capsuled>(radius + margin, length);
+  g.aabb_half = {radius, radius, length / 2 + radius};
+  return g;
+}
+
+// Pose of a z-aligned shape whose axis runs from p0 to p1.
+Eigen::Isometry3d SegmentPose(const Eigen::Vector3d& p0, const Eigen::Vector3d& p1) {
+  Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+  pose.translation() = (p0 + p1) / 2;
+  const Eigen::Vector3d dir = p1 - p0;
+  if (dir.norm() > 1e-12) {
+    pose.linear() = Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d::UnitZ(), dir.normalized())
+                        .toRotationMatrix();
+  }
+  return pose;
+}
+
+Aabb WorldAabb(const BodyGeometry& g, const Eigen::Isometry3d& tf) {
+  const Eigen::Vector3d c = tf * g.aabb_center;
+  const Eigen::Vector3d h = tf.linear().cwiseAbs() * g.aabb_half;
+  return {c - h, c + h};
+}
+
+bool Overlap(const Aabb& a, const Aabb& b, double margin) {
+  return (a.lo.array() <= b.hi.array() + margin).all() &&
+         (b.lo.array() <= a.hi.array() + margin).all();
+}
+
+// True when the two bodies are closer than the margin (or intersect).
+bool NarrowPhase(const BodyGeometry& a, const Eigen::Isometry3d& ta, const BodyGeometry& b,
+                 const Eigen::Isometry3d& tb, double margin) {
+  fcl::CollisionRequestd request;  // one contact, no contact points: a yes/no answer
+  fcl::CollisionResultd result;
+  fcl::detail::GJKSolver_libccd<double> solver;
+  const fcl::CollisionGeometryd* ga;
+  const fcl::CollisionGeometryd* gb;
+  if (!a.is_mesh && !b.is_mesh) {
+    ga = a.half.get();
+    gb = b.half.get();
+  } else if (a.is_mesh && !b.is_mesh) {
+    ga = a.half.get();
+    gb = b.full.get();
+  } else if (!a.is_mesh && b.is_mesh) {
+    ga = a.full.get();
+    gb = b.half.get();
+  } else {
+    ga = a.half.get();
+    gb = b.half.get();
+  }
+  if (fcl::collide(ga, ta, gb, tb, &solver, request, result) > 0) return true;
+  if (a.is_mesh && b.is_mesh && margin > 0) {
+    fcl::DistanceRequestd drequest;
+    fcl::DistanceResultd dresult;
+    const double d = fcl::distance(ga, ta, gb, tb, &solver, drequest, dresult);
+    return d < margin;
+  }
+  return false;
+}
+
+struct MovingBody {
+  std::string name;
+  int frame = 0;  // index into LinkFrames: 0 base .. 6 flange, 7 TCP
+  Eigen::Isometry3d local = Eigen::Isometry3d::Identity();         // gripper open / default
+  Eigen::Isometry3d local_closed = Eigen::Isometry3d::Identity();  // gripper closed (holding)
+  BodyGeometry geometry;
+  int link = -1;  // 0..6 for arm links, 7 for gripper parts, 8 for held pieces
+};
+
+struct StaticBody {
+  std::string name;
+  Eigen::Isometry3d pose;
+  BodyGeometry geometry;
+  Aabb aabb;
+};
+
+const char* const kLinkNames[7] = {"base",   "shoulder", "upper_arm", "forearm",
+                                   "wrist1", "wrist2",   "wrist3"};
+
+bool NameMatches(const std::string& pattern, const std::string& body) {
+  if (pattern == body) return true;
+  if (body.size() > pattern.size() && body.compare(0, pattern.size(), pattern) == 0) {
+    const char c = body[pattern.size()];
+    return c == '.' || c == ':';
+  }
+  return false;
+}
+
+}  // namespace
+
+struct CollisionModel::Impl {
+  kinematics::RobotModel robot;
+  CellModel cell;
+  double margin = 0;
+  std::vector<MovingBody> moving;  // links, gripper parts, then one held body per workpiece type
+  std::vector<StaticBody> statics;
+  int first_held = 0;
+
+  // Per context (0 = empty-handed, 1 + k = holding type k): which moving bodies exist, the
+  // self-collision pairs to test and the (moving, static) pairs to test.
+  struct Context {
+    std::vector<int> bodies;
+    std::vector<std::pair<int, int>> self_pairs;
+    std::vector<std::pair<int, int>> cell_pairs;
+  };
+  std::vector<Context> contexts;
+
+  bool Allowed(const std::string& a, const std::string& b) const {
+    for (const auto& [pa, pb] : cell.allowed_collisions) {
+      if ((NameMatches(pa, a) && NameMatches(pb, b)) || (NameMatches(pa, b) && NameMatches(pb, a))) {
+        return true;
+      }
+    }
+    return false;
+  }
+
+  static bool Adjacent(const MovingBody& a, const MovingBody& b) {
+    if (a.link >= 0 && a.link <= 6 && b.link >= 0 && b.link <= 6) return std::abs(a.link - b.link) <= 1;
+    const auto adj_gripper = [](const MovingBody& g, const MovingBody& o) {
+      return g.link == 7 && (o.link == 6 || o.link == 7 || o.link == 8);
+    };
+    return adj_gripper(a, b) || adj_gripper(b, a);
+  }
+
+  const Eigen::Isometry3d& Local(const MovingBody& b, bool holding) const {
+    return holding ? b.local_closed : b.local;
+  }
+};
+
+CollisionModel::CollisionModel(const kinematics::RobotModel& robot, const CellModel& cell)
+    : CollisionModel(robot, cell, {}) {}
+
+CollisionModel::CollisionModel(const kinematics::RobotModel& robot, const CellModel& cell,
+                               const std::vector<LinkMesh>& link_meshes)
+    : impl_(std::make_unique<Impl>()) {
+  Impl& m = *impl_;
+  m.robot = robot;
+  m.cell = cell;
+  if (!std::isfinite(cell.safety_margin) || cell.safety_margin < 0) {
+    ThrowInvalidArgument("cell.safety_margin", "must be a finite value >= 0");
+  }
+  m.margin = cell.safety_margin;
+
+  // --- Arm links: capsules between points on consecutive joint axes, fixed in each link frame.
+  const auto frames0 = kinematics::LinkFrames(robot, kinematics::Joints::Zero());
+  const double d4 = robot.dh[3].d;
+  // Sideways offsets (along the parallel joint axes) of the upper arm and forearm tubes, in UR
+  // proportions: the upper arm sits outboard of the wrist line, the forearm close to the arm plane.
+  const double upper_off = 1.2 * d4, fore_off = 0.2 * d4;
+  const double scale = std::max(std::abs(robot.dh[1].a), 0.1);
+  std::array<double, 7> radius{};
+  for (int i = 0; i < 7; ++i) {
+    radius[i] = robot.link_radius[i] > 0 ? robot.link_radius[i] : (i < 3 ? 0.15 : 0.1) * scale;
+  }
+  const auto origin = [&](int i) -> Eigen::Vector3d { return frames0[i].translation(); };
+  const auto zaxis = [&](int i) -> Eigen::Vector3d { return frames0[i].linear().col(2); };
+  // World segment endpoints at q = 0 for links 1..6.
+  std::array<std::pair<Eigen::Vector3d, Eigen::Vector3d>, 7> seg;
+  seg[1] = {origin(1), origin(1) + upper_off * zaxis(1)};
+  seg[2] = {origin(1) + upper_off * zaxis(1), origin(2) + upper_off * zaxis(2)};
+  seg[3] = {origin(2) + fore_off * zaxis(2), origin(3) + fore_off * zaxis(3)};
+  seg[4] = {origin(3) + fore_off * zaxis(3), origin(4)};
+  seg[5] = {origin(4), origin(5)};
+  seg[6] = {origin(5), origin(6)};
+
+  std::vector<const LinkMesh*> mesh_for(7, nullptr);
+  for (const auto& lm : link_meshes) {
+    if (lm.link < 0 || lm.link > 6) {
+      ThrowInvalidArgument("robot.link_meshes", "link index must be 0..6");
+    }
+    mesh_for[lm.link] = &lm;
+  }
+  for (int i = 0; i < 7; ++i) {
+    MovingBody b;
+    b.name = kLinkNames[i];
+    b.frame = i;
+    b.link = i;
+    if (mesh_for[i]) {
+      Shape s;
+      s.kind = Shape::Kind::kMesh;
+      s.mesh = mesh_for[i]->mesh;
+      b.geometry = MakeGeometry(s, m.margin);
+      b.local = mesh_for[i]->offset;
+    } else if (i == 0) {
+      // The base: a cylinder from the mounting face up to the shoulder axis.
+      Shape s;
+      s.kind = Shape::Kind::kCylinder;
+      s.radius = radius[0];
+      s.length = std::max(robot.dh[0].d, 1e-3);
+      b.geometry = MakeGeometry(s, m.margin);
+      b.local.translation() = Eigen::Vector3d(0, 0, s.length / 2);
+    } else {
+      const Eigen::Isometry3d inv = frames0[i].inverse();
+      const Eigen::Vector3d p0 = inv * seg[i].first, p1 = inv * seg[i].second;
+      b.geometry = MakeCapsule(radius[i], (p1 - p0).norm(), m.margin);
+      b.local = SegmentPose(p0, p1);
+    }
+    b.local_closed = b.local;
+    m.moving.push_back(std::move(b));
+  }
+
+  // --- Gripper: a palm box on the flange and two fingers closing along the tool y axis.
+  const Gripper& g = cell.gripper;
+  if (g.length > 0) {
+    const double len = g.length;
+    Eigen::Vector3d finger = g.finger_size;
+    if (finger.x() <= 0) finger = {0.15 * len, len / 15, 0.4 * len};
+    finger.z() = std::min(finger.z(), len);
+    Eigen::Vector3d body = g.body_size;
+    if (body.x() <= 0) {
+      body = {0.4 * len, g.open_width + 2 * finger.y() + 0.01, std::max(len - finger.z(), 1e-3)};
+    }
+    body.z() = std::min(body.z(), len);
+    MovingBody palm;
+    palm.name = "gripper.body";
+    palm.frame = 6;
+    palm.link = 7;
+    Shape s;
+    s.kind = Shape::Kind::kBox;
+    s.box_size = body;
+    palm.geometry = MakeGeometry(s, m.margin);
+    palm.local.translation() = Eigen::Vector3d(0, 0, body.z() / 2);
+    palm.local_closed = palm.local;
+    m.moving.push_back(std::move(palm));
+    for (int side : {+1, -1}) {
+      MovingBody f;
+      f.name = side > 0 ? "gripper.finger_left" : "gripper.finger_right";
+      f.frame = 6;
+      f.link = 7;
+      s.box_size = finger;
+      f.geometry = MakeGeometry(s, m.margin);
+      // Fingertips end at the TCP; the jaw opening is the gap between the inner faces.
+      const double z = len - finger.z() / 2;
+      f.local.translation() = Eigen::Vector3d(0, side * (g.open_width + finger.y()) / 2, z);
+      f.local_closed.translation() = Eigen::Vector3d(0, side * (g.closed_width + finger.y()) / 2, z);
+      m.moving.push_back(std::move(f));
+    }
+  }
+
+  // --- Held pieces, one per workpiece type, at the TCP.
+  m.first_held = static_cast<int>(m.moving.size());
+  for (const auto& type : cell.workpiece_types) {
+    MovingBody h;
+    h.name = "held:" + type.name;
+    h.frame = 7;
+    h.link = 8;
+    h.geometry = MakeGeometry(type.shape, m.margin);
+    h.local = h.local_closed = type.grasp_offset;
+    m.moving.push_back(std::move(h));
+  }
+
+  // --- Obstacles.
+  for (const auto& o : cell.obstacles) {
+    StaticBody s;
+    s.name = o.name;
+    s.pose = o.pose;
+    s.geometry = MakeGeometry(o.shape, m.margin);
+    s.aabb = WorldAabb(s.geometry, o.pose);
+    m.statics.push_back(std::move(s));
+  }
+
+  // Every allowed-pair name must name something, so that a typo is not silently ignored.
+  for (size_t i = 0; i < cell.allowed_collisions.size(); ++i) {
+    for (int side = 0; side < 2; ++side) {
+      const std::string& name =
+          side == 0 ? cell.allowed_collisions[i].first : cell.allowed_collisions[i].second;
+      bool found = false;
+      for (const auto& b : m.moving) found = found || NameMatches(name, b.name);
+      for (const auto& b : m.statics) found = found || NameMatches(name, b.name);
+      found = found || name == "held" || name == "gripper";
+      if (!found) {
+        ThrowInvalidArgument(
+            "cell.allowed_collisions[" + std::to_string(i) + "]." + (side == 0 ? "a" : "b"),
+            "unknown body '" + name + "' (known: " + [&] {
+              std::string all;
+              for (const auto& n : BodyNames()) all += (all.empty() ? "" : ", ") + n;
+              return all;
+            }() + ", held, gripper)");
+      }
+    }
+  }
+
+  // --- Pair lists per context.
+  const int n_contexts = 1 + static_cast<int>(cell.workpiece_types.size());
+  m.contexts.resize(n_contexts);
+  for (int c = 0; c < n_contexts; ++c) {
+    Impl::Context& ctx = m.contexts[c];
+    for (int i = 0; i < m.first_held; ++i) ctx.bodies.push_back(i);
+    if (c > 0) ctx.bodies.push_back(m.first_held + c - 1);
+    for (size_t x = 0; x < ctx.bodies.size(); ++x) {
+      for (size_t y = x + 1; y < ctx.bodies.size(); ++y) {
+        const MovingBody& a = m.moving[ctx.bodies[x]];
+        const MovingBody& b = m.moving[ctx.bodies[y]];
+        if (Impl::Adjacent(a, b) || m.Allowed(a.name, b.name)) continue;
+        ctx.self_pairs.emplace_back(ctx.bodies[x], ctx.bodies[y]);
+      }
+      for (size_t s = 0; s < m.statics.size(); ++s) {
+        if (m.Allowed(m.moving[ctx.bodies[x]].name, m.statics[s].name)) continue;
+        ctx.cell_pairs.emplace_back(ctx.bodies[x], static_cast<int>(s));
+      }
+    }
+  }
+
+  // Pairs of links that collide in every sampled configuration touch by construction (their
+  // primitives overlap at a shared joint housing): treat them as adjacent, as MoveIt's setup
+  // assistant does. Fixed seed, so the model is deterministic.
+  {
+    std::mt19937_64 rng(12345);
+    constexpr int kSamples = 64;
+    std::vector<std::pair<int, int>>& pairs = m.contexts[0].self_pairs;
+    std::vector<int> hits(pairs.size(), 0);
+    for (int k = 0; k < kSamples; ++k) {
+      kinematics::Joints q;
+      for (int j = 0; j < kinematics::kDof; ++j) {
+        const double lo = std::max(robot.lower[j], -M_PI), hi = std::min(robot.upper[j], M_PI);
+        q[j] = lo < hi ? std::uniform_real_distribution<double>(lo, hi)(rng) : lo;
+      }
+      const auto frames = kinematics::LinkFrames(robot, q);
+      for (size_t p = 0; p < pairs.size(); ++p) {
+        const MovingBody& a = m.moving[pairs[p].first];
+        const MovingBody& b = m.moving[pairs[p].second];
+        if (NarrowPhase(a.geometry, frames[a.frame] * a.local, b.geometry,
+                        frames[b.frame] * b.local, m.margin)) {
+          ++hits[p];
+        }
+      }
+    }
+    std::set<std::pair<int, int>> always;
+    for (size_t p = 0; p < pairs.size(); ++p) {
+      if (hits[p] == kSamples && m.moving[pairs[p].first].link <= 7 &&
+          m.moving[pairs[p].second].link <= 7) {
+        always.insert(pairs[p]);
+      }
+    }
+    for (auto& ctx : m.contexts) {
+      std::erase_if(ctx.self_pairs, [&](const auto& p) { return always.count(p) > 0; });
+    }
+  }
+}
+
+CollisionModel::~CollisionModel() = default;
+
+CollisionResult CollisionModel::Check(const kinematics::Joints& q, const std::string& holding) const {
+  const Impl& m = *impl_;
+  int context = 0;
+  if (!holding.empty()) {
+    for (size_t k = 0; k < m.cell.workpiece_types.size(); ++k) {
+      if (m.cell.workpiece_types[k].name == holding) context = 1 + static_cast<int>(k);
+    }
+    if (context == 0) ThrowInvalidArgument("holding", "unknown workpiece type '" + holding + "'");
+  }
+  const bool closed = context > 0;
+  const Impl::Context& ctx = m.contexts[context];
+  const auto frames = kinematics::LinkFrames(m.robot, q);
+
+  // World poses and boxes of this context's moving bodies (indexed by body id; few bodies).
+  constexpr int kMaxBodies = 64;
+  thread_local std::vector<Eigen::Isometry3d> tf;
+  thread_local std::vector<Aabb> box;
+  if (tf.size() < m.moving.size()) {
+    tf.resize(std::max<size_t>(m.moving.size(), kMaxBodies));
+    box.resize(tf.size());
+  }
+  for (int i : ctx.bodies) {
+    const MovingBody& b = m.moving[i];
+    tf[i] = frames[b.frame] * m.Local(b, closed);
+    box[i] = WorldAabb(b.geometry, tf[i]);
+  }
+
+  CollisionResult out;
+  for (const auto& [i, j] : ctx.self_pairs) {
+    if (!Overlap(box[i], box[j], m.margin)) continue;
+    if (NarrowPhase(m.moving[i].geometry, tf[i], m.moving[j].geometry, tf[j], m.margin)) {
+      out.in_collision = true;
+      out.self_collision = true;
+      out.body_a = m.moving[i].name;
+      out.body_b = m.moving[j].name;
+      return out;
+    }
+  }
+  for (const auto& [i, s] : ctx.cell_pairs) {
+    const StaticBody& o = m.statics[s];
+    if (!Overlap(box[i], o.aabb, m.margin)) continue;
+    if (NarrowPhase(m.moving[i].geometry, tf[i], o.geometry, o.pose, m.margin)) {
+      out.in_collision = true;
+      out.body_a = m.moving[i].name;
+      out.body_b = o.name;
+      return out;
+    }
+  }
+  return out;
+}
+
+const kinematics::RobotModel& CollisionModel::robot() const { return impl_->robot; }
+const CellModel& CollisionModel::cell() const { return impl_->cell; }
+
+std::vector<std::string> CollisionModel::BodyNames() const {
+  std::vector<std::string> names;
+  for (const auto& b : impl_->moving) names.push_back(b.name);
+  for (const auto& b : impl_->statics) names.push_back(b.name);
+  return names;
+}
+
+std::vector<std::pair<std::string, std::string>> CollisionModel::CheckedSelfPairs(
+    const std::string& holding) const {
+  const Impl& m = *impl_;
+  int context = 0;
+  for (size_t k = 0; k < m.cell.workpiece_types.size(); ++k) {
+    if (m.cell.workpiece_types[k].name == holding) context = 1 + static_cast<int>(k);
+  }
+  std::vector<std::pair<std::string, std::string>> out;
+  for (const auto& [i, j] : m.contexts[context].self_pairs) {
+    out.emplace_back(m.moving[i].name, m.moving[j].name);
+  }
+  return out;
+}
+
+}  // namespace cellplan::collision
