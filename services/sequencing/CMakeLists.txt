@@ -11,6 +11,13 @@ add_library(cellplan_sequencing STATIC
   lib/gtsp_solver.cc
   lib/sequencing_problem.cc
   lib/sequencing_solver.cc
+  lib/gtsp_file.cc
+  lib/instance_json.cc
+  lib/sequencing_service.cc
 )
 target_include_directories(cellplan_sequencing PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(cellplan_sequencing PUBLIC cellplan_status cellplan_motion)
+target_link_libraries(cellplan_sequencing
+  PUBLIC cellplan_status cellplan_motion proto nlohmann_json::nlohmann_json)
+
+add_executable(cellplan-seq main.cc)
+target_link_libraries(cellplan-seq PRIVATE cellplan_sequencing cellplan_rpc)
