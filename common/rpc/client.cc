@@ -57,6 +57,7 @@ struct Replica {
   std::string endpoint;
   int in_flight = 0;
   bool connected = false;
+  bool ever_connected = false;  // a replica still connecting is not held against
   bool retired = false;  // gone from DNS; not chosen any more
   Clock::time_point down_until{};  // failed a probe; chosen only when nothing better exists
 
@@ -192,7 +193,7 @@ Status Client::Impl::Attempt(const std::string& method, const std::string& paylo
     const Replica& r = *replicas[i];
     if (r.retired) continue;
     const bool was_tried = std::find(tried->begin(), tried->end(), i) != tried->end();
-    const bool healthy = r.connected && now >= r.down_until;
+    const bool healthy = (r.connected || !r.ever_connected) && now >= r.down_until;
     std::tuple<int, int, int, size_t> key{was_tried ? 1 : 0, healthy ? 0 : 1, r.in_flight, k};
     if (best == n || key < best_key) {
       best = i;
@@ -327,6 +328,7 @@ void Client::Impl::OnMonitorEvent(Replica& r) {
     if (event == ZMQ_EVENT_HANDSHAKE_SUCCEEDED) {
       std::lock_guard lk(mu);
       r.connected = true;
+      r.ever_connected = true;
       r.down_until = {};
       r.last_heard = Clock::now();
       spdlog::debug("rpc client: connected to {}", r.endpoint);
@@ -388,6 +390,7 @@ void Client::Impl::Housekeeping(Clock::time_point now) {
     // Requests that found no connection within unavailable_after.
     while (!r.unsent.empty() && now - r.unsent.front().queued >= opt.unavailable_after) {
       std::lock_guard lk(mu);
+      r.down_until = now + opt.unavailable_after;
       CompleteLocked(r.unsent.front().id,
                      {StatusCode::kUnavailable,
                       "no connection to " + r.endpoint + " within " +
