@@ -15,9 +15,9 @@ constexpr double kClampSlack = 1e-9;
 constexpr double kWristSingular = 1e-10;
 
 double WrapPi(double x) {
-  // To (-pi, pi].
-  x = std::remainder(x, 2 * M_PI);
-  if (x <= -M_PI) x += 2 * M_PI;
+  // To (-pi, pi]; the inputs are sums of a few atan2 results, so a couple of steps suffice.
+  while (x > M_PI) x -= 2 * M_PI;
+  while (x <= -M_PI) x += 2 * M_PI;
   return x;
 }
 
@@ -25,13 +25,6 @@ bool SafeClamp(double* x) {
   if (*x > 1 + kClampSlack || *x < -1 - kClampSlack || !std::isfinite(*x)) return false;
   *x = std::clamp(*x, -1.0, 1.0);
   return true;
-}
-
-// Inverse of the DH transform of a row at DH angle theta (offset already applied).
-Eigen::Isometry3d DhInverse(const DhRow& row, double theta) {
-  DhRow r = row;
-  r.theta_offset = 0;
-  return DhTransform(r, theta).inverse(Eigen::Isometry);
 }
 
 const char* ReasonName(IkRejectReason r) {
@@ -50,23 +43,23 @@ const char* IkRejectReasonName(IkRejectReason reason) { return ReasonName(reason
 int ClosedFormIk(const RobotModel& robot, const Eigen::Isometry3d& flange_in_base,
                  std::array<Joints, 8>* solutions, std::array<int, 8>* branches) {
   // Hawkins (2013), "Analytic Inverse Kinematics for the Universal Robots UR-5/UR-10 Arms", in DH
-  // angles theta_i = q_i + theta_offset_i. Branch = 4 * shoulder + 2 * wrist + elbow.
+  // angles theta_i = q_i + theta_offset_i, with the products of DH matrices written out for the
+  // fixed UR alphas (no matrix products, one sqrt/atan2 set per branch). Branch = 4 * shoulder +
+  // 2 * wrist + elbow.
   const auto& dh = robot.dh;
   const Eigen::Matrix3d& r06 = flange_in_base.linear();
+  const Eigen::Vector3d x6 = r06.col(0), y6 = r06.col(1), z6 = r06.col(2);
   const Eigen::Vector3d p06 = flange_in_base.translation();
   // d2 and d3 run along the parallel axes, so they add to the wrist offset d4.
-  const double d4 = dh[1].d + dh[2].d + dh[3].d;
-  const double d6 = dh[5].d;
+  const double d1 = dh[0].d, d4 = dh[1].d + dh[2].d + dh[3].d, d5 = dh[4].d, d6 = dh[5].d;
   const double a2 = dh[1].a, a3 = dh[2].a;
 
   // Wrist centre (origin of frame 5).
-  const Eigen::Vector3d p05 = p06 - d6 * r06.col(2);
+  const Eigen::Vector3d p05 = p06 - d6 * z6;
   const double rxy = std::hypot(p05.x(), p05.y());
-  if (!(rxy > std::abs(d4)) || rxy == 0) return 0;  // inside the cylinder around the base axis
-  double c1arg = d4 / rxy;
-  if (!SafeClamp(&c1arg)) return 0;
+  if (!(rxy > std::abs(d4))) return 0;  // inside the cylinder around the base axis (or NaN)
   const double phi = std::atan2(p05.y(), p05.x());
-  const double psi = std::acos(c1arg);
+  const double psi = std::acos(d4 / rxy);
 
   int n = 0;
   for (int i1 = 0; i1 < 2; ++i1) {
@@ -77,27 +70,39 @@ int ClosedFormIk(const RobotModel& robot, const Eigen::Isometry3d& flange_in_bas
     const double wy = s1 * r06(0, 1) - c1 * r06(1, 1);
     const double wz = s1 * r06(0, 2) - c1 * r06(1, 2);
     const double s5abs = std::hypot(wx, wy);
-    const Eigen::Isometry3d t10 = DhInverse(dh[0], th1);
+    const bool singular = s5abs < kWristSingular;
     for (int i5 = 0; i5 < 2; ++i5) {
       const double sgn = (i5 == 0) ? 1.0 : -1.0;
       const double th5 = std::atan2(sgn * s5abs, wz);
-      double th6;
-      if (s5abs < kWristSingular) {
+      const double s5 = sgn * s5abs, c5 = wz;
+      double th6, s6, c6;
+      if (singular) {
         th6 = dh[5].theta_offset;  // q6 = 0 by convention
+        s6 = std::sin(th6);
+        c6 = std::cos(th6);
       } else {
-        th6 = std::atan2(-sgn * wy, sgn * wx);
+        s6 = -sgn * wy / s5abs;
+        c6 = sgn * wx / s5abs;
+        th6 = std::atan2(s6, c6);
       }
-      const Eigen::Isometry3d t14 =
-          t10 * flange_in_base * DhInverse(dh[5], th6) * DhInverse(dh[4], th5);
-      const double x = t14(0, 3), y = t14(1, 3);
+      // Frame 4 in the base: z4 = -(s6 x6 + c6 y6), x4 = c5 (c6 x6 - s6 y6) - s5 z6,
+      // origin p04 = p05 - d5 z4.
+      const Eigen::Vector3d y5 = s6 * x6 + c6 * y6;
+      const Eigen::Vector3d x4 = c5 * (c6 * x6 - s6 * y6) - s5 * z6;
+      const Eigen::Vector3d p04 = p05 + d5 * y5;
+      // In frame 1 (A1^-1 = Rx(-pi/2) Tz(-d1) Rz(-th1)): the planar 2R problem in x, y.
+      const double x = c1 * p04.x() + s1 * p04.y();
+      const double y = p04.z() - d1;
+      const double th234 = std::atan2(x4.z(), c1 * x4.x() + s1 * x4.y());
       double c3 = (x * x + y * y - a2 * a2 - a3 * a3) / (2 * a2 * a3);
       if (!SafeClamp(&c3)) continue;  // the elbow cannot reach
       const double th3abs = std::acos(c3);
-      const double th234 = std::atan2(t14(1, 0), t14(0, 0));
+      const double s3abs = std::sqrt(std::max(0.0, 1 - c3 * c3));
+      const double base_angle = std::atan2(y, x);
       for (int i3 = 0; i3 < 2; ++i3) {
         const double th3 = (i3 == 0) ? th3abs : -th3abs;
-        const double th2 =
-            std::atan2(y, x) - std::atan2(a3 * std::sin(th3), a2 + a3 * std::cos(th3));
+        const double s3 = (i3 == 0) ? s3abs : -s3abs;
+        const double th2 = base_angle - std::atan2(a3 * s3, a2 + a3 * c3);
         const double th4 = th234 - th2 - th3;
         Joints& q = (*solutions)[n];
         const double th[kDof] = {th1, th2, th3, th4, th5, th6};
@@ -148,6 +153,7 @@ IkResult SolveIk(const RobotModel& robot, const Eigen::Isometry3d& tcp_pose,
     result.rejected.push_back(std::move(rej));
   }
 
+  result.solutions.reserve(static_cast<size_t>(n) * 32);
   for (int i = 0; i < n; ++i) {
     const Joints& q = raw[i];
     const PoseError err = ComparePoses(FlangeInBase(robot, q), flange);

@@ -50,6 +50,7 @@ IkResult SolveIk(const RobotModel& robot, const Eigen::Isometry3d& tcp_pose,
 
 // The raw closed form on a flange pose in the robot base frame: writes up to 8 solutions, wrapped to
 // (-pi, pi], and returns how many. No limit or FK checks; for benchmarks and SolveIk.
+// `robot.dh` must have the UR geometry (CheckUrGeometry; presets and RobotFromProto ensure it).
 int ClosedFormIk(const RobotModel& robot, const Eigen::Isometry3d& flange_in_base,
                  std::array<Joints, 8>* solutions, std::array<int, 8>* branches);
 

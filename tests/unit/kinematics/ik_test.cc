@@ -77,10 +77,19 @@ TEST_P(RoundTrip, TenThousandRandomConfigs) {
     const IkResult r = SolveIk(robot, pose);
     ASSERT_FALSE(r.solutions.empty()) << "trial " << trial;
     bool found = false;
+    // FK of each branch's first solution; its 2pi variants must equal it modulo 2pi (same FK).
+    const Joints* representative = nullptr;
+    int last_branch = -1;
     for (const IkSolution& s : r.solutions) {
-      const PoseError e = ComparePoses(ForwardKinematics(robot, s.q), pose);
-      ASSERT_LE(e.position, 1e-6) << "trial " << trial << " branch " << s.branch;
-      ASSERT_LE(e.rotation, 1e-6) << "trial " << trial << " branch " << s.branch;
+      if (s.branch != last_branch) {
+        const PoseError e = ComparePoses(ForwardKinematics(robot, s.q), pose);
+        ASSERT_LE(e.position, 1e-6) << "trial " << trial << " branch " << s.branch;
+        ASSERT_LE(e.rotation, 1e-6) << "trial " << trial << " branch " << s.branch;
+        representative = &s.q;
+        last_branch = s.branch;
+      } else {
+        ASSERT_LT(AngleDistance(s.q, *representative), 1e-9);
+      }
       ASSERT_TRUE(((s.q - robot.lower).array() >= 0).all());
       ASSERT_TRUE(((robot.upper - s.q).array() >= 0).all());
       if (AngleDistance(s.q, q) < 1e-6) found = true;
