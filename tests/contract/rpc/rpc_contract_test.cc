@@ -1,0 +1,323 @@
+// Contract test: cellplan-echo-server (built on common/rpc) started as a real process.
+#include <fcntl.h>
+#include <gtest/gtest.h>
+#include <netinet/in.h>
+#include <signal.h>
+#include <sys/prctl.h>
+#include <sys/socket.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <chrono>
+#include <fstream>
+#include <optional>
+#include <sstream>
+#include <thread>
+#include <zmq.hpp>
+#include <zmq_addon.hpp>
+
+#include "cellplan/v1/health.pb.h"
+#include "cellplan/v1/rpc.pb.h"
+#include "common/rpc/client.h"
+#include "echo.pb.h"
+
+namespace cellplan::rpc {
+namespace {
+
+using cellplan::test::EchoRequest;
+using cellplan::test::EchoResponse;
+using std::chrono::milliseconds;
+using Clock = std::chrono::steady_clock;
+
+constexpr char kService[] = "cellplan.test.EchoService";
+constexpr char kHealth[] = "cellplan.test.EchoService/Health";
+constexpr char kEcho[] = "cellplan.test.EchoService/Echo";
+constexpr char kEchoStream[] = "cellplan.test.EchoService/EchoStream";
+
+int FreePort() {
+  int fd = socket(AF_INET, SOCK_STREAM, 0);
+  sockaddr_in addr{};
+  addr.sin_family = AF_INET;
+  addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  addr.sin_port = 0;
+  if (bind(fd, reinterpret_cast<sockaddr*>(&addr), sizeof addr) != 0) {
+    close(fd);
+    return -1;
+  }
+  socklen_t len = sizeof addr;
+  getsockname(fd, reinterpret_cast<sockaddr*>(&addr), &len);
+  close(fd);
+  return ntohs(addr.sin_port);
+}
+
+EchoRequest Echo(const std::string& text, uint32_t sleep_ms = 0) {
+  EchoRequest r;
+  r.set_text(text);
+  r.set_sleep_ms(sleep_ms);
+  return r;
+}
+
+class EchoServerProcess : public ::testing::Test {
+ protected:
+  void TearDown() override { Kill(); }
+
+  // Starts the server; `env` entries are NAME=VALUE added to the child's environment.
+  void Start(std::vector<std::string> args, const std::vector<std::string>& env = {}) {
+    log_path_ = ::testing::TempDir() + "echo-server-" + std::to_string(getpid()) + "-" +
+                std::to_string(counter_++) + ".log";
+    const std::string bin = std::string(CELLPLAN_BIN_DIR) + "/cellplan-echo-server";
+    args.insert(args.begin(), bin);
+    pid_ = fork();
+    ASSERT_GE(pid_, 0);
+    if (pid_ == 0) {
+      prctl(PR_SET_PDEATHSIG, SIGKILL);  // never outlive the test, even if it crashes
+      int fd = open(log_path_.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+      if (fd >= 0) dup2(fd, STDERR_FILENO);
+      for (const auto& e : env) putenv(const_cast<char*>(e.c_str()));
+      std::vector<char*> argv;
+      for (auto& a : args) argv.push_back(a.data());
+      argv.push_back(nullptr);
+      execv(bin.c_str(), argv.data());
+      _exit(127);
+    }
+  }
+
+  void StartOnFreePort(std::vector<std::string> extra = {}) {
+    const int port = FreePort();
+    ASSERT_GT(port, 0);
+    endpoint_ = "tcp://127.0.0.1:" + std::to_string(port);
+    extra.insert(extra.begin(), {"--endpoint", endpoint_});
+    Start(extra);
+    WaitHealthy(endpoint_);
+  }
+
+  void WaitHealthy(const std::string& endpoint) {
+    ClientOptions o;
+    o.endpoints = {endpoint};
+    o.unavailable_after = milliseconds(200);
+    Client client(o);
+    const auto give_up = Clock::now() + std::chrono::seconds(10);
+    Status s;
+    while (Clock::now() < give_up) {
+      cellplan::v1::HealthResponse h;
+      s = client.Call(kHealth, cellplan::v1::HealthRequest(), &h, {milliseconds(500), true});
+      if (s.ok()) return;
+      if (Exited()) break;
+      std::this_thread::sleep_for(milliseconds(50));
+    }
+    FAIL() << "echo server never became healthy on " << endpoint << ": " << s.ToString()
+           << "\nlog:\n" << Log();
+  }
+
+  // Waits up to `timeout` for the child to exit; its exit status, or nullopt if still running.
+  std::optional<int> WaitExit(milliseconds timeout) {
+    const auto give_up = Clock::now() + timeout;
+    while (Clock::now() < give_up) {
+      int status = 0;
+      pid_t r = waitpid(pid_, &status, WNOHANG);
+      if (r == pid_) {
+        pid_ = -1;
+        return status;
+      }
+      std::this_thread::sleep_for(milliseconds(10));
+    }
+    return std::nullopt;
+  }
+
+  bool Exited() {
+    int status;
+    if (pid_ > 0 && waitpid(pid_, &status, WNOHANG) == pid_) {
+      pid_ = -1;
+      return true;
+    }
+    return pid_ <= 0;
+  }
+
+  void Kill() {
+    if (pid_ > 0) {
+      kill(pid_, SIGKILL);
+      waitpid(pid_, nullptr, 0);
+      pid_ = -1;
+    }
+  }
+
+  std::string Log() const {
+    std::ifstream in(log_path_);
+    std::stringstream ss;
+    ss << in.rdbuf();
+    return ss.str();
+  }
+
+  std::unique_ptr<Client> MakeClient() {
+    ClientOptions o;
+    o.endpoints = {endpoint_};
+    return std::make_unique<Client>(o);
+  }
+
+  pid_t pid_ = -1;
+  std::string endpoint_;
+  std::string log_path_;
+  static inline int counter_ = 0;
+};
+
+TEST_F(EchoServerProcess, HealthReportsServing) {
+  StartOnFreePort({"--workers", "3"});
+  auto client = MakeClient();
+  cellplan::v1::HealthResponse h;
+  ASSERT_TRUE(client->Call(kHealth, cellplan::v1::HealthRequest(), &h, {milliseconds(2000)}).ok());
+  EXPECT_EQ(h.status(), cellplan::v1::HealthResponse::SERVING);
+  EXPECT_EQ(h.service(), kService);
+  EXPECT_EQ(h.workers(), 3u);
+  EXPECT_FALSE(h.version().empty());
+  // The one start-up info line names the bound endpoint.
+  EXPECT_NE(Log().find("serving on " + endpoint_), std::string::npos) << Log();
+}
+
+TEST_F(EchoServerProcess, EchoAndStream) {
+  StartOnFreePort();
+  auto client = MakeClient();
+  EchoResponse out;
+  ASSERT_TRUE(client->Call(kEcho, Echo("hi"), &out, {milliseconds(2000)}).ok());
+  EXPECT_EQ(out.text(), "hi");
+  EchoRequest req = Echo("s");
+  req.set_repeat(10);
+  std::vector<uint32_t> seq;
+  Status s = client->CallStream<EchoResponse>(
+      kEchoStream, req, [&](const EchoResponse& r) { seq.push_back(r.sequence()); },
+      {milliseconds(2000)});
+  ASSERT_TRUE(s.ok()) << s.ToString();
+  ASSERT_EQ(seq.size(), 10u);
+  for (uint32_t i = 0; i < 10; ++i) EXPECT_EQ(seq[i], i);
+}
+
+TEST_F(EchoServerProcess, BadFrameGetsInvalidArgument) {
+  StartOnFreePort();
+  zmq::context_t ctx{1};
+  zmq::socket_t raw(ctx, zmq::socket_type::dealer);
+  raw.set(zmq::sockopt::linger, 0);
+  raw.set(zmq::sockopt::rcvtimeo, 3000);
+  raw.connect(endpoint_);
+  std::array<zmq::const_buffer, 2> parts = {zmq::const_buffer(), zmq::str_buffer("\xff\xfe garbage")};
+  ASSERT_TRUE(zmq::send_multipart(raw, parts));
+  std::vector<zmq::message_t> msgs;
+  ASSERT_TRUE(zmq::recv_multipart(raw, std::back_inserter(msgs)));
+  ASSERT_EQ(msgs.size(), 2u);
+  cellplan::v1::ReplyEnvelope reply;
+  ASSERT_TRUE(reply.ParseFromString(msgs[1].to_string()));
+  EXPECT_EQ(reply.code(), cellplan::v1::INVALID_ARGUMENT);
+  // Still alive and serving.
+  auto client = MakeClient();
+  EchoResponse out;
+  EXPECT_TRUE(client->Call(kEcho, Echo("after"), &out, {milliseconds(2000)}).ok());
+  EXPECT_FALSE(Exited());
+}
+
+TEST_F(EchoServerProcess, UnknownMethodIsUnimplemented) {
+  StartOnFreePort();
+  auto client = MakeClient();
+  EchoResponse out;
+  Status s = client->Call("cellplan.test.EchoService/Nope", Echo("x"), &out, {milliseconds(2000)});
+  EXPECT_EQ(s.code, StatusCode::kUnimplemented);
+}
+
+TEST_F(EchoServerProcess, DeadlineExpires) {
+  StartOnFreePort({"--workers", "1"});
+  auto client = MakeClient();
+  EchoResponse out;
+  const auto t0 = Clock::now();
+  Status s = client->Call(kEcho, Echo("slow", 1000), &out, {milliseconds(200)});
+  EXPECT_EQ(s.code, StatusCode::kDeadlineExceeded);
+  const double waited_ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+  EXPECT_LT(waited_ms, 800);
+  // A request queued behind the slow one with a short deadline is refused by the server itself,
+  // without running; the client sees DEADLINE_EXCEEDED either way.
+  s = client->Call(kEcho, Echo("queued"), &out, {milliseconds(100)});
+  EXPECT_EQ(s.code, StatusCode::kDeadlineExceeded);
+  ASSERT_TRUE(client->Call(kEcho, Echo("later"), &out, {milliseconds(3000)}).ok());
+  EXPECT_EQ(out.text(), "later");
+}
+
+TEST_F(EchoServerProcess, TwoHundredConcurrentRequestsFromEightThreads) {
+  StartOnFreePort({"--workers", "4"});
+  auto client = MakeClient();
+  std::atomic<int> correct{0};
+  std::vector<std::thread> threads;
+  for (int t = 0; t < 8; ++t) {
+    threads.emplace_back([&, t] {
+      for (int i = 0; i < 25; ++i) {
+        const std::string text = "thread" + std::to_string(t) + "/req" + std::to_string(i);
+        EchoResponse out;
+        Status s = client->Call(kEcho, Echo(text, 2), &out, {milliseconds(10000)});
+        if (s.ok() && out.text() == text) ++correct;
+      }
+    });
+  }
+  for (auto& th : threads) th.join();
+  EXPECT_EQ(correct.load(), 200);
+}
+
+TEST_F(EchoServerProcess, SigtermDrainsInFlightAndExitsZero) {
+  StartOnFreePort();
+  auto client = MakeClient();
+  Status s;
+  EchoResponse out;
+  std::thread caller([&] { s = client->Call(kEcho, Echo("drained", 400), &out, {milliseconds(5000)}); });
+  std::this_thread::sleep_for(milliseconds(150));
+  ASSERT_EQ(kill(pid_, SIGTERM), 0);
+  caller.join();
+  EXPECT_TRUE(s.ok()) << s.ToString();
+  EXPECT_EQ(out.text(), "drained");
+  auto status = WaitExit(milliseconds(5000));
+  ASSERT_TRUE(status.has_value()) << "server did not exit after SIGTERM\n" << Log();
+  EXPECT_TRUE(WIFEXITED(*status)) << Log();
+  EXPECT_EQ(WEXITSTATUS(*status), 0) << Log();
+}
+
+TEST_F(EchoServerProcess, SigintExitsZero) {
+  StartOnFreePort();
+  ASSERT_EQ(kill(pid_, SIGINT), 0);
+  auto status = WaitExit(milliseconds(5000));
+  ASSERT_TRUE(status.has_value());
+  EXPECT_TRUE(WIFEXITED(*status));
+  EXPECT_EQ(WEXITSTATUS(*status), 0);
+}
+
+TEST_F(EchoServerProcess, EndpointFromEnvironmentAndFlagWins) {
+  const int env_port = FreePort();
+  endpoint_ = "tcp://127.0.0.1:" + std::to_string(env_port);
+  Start({}, {"CELLPLAN_ECHO_ENDPOINT=" + endpoint_, "CELLPLAN_ECHO_WORKERS=2"});
+  WaitHealthy(endpoint_);
+  auto client = MakeClient();
+  cellplan::v1::HealthResponse h;
+  ASSERT_TRUE(client->Call(kHealth, cellplan::v1::HealthRequest(), &h, {milliseconds(2000)}).ok());
+  EXPECT_EQ(h.workers(), 2u);
+  Kill();
+
+  const int flag_port = FreePort();
+  endpoint_ = "tcp://127.0.0.1:" + std::to_string(flag_port);
+  Start({"--endpoint", endpoint_, "--workers", "5"},
+        {"CELLPLAN_ECHO_ENDPOINT=tcp://127.0.0.1:" + std::to_string(env_port), "CELLPLAN_ECHO_WORKERS=2"});
+  WaitHealthy(endpoint_);
+  auto flag_client = MakeClient();
+  ASSERT_TRUE(flag_client->Call(kHealth, cellplan::v1::HealthRequest(), &h, {milliseconds(2000)}).ok());
+  EXPECT_EQ(h.workers(), 5u);
+}
+
+TEST_F(EchoServerProcess, BadFlagAndBindFailureExitNonZero) {
+  Start({"--workers", "many"});
+  auto status = WaitExit(milliseconds(5000));
+  ASSERT_TRUE(status.has_value());
+  EXPECT_TRUE(WIFEXITED(*status));
+  EXPECT_NE(WEXITSTATUS(*status), 0);
+
+  Start({"--endpoint", "tcp://256.1.1.1:1"});
+  status = WaitExit(milliseconds(5000));
+  ASSERT_TRUE(status.has_value());
+  EXPECT_TRUE(WIFEXITED(*status));
+  EXPECT_NE(WEXITSTATUS(*status), 0);
+  EXPECT_NE(Log().find("cannot bind"), std::string::npos) << Log();
+}
+
+}  // namespace
+}  // namespace cellplan::rpc
