@@ -1,0 +1,9 @@
+# The logic of cellplan-ik, testable without sockets.
+add_library(cellplan_ik_lib STATIC
+  lib/model_cache.cc
+  lib/solve_workpieces.cc
+)
+target_include_directories(cellplan_ik_lib PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(cellplan_ik_lib
+  PUBLIC proto cellplan_kinematics cellplan_collision cellplan_status
+  PRIVATE cellplan_config Threads::Threads)

@@ -1,0 +1,41 @@
+#pragma once
+// SolveWorkpieces: every grasp and put-down pose of every workpiece turned into the joint
+// configurations the arm can take in the cell, and why the others were dropped.
+//
+// Per workpiece, per pose, per symmetry step k (the pose turned by k * 2pi / symmetry about its own
+// z axis): closed-form IK (all branches, every 2pi variant inside the limits, FK-checked), then
+// the collision filter. Grasp configurations are checked with the gripper open and nothing held
+// (the workpiece being grasped is not an obstacle); put-down configurations holding the
+// workpiece's type. The 2pi variants of a branch share one geometry, so a branch is checked once
+// and a colliding branch gives ONE rejection (its first variant as config).
+#include <memory>
+
+#include "cellplan/v1/ik.pb.h"
+#include "services/ik/lib/model_cache.h"
+
+namespace cellplan::ik {
+
+struct SolverOptions {
+  size_t cache_capacity = 4;  // distinct (robot, cell) pairs kept
+  // Threads per request, working over workpieces. 1 = on the calling thread only.
+  int threads = 1;
+};
+
+class WorkpieceSolver {
+ public:
+  explicit WorkpieceSolver(SolverOptions options = {});
+
+  // Throws StatusError(INVALID_ARGUMENT) naming the field for bad input: "robot.dh",
+  // "cell.obstacles[2]...", "workpieces[3].grasp_poses[0]", "workpieces[1].id" (empty or
+  // duplicate), "workpieces[0].type" (unknown), "options.position_tolerance". A workpiece without
+  // a valid grasp or put-down is reported (feasible = false, reason), not an error.
+  cellplan::v1::SolveWorkpiecesResponse Solve(const cellplan::v1::SolveWorkpiecesRequest& request);
+
+  const ModelCache& cache() const { return cache_; }
+
+ private:
+  SolverOptions options_;
+  ModelCache cache_;
+};
+
+}  // namespace cellplan::ik
