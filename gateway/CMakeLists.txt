@@ -8,3 +8,18 @@ target_include_directories(cellplan_client PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(cellplan_client
   PUBLIC proto cellplan_status Eigen3::Eigen
   PRIVATE yaml-cpp nlohmann_json::nlohmann_json)
+
+# The gateway's orchestration (fan-out, sequencing, re-ordering, re-sequencing): no sockets.
+add_library(cellplan_gateway STATIC plan_orchestrator.cc)
+target_include_directories(cellplan_gateway PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(cellplan_gateway
+  PUBLIC proto cellplan_status Eigen3::Eigen
+  PRIVATE cellplan_kinematics cellplan_motion Threads::Threads)
+
+# The same over cellplan::rpc clients, and the executable.
+add_library(cellplan_gateway_rpc STATIC rpc_backends.cc)
+target_include_directories(cellplan_gateway_rpc PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(cellplan_gateway_rpc PUBLIC cellplan_gateway cellplan_rpc)
+
+add_executable(cellplan-gateway main.cc)
+target_link_libraries(cellplan-gateway PRIVATE cellplan_gateway_rpc cellplan_rpc CLI11::CLI11)

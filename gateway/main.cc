@@ -1,0 +1,52 @@
+// cellplan-gateway: the public endpoint. Plan(cell, task) streams the whole job, calling the IK,
+// sequencing and path services (each possibly several replicas).
+#include <CLI/CLI.hpp>
+#include <cstdlib>
+#include <memory>
+
+#include "common/rpc/service_main.h"
+#include "gateway/plan_orchestrator.h"
+#include "gateway/rpc_backends.h"
+
+int main(int argc, char** argv) {
+  using namespace cellplan;
+  // Each Plan holds a server worker for its whole stream while its calls run on their own
+  // threads, so the gateway needs more workers than cores to serve concurrent plans. Flags and
+  // an explicit CELLPLAN_GATEWAY_WORKERS still win.
+  setenv("CELLPLAN_GATEWAY_WORKERS", "32", /*overwrite=*/0);
+
+  gateway::RpcBackendEndpoints endpoints{{"tcp://127.0.0.1:5601"}, {"tcp://127.0.0.1:5602"},
+                                         {"tcp://127.0.0.1:5603"}};
+  gateway::OrchestratorOptions options;
+  std::unique_ptr<gateway::RpcBackends> backends;
+
+  rpc::ServiceDescription description{"cellplan-gateway", "cellplan.v1.Gateway",
+                                      "tcp://127.0.0.1:5600", "CELLPLAN_GATEWAY"};
+  auto add_flags = [&](CLI::App& app) {
+    app.add_option("--ik", endpoints.ik,
+                   "IK service replicas (comma-separated endpoints or host names resolving to "
+                   "several addresses)")
+        ->envname("CELLPLAN_GATEWAY_IK_ENDPOINTS")->delimiter(',');
+    app.add_option("--seq", endpoints.seq, "sequencing service endpoints")
+        ->envname("CELLPLAN_GATEWAY_SEQ_ENDPOINTS")->delimiter(',');
+    app.add_option("--path", endpoints.path, "path service replicas")
+        ->envname("CELLPLAN_GATEWAY_PATH_ENDPOINTS")->delimiter(',');
+    app.add_option("--ik-batch", options.ik_batch, "workpieces per IK call")
+        ->envname("CELLPLAN_GATEWAY_IK_BATCH")->check(CLI::Range(1, 1000));
+    app.add_option("--parallel-calls", options.max_parallel_calls,
+                   "service calls in flight per plan")
+        ->envname("CELLPLAN_GATEWAY_PARALLEL_CALLS")->check(CLI::Range(1, 512));
+    app.add_option("--sequencing-budget-ms", options.default_sequencing_budget_ms,
+                   "sequencer time budget when the request gives none")
+        ->envname("CELLPLAN_GATEWAY_SEQUENCING_BUDGET_MS")->check(CLI::Range(1.0, 60000.0));
+  };
+  auto register_methods = [&](rpc::Server& server) {
+    backends = std::make_unique<gateway::RpcBackends>(endpoints);
+    server.AddStreaming<v1::PlanRequest>(
+        "cellplan.v1.Gateway/Plan", [&](rpc::CallContext& ctx, const v1::PlanRequest& request) {
+          return gateway::RunPlan(request, ctx.deadline(), *backends,
+                                  [&](const v1::PlanEvent& e) { ctx.Write(e); }, options);
+        });
+  };
+  return rpc::RunService(argc, argv, description, add_flags, register_methods);
+}

@@ -1,0 +1,684 @@
+#include "gateway/plan_orchestrator.h"
+
+#include <algorithm>
+#include <cmath>
+#include <condition_variable>
+#include <deque>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <set>
+#include <thread>
+#include <vector>
+
+#include "common/kinematics/robot_proto.h"
+#include "common/motion/motion_time.h"
+#include "gateway/pose_math.h"
+
+namespace cellplan::gateway {
+namespace {
+
+namespace pb = cellplan::v1;
+
+double MsBetween(Clock::time_point a, Clock::time_point b) {
+  return std::chrono::duration<double, std::milli>(b - a).count();
+}
+
+// A small per-plan thread pool: threads are started on demand up to `max_threads`; jobs still
+// queued when the pool is destroyed are dropped (their results are no longer wanted), running
+// ones are joined (each is bounded by the plan's deadline).
+class Pool {
+ public:
+  explicit Pool(int max_threads) : max_threads_(std::max(1, max_threads)) {}
+  ~Pool() {
+    {
+      std::lock_guard<std::mutex> lock(mu_);
+      stop_ = true;
+      jobs_.clear();
+    }
+    cv_.notify_all();
+    for (auto& t : threads_) t.join();
+  }
+  void Submit(std::function<void()> job) {
+    std::lock_guard<std::mutex> lock(mu_);
+    jobs_.push_back(std::move(job));
+    if (idle_ == 0 && static_cast<int>(threads_.size()) < max_threads_)
+      threads_.emplace_back([this] { Loop(); });
+    else
+      cv_.notify_one();
+  }
+
+ private:
+  void Loop() {
+    std::unique_lock<std::mutex> lock(mu_);
+    for (;;) {
+      ++idle_;
+      cv_.wait(lock, [&] { return stop_ || !jobs_.empty(); });
+      --idle_;
+      if (stop_) return;
+      auto job = std::move(jobs_.front());
+      jobs_.pop_front();
+      lock.unlock();
+      job();
+      lock.lock();
+    }
+  }
+  const int max_threads_;
+  std::mutex mu_;
+  std::condition_variable cv_;
+  std::deque<std::function<void()>> jobs_;
+  std::vector<std::thread> threads_;
+  int idle_ = 0;
+  bool stop_ = false;
+};
+
+// A node of the pick graph: the start, the end, or one candidate configuration of a workpiece.
+struct Node {
+  pb::SeqNode::Kind kind = pb::SeqNode::START;
+  int wp = -1;        // index into the task's workpieces
+  uint32_t cand = 0;  // index into that workpiece's IK grasp / putaway candidates
+  bool operator==(const Node& o) const {
+    return kind == o.kind && wp == o.wp && (wp < 0 || cand == o.cand);
+  }
+};
+
+struct Arc {
+  Node from, to;
+};
+
+// A service error that ends the plan, as opposed to one move the path planner could not find.
+bool IsFatal(const Status& s, Clock::time_point deadline) {
+  if (Clock::now() >= deadline) return true;
+  switch (s.code) {
+    case StatusCode::kDeadlineExceeded:    // the path service's "no path within the budget"
+    case StatusCode::kFailedPrecondition:  // e.g. an end configuration in collision
+    case StatusCode::kNotFound:
+    case StatusCode::kAborted:
+    case StatusCode::kOutOfRange:
+      return false;
+    default:
+      return true;
+  }
+}
+
+// "workpieces[0].grasp_poses[1]" of a one-batch call -> "task.workpieces[7].grasp_poses[1]".
+std::string GlobalField(const std::string& field, const std::vector<int>& batch) {
+  const std::string prefix = "workpieces[";
+  if (field.rfind(prefix, 0) != 0) return field;
+  size_t close = field.find(']');
+  if (close == std::string::npos) return field;
+  size_t local = 0;
+  try {
+    local = std::stoul(field.substr(prefix.size(), close - prefix.size()));
+  } catch (...) {
+    return field;
+  }
+  if (local >= batch.size()) return field;
+  return "task.workpieces[" + std::to_string(batch[local]) + "]" + field.substr(close + 1);
+}
+
+struct SegmentResult {
+  bool done = false;
+  Status status;
+  pb::Segment segment;
+};
+
+class PlanRun {
+ public:
+  PlanRun(const pb::PlanRequest& request, Clock::time_point deadline, Backends& backends,
+          const EventSink& sink, const OrchestratorOptions& options)
+      : req_(request),
+        task_(request.task()),
+        deadline_(deadline),
+        backends_(backends),
+        sink_(sink),
+        options_(options),
+        t_begin_(Clock::now()) {}
+
+  Status Run() {
+    Status s = Validate();
+    if (!s.ok()) return s;
+    pb::PlanEvent accepted;
+    accepted.mutable_accepted()->set_workpieces(task_.workpieces_size());
+    sink_(accepted);
+    s = SolveIk();
+    if (!s.ok()) return s;
+    s = PlanPicks();
+    if (!s.ok()) return s;
+    EmitSummary();
+    return Status::Ok();
+  }
+
+ private:
+  // ---- input ----
+  Status Validate() {
+    try {
+      robot_ = kinematics::RobotFromProto(req_.robot(), "robot");
+      start_ = kinematics::JointsFromProto(task_.start(), "task.start");
+      end_ = kinematics::JointsFromProto(task_.end(), "task.end");
+    } catch (const StatusError& e) {
+      return e.status();
+    }
+    const int n = task_.workpieces_size();
+    if (n > options_.max_workpieces)
+      return InvalidArgument("task.workpieces", std::to_string(n) + " workpieces; at most " +
+                                                    std::to_string(options_.max_workpieces) +
+                                                    " per plan");
+    if (task_.grasp_dwell_s() < 0 || task_.putaway_dwell_s() < 0 ||
+        !std::isfinite(task_.grasp_dwell_s()) || !std::isfinite(task_.putaway_dwell_s()))
+      return InvalidArgument("task.grasp_dwell_s", "dwell times must be finite and >= 0");
+    std::string first_type =
+        req_.cell().workpiece_types_size() > 0 ? req_.cell().workpiece_types(0).name() : "";
+    for (int i = 0; i < n; ++i) {
+      const auto& w = task_.workpieces(i);
+      const std::string f = "task.workpieces[" + std::to_string(i) + "]";
+      if (w.id().empty()) return InvalidArgument(f + ".id", "workpiece id must not be empty");
+      if (!index_.emplace(w.id(), i).second)
+        return InvalidArgument(f + ".id", "duplicate workpiece id '" + w.id() + "'");
+      if (w.grasp_poses_size() == 0) return InvalidArgument(f + ".grasp_poses", "no grasp pose");
+      if (w.putaway_poses_size() == 0)
+        return InvalidArgument(f + ".putaway_poses", "no put-down pose");
+      types_.push_back(w.type().empty() ? first_type : w.type());
+    }
+    for (int i = 0; i < task_.precedence_size(); ++i) {
+      const auto& p = task_.precedence(i);
+      const std::string f = "task.precedence[" + std::to_string(i) + "]";
+      if (!index_.count(p.before()))
+        return InvalidArgument(f + ".before", "unknown workpiece id '" + p.before() + "'");
+      if (!index_.count(p.after()))
+        return InvalidArgument(f + ".after", "unknown workpiece id '" + p.after() + "'");
+    }
+    solutions_.resize(n);
+    feasible_.assign(n, false);
+    return Status::Ok();
+  }
+
+  // ---- IK: one call per batch of workpieces, all at once ----
+  Status SolveIk() {
+    const Clock::time_point t0 = Clock::now();
+    const int n = task_.workpieces_size();
+    const int batch = std::max(1, options_.ik_batch);
+    struct BatchResult {
+      std::vector<int> wps;
+      Status status;
+      pb::SolveWorkpiecesResponse response;
+      bool done = false;
+    };
+    std::vector<std::shared_ptr<BatchResult>> batches;
+    for (int b = 0; b < n; b += batch) {
+      auto r = std::make_shared<BatchResult>();
+      for (int i = b; i < std::min(n, b + batch); ++i) r->wps.push_back(i);
+      batches.push_back(r);
+    }
+    std::mutex mu;
+    std::condition_variable cv;
+    {
+      Pool pool(options_.max_parallel_calls);
+      for (auto& r : batches) {
+        pool.Submit([&, r] {
+          pb::SolveWorkpiecesRequest call;
+          *call.mutable_robot() = req_.robot();
+          *call.mutable_cell() = req_.cell();
+          for (int i : r->wps) {
+            const auto& w = task_.workpieces(i);
+            auto* out = call.add_workpieces();
+            out->set_id(w.id());
+            out->set_type(types_[i]);
+            *out->mutable_grasp_poses() = w.grasp_poses();
+            *out->mutable_putaway_poses() = w.putaway_poses();
+            out->set_symmetry(w.symmetry());
+          }
+          pb::SolveWorkpiecesResponse response;
+          Status s = backends_.SolveWorkpieces(call, &response, deadline_);
+          std::lock_guard<std::mutex> lock(mu);
+          r->status = s;
+          r->response = std::move(response);
+          r->done = true;
+          cv.notify_all();
+        });
+      }
+      // Stream ik_done in completion order; the first error ends the plan.
+      std::vector<bool> emitted(batches.size(), false);
+      size_t remaining = batches.size();
+      std::unique_lock<std::mutex> lock(mu);
+      while (remaining > 0) {
+        cv.wait(lock, [&] {
+          for (size_t b = 0; b < batches.size(); ++b)
+            if (batches[b]->done && !emitted[b]) return true;
+          return false;
+        });
+        for (size_t b = 0; b < batches.size(); ++b) {
+          if (!batches[b]->done || emitted[b]) continue;
+          emitted[b] = true;
+          --remaining;
+          auto& r = *batches[b];
+          if (!r.status.ok()) {
+            Status s = r.status;
+            s.field = GlobalField(s.field, r.wps);
+            s.message = "ik: " + s.message;
+            return s;  // the pool drops queued batches and joins running ones
+          }
+          if (r.response.workpieces_size() != static_cast<int>(r.wps.size()))
+            return {StatusCode::kInternal, "ik answered " +
+                                               std::to_string(r.response.workpieces_size()) +
+                                               " workpieces for a batch of " +
+                                               std::to_string(r.wps.size()), ""};
+          for (size_t k = 0; k < r.wps.size(); ++k) {
+            const int i = r.wps[k];
+            solutions_[i] = r.response.workpieces(static_cast<int>(k));
+            feasible_[i] = solutions_[i].feasible() && solutions_[i].grasp_size() > 0 &&
+                           solutions_[i].putaway_size() > 0;
+            pb::PlanEvent e;
+            *e.mutable_ik_done()->mutable_workpiece() = solutions_[i];
+            lock.unlock();
+            sink_(e);
+            lock.lock();
+          }
+        }
+      }
+    }
+    for (int i = 0; i < n; ++i) {
+      if (feasible_[i]) continue;
+      std::string reason = solutions_[i].reason();
+      if (reason.empty())
+        reason = solutions_[i].grasp_size() == 0 ? "no valid grasp configuration"
+                                                 : "no valid put-down configuration";
+      Drop(i, reason);
+    }
+    timing_.set_ik_ms(MsBetween(t0, Clock::now()));
+    return Status::Ok();
+  }
+
+  void Drop(int wp, const std::string& reason) {
+    if (dropped_.count(wp)) return;
+    dropped_.insert(wp);
+    auto* u = unreachable_.Add();
+    u->set_workpiece(task_.workpieces(wp).id());
+    u->set_reason(reason);
+  }
+
+  // ---- nodes ----
+  const pb::JointConfig& Config(const Node& n) const {
+    switch (n.kind) {
+      case pb::SeqNode::START: return task_.start();
+      case pb::SeqNode::END: return task_.end();
+      case pb::SeqNode::GRASP: return solutions_[n.wp].grasp(n.cand).config();
+      default: return solutions_[n.wp].putaway(n.cand).config();
+    }
+  }
+  std::string Label(const Node& n) const {
+    switch (n.kind) {
+      case pb::SeqNode::START: return "start";
+      case pb::SeqNode::END: return "end";
+      case pb::SeqNode::GRASP: return "grasp:" + task_.workpieces(n.wp).id();
+      default: return "putaway:" + task_.workpieces(n.wp).id();
+    }
+  }
+  std::string Key(const Node& n) const {
+    return Label(n) + (n.wp >= 0 ? "#" + std::to_string(n.cand) : "");
+  }
+  void ToSeqNode(const Node& n, pb::SeqNode* out) const {
+    out->set_kind(n.kind);
+    if (n.wp >= 0) {
+      out->set_workpiece(task_.workpieces(n.wp).id());
+      out->set_candidate(n.cand);
+    }
+  }
+
+  // ---- sequencing ----
+  // Orders `remaining` starting from `at` (the start, or the put-down where the streamed prefix
+  // ends). Arcs out of `at` become arcs out of START; arcs touching finished work are left out.
+  Status Sequence(const Node& at, const std::vector<int>& remaining, uint32_t round,
+                  std::vector<Node>* path) {
+    pb::SequenceRequest call;
+    *call.mutable_start() = Config(at);
+    *call.mutable_end() = task_.end();
+    for (int j = 0; j < kinematics::kDof; ++j) {
+      call.add_v_max(robot_.v_max[j]);
+      call.add_a_max(robot_.a_max[j]);
+    }
+    call.set_grasp_dwell_s(task_.grasp_dwell_s());
+    call.set_putaway_dwell_s(task_.putaway_dwell_s());
+    std::set<int> in(remaining.begin(), remaining.end());
+    for (int i : remaining) {
+      auto* w = call.add_workpieces();
+      w->set_id(task_.workpieces(i).id());
+      for (const auto& c : solutions_[i].grasp()) *w->add_grasp() = c.config();
+      for (const auto& c : solutions_[i].putaway()) *w->add_putaway() = c.config();
+    }
+    for (const auto& p : task_.precedence()) {
+      if (in.count(index_.at(p.before())) && in.count(index_.at(p.after())))
+        *call.add_precedence() = p;
+    }
+    const auto& o = req_.options();
+    call.set_solver(pb::SOLVER_AUTO);
+    call.set_time_budget_ms(o.sequencing_budget_ms() > 0 ? o.sequencing_budget_ms()
+                                                         : options_.default_sequencing_budget_ms);
+    call.set_seed(o.seed());
+    for (const Arc& a : forbidden_) {
+      Node from = a.from;
+      if (from == at) from = Node{};  // START
+      else if (from.kind == pb::SeqNode::START || !in.count(from.wp)) continue;
+      if (a.to.kind != pb::SeqNode::END && !in.count(a.to.wp)) continue;
+      auto* f = call.add_forbidden();
+      ToSeqNode(from, f->mutable_from());
+      ToSeqNode(a.to, f->mutable_to());
+    }
+
+    const Clock::time_point t0 = Clock::now();
+    pb::SequenceResponse response;
+    Status s = backends_.Sequence(call, &response, deadline_);
+    sequencing_ms_ += MsBetween(t0, Clock::now());
+    if (!s.ok()) {
+      s.message = "sequencing: " + s.message;
+      return s;
+    }
+    const int n = response.order_size();
+    if (n != static_cast<int>(remaining.size()) || response.grasp_index_size() != n ||
+        response.putaway_index_size() != n)
+      return {StatusCode::kInternal, "sequencing answered an order of " + std::to_string(n) +
+                                         " for " + std::to_string(remaining.size()) +
+                                         " workpieces", ""};
+    pb::PlanEvent event;
+    auto* chosen = event.mutable_sequence();
+    path->clear();
+    path->push_back(at);
+    std::set<int> seen;
+    for (int k = 0; k < n; ++k) {
+      auto it = index_.find(response.order(k));
+      if (it == index_.end() || !in.count(it->second) || !seen.insert(it->second).second)
+        return {StatusCode::kInternal,
+                "sequencing answered an unknown or repeated workpiece '" + response.order(k) + "'",
+                ""};
+      const int i = it->second;
+      const uint32_t g = response.grasp_index(k), p = response.putaway_index(k);
+      if (g >= static_cast<uint32_t>(solutions_[i].grasp_size()) ||
+          p >= static_cast<uint32_t>(solutions_[i].putaway_size()))
+        return {StatusCode::kInternal, "sequencing chose a candidate index out of range", ""};
+      path->push_back(Node{pb::SeqNode::GRASP, i, g});
+      path->push_back(Node{pb::SeqNode::PUTAWAY, i, p});
+      chosen->add_order(response.order(k));
+      *chosen->add_grasp_configs() = solutions_[i].grasp(g).config();
+      *chosen->add_putaway_configs() = solutions_[i].putaway(p).config();
+    }
+    path->push_back(Node{pb::SeqNode::END});
+    chosen->set_sequence_motion_time_s(response.motion_time_s());
+    chosen->set_proven_optimal(response.proven_optimal());
+    chosen->set_solver(response.stats().solver());
+    chosen->set_round(round);
+    solver_ = response.stats().solver();
+    proven_optimal_ = response.proven_optimal() && forbidden_.empty();
+    sink_(event);
+    return Status::Ok();
+  }
+
+  // ---- path planning ----
+  std::shared_ptr<SegmentResult> Dispatch(const Node& from, const Node& to, Pool& pool) {
+    const std::string key = Key(from) + ">" + Key(to);
+    std::lock_guard<std::mutex> lock(mu_);
+    auto& slot = cache_[key];
+    if (slot) return slot;
+    slot = std::make_shared<SegmentResult>();
+    auto result = slot;
+    pb::PlanSegmentRequest call;
+    *call.mutable_robot() = req_.robot();
+    *call.mutable_cell() = req_.cell();
+    auto* spec = call.mutable_segment();
+    spec->set_index(dispatched_++);
+    *spec->mutable_start() = Config(from);
+    *spec->mutable_goal() = Config(to);
+    if (to.kind == pb::SeqNode::PUTAWAY) spec->set_holding(types_[to.wp]);
+    const auto& o = req_.options();
+    call.mutable_options()->set_time_budget_ms(
+        o.segment_budget_ms() > 0 ? o.segment_budget_ms() : options_.default_segment_budget_ms);
+    call.mutable_options()->set_seed(o.seed());
+    pool.Submit([this, result, call = std::move(call)] {
+      pb::PlanSegmentResponse response;
+      Status s = backends_.PlanSegment(call, &response, deadline_);
+      std::lock_guard<std::mutex> lock(mu_);
+      result->status = s;
+      if (s.ok()) result->segment = std::move(*response.mutable_segment());
+      result->done = true;
+      cv_.notify_all();
+    });
+    return result;
+  }
+
+  void Emit(const Node& from, const Node& to, const pb::Segment& planned, uint32_t count) {
+    pb::PlanEvent event;
+    auto* out = event.mutable_segment();
+    out->set_index(emitted_);
+    out->set_count(count);
+    out->set_from(Label(from));
+    out->set_to(Label(to));
+    if (to.kind == pb::SeqNode::PUTAWAY) out->set_holding(task_.workpieces(to.wp).id());
+    pb::Segment* seg = out->mutable_segment();
+    *seg = planned;
+    seg->set_index(emitted_);
+    // The dwell at a grasp or put-down is a hold at the start of the next move, so that t runs
+    // on without gaps and motion_time_s covers it.
+    const double hold = from.kind == pb::SeqNode::GRASP     ? task_.grasp_dwell_s()
+                        : from.kind == pb::SeqNode::PUTAWAY ? task_.putaway_dwell_s()
+                                                            : 0.0;
+    seg->clear_points();
+    if (hold > 0 && planned.points_size() > 0) {
+      auto* p = seg->add_points();
+      p->set_t(t_);
+      *p->mutable_q() = planned.points(0).q();
+      p->mutable_qd()->Resize(planned.points(0).q_size(), 0.0);
+      p->mutable_qdd()->Resize(planned.points(0).q_size(), 0.0);
+    }
+    double last = 0;
+    for (const auto& p : planned.points()) {
+      auto* q = seg->add_points();
+      *q = p;
+      q->set_t(t_ + hold + p.t());
+      last = p.t();
+    }
+    seg->set_duration_s(hold + last);
+    t_ += hold + last;
+    if (to.kind == pb::SeqNode::PUTAWAY) RecordPick(from, to);
+    if (emitted_ == 0) timing_.set_first_segment_ms(MsBetween(t_begin_, Clock::now()));
+    ++emitted_;
+    sink_(event);
+  }
+
+  // Picks in emission units (grasp move + carry move; the last one with the move to the end), so
+  // the streamed prefix always ends with the gripper empty at a put-down (or at the start).
+  Status PlanPicks() {
+    std::vector<int> remaining;
+    for (int i = 0; i < task_.workpieces_size(); ++i)
+      if (feasible_[i]) remaining.push_back(i);
+    const auto& o = req_.options();
+    const uint32_t max_rounds =
+        o.max_resequence_rounds() > 0 ? o.max_resequence_rounds() : options_.default_resequence_rounds;
+    Pool pool(options_.max_parallel_calls);
+    Node at{};  // where the streamed prefix ends
+    uint32_t round = 0;
+    t_paths_begin_ = Clock::now();
+    for (;;) {
+      std::vector<Node> path;
+      if (remaining.empty()) {
+        path = {at, Node{pb::SeqNode::END}};
+      } else {
+        Status s = Sequence(at, remaining, round, &path);
+        if (!s.ok()) {
+          if (round == 0 || IsFatal(s, deadline_) || s.code == StatusCode::kInternal) return s;
+          // The forbidden moves left no order: give up on the rest, but still reach the end.
+          for (int i : remaining) Drop(i, "no order avoids the moves the path planner failed on (" + s.message + ")");
+          remaining.clear();
+          continue;
+        }
+      }
+      // Everything at once, in execution order so the first segment is first in every queue.
+      std::vector<std::shared_ptr<SegmentResult>> results;
+      for (size_t k = 0; k + 1 < path.size(); ++k) results.push_back(Dispatch(path[k], path[k + 1], pool));
+      const size_t segs = results.size();
+      const uint32_t count = static_cast<uint32_t>(emitted_ + segs);
+      size_t next = 0;
+      int failed = -1;
+      Status failure;
+      while (next < segs) {
+        const size_t unit_end = (next + 3 >= segs) ? segs : next + 2;
+        std::unique_lock<std::mutex> lock(mu_);
+        bool in_time = cv_.wait_until(lock, deadline_, [&] {
+          for (size_t k = next; k < unit_end; ++k)
+            if (!results[k]->done) return false;
+          return true;
+        });
+        if (!in_time)
+          return {StatusCode::kDeadlineExceeded, "the plan's deadline passed while planning segments", ""};
+        for (size_t k = next; k < unit_end && failed < 0; ++k) {
+          if (!results[k]->status.ok()) {
+            failed = static_cast<int>(k);
+            failure = results[k]->status;
+          }
+        }
+        lock.unlock();
+        if (failed >= 0) break;
+        for (size_t k = next; k < unit_end; ++k) Emit(path[k], path[k + 1], results[k]->segment, count);
+        next = unit_end;
+        at = path[next];
+      }
+      if (failed < 0) break;  // all streamed
+      if (IsFatal(failure, deadline_)) {
+        failure.message = "path: " + failure.message;
+        return failure;
+      }
+      const Node& from = path[failed];
+      const Node& to = path[failed + 1];
+      const std::string why = "no collision-free path " + Label(from) + " -> " + Label(to) + " (" +
+                              failure.message + ")";
+      // Finished work is fixed; the rest is re-sequenced from `at`.
+      std::vector<int> rest;
+      for (size_t k = next + 1; k < path.size(); k += 2)
+        if (path[k].kind == pb::SeqNode::GRASP) rest.push_back(path[k].wp);
+      if (from.kind == pb::SeqNode::START && to.kind == pb::SeqNode::END)
+        return {StatusCode::kAborted, why, ""};
+      if (rest.empty() && to.kind == pb::SeqNode::END)
+        return {StatusCode::kAborted, why, ""};
+      forbidden_.push_back({from, to});
+      ++round;
+      if (round > max_rounds) {
+        // Out of rounds: the workpiece this move serves is left out, so each further failure
+        // still shrinks the problem.
+        const int victim = to.kind == pb::SeqNode::END ? from.wp : to.wp;
+        Drop(victim, why);
+        rest.erase(std::remove(rest.begin(), rest.end(), victim), rest.end());
+      }
+      remaining = rest;
+      resequence_rounds_ = round;
+    }
+    timing_.set_path_planning_ms(MsBetween(t_paths_begin_, Clock::now()));
+    return Status::Ok();
+  }
+
+  // Straight joint-space time of the executed sequence plus dwell: the sequencing objective.
+  double SequenceTime() const {
+    double t = 0;
+    kinematics::Joints prev = start_;
+    auto move = [&](const pb::JointConfig& c) {
+      kinematics::Joints q;
+      for (int j = 0; j < kinematics::kDof; ++j) q[j] = c.q(j);
+      t += motion::MoveTime(std::span<const double>(prev.data(), kinematics::kDof),
+                            std::span<const double>(q.data(), kinematics::kDof),
+                            std::span<const double>(robot_.v_max.data(), kinematics::kDof),
+                            std::span<const double>(robot_.a_max.data(), kinematics::kDof));
+      prev = q;
+    };
+    for (const auto& p : picks_) {
+      move(p.grasp_config());
+      t += task_.grasp_dwell_s();
+      move(p.putaway_config());
+      t += task_.putaway_dwell_s();
+    }
+    move(task_.end());
+    return t;
+  }
+
+  void RecordPick(const Node& grasp, const Node& putaway) {
+    pb::PlanPick pick;
+    const auto& w = task_.workpieces(grasp.wp);
+    pick.set_workpiece(w.id());
+    auto pose = [&](const pb::IkCandidate& c, const auto& poses, pb::Pose* out) {
+      const uint32_t sym = std::max<uint32_t>(1, w.symmetry());
+      const int idx = std::min<int>(c.pose_index(), poses.size() - 1);
+      Eigen::Matrix4d m = posemath::FromProto(poses[idx]) *
+                          posemath::RotZ(2 * M_PI * (c.symmetry_step() % sym) / sym);
+      posemath::ToProto(m, out);
+    };
+    const auto& gc = solutions_[grasp.wp].grasp(grasp.cand);
+    const auto& pc = solutions_[putaway.wp].putaway(putaway.cand);
+    pose(gc, w.grasp_poses(), pick.mutable_grasp_pose());
+    pose(pc, w.putaway_poses(), pick.mutable_putaway_pose());
+    *pick.mutable_grasp_config() = gc.config();
+    *pick.mutable_putaway_config() = pc.config();
+    picks_.push_back(std::move(pick));
+  }
+
+  void EmitSummary() {
+    pb::PlanEvent event;
+    auto* s = event.mutable_summary();
+    s->set_status(unreachable_.empty() ? pb::PLAN_OK : pb::PLAN_PARTIAL);
+    for (const auto& p : picks_) s->add_order(p.workpiece());
+    s->set_motion_time_s(t_);
+    s->set_sequence_motion_time_s(SequenceTime());
+    *s->mutable_unreachable() = unreachable_;
+    timing_.set_sequencing_ms(sequencing_ms_);
+    timing_.set_total_ms(MsBetween(t_begin_, Clock::now()));
+    *s->mutable_timing() = timing_;
+    s->set_solver(solver_);
+    s->set_proven_optimal(proven_optimal_);
+    s->set_resequence_rounds(resequence_rounds_);
+    for (const auto& p : picks_) *s->add_picks() = p;
+    sink_(event);
+  }
+
+  const pb::PlanRequest& req_;
+  const pb::Task& task_;
+  const Clock::time_point deadline_;
+  Backends& backends_;
+  const EventSink& sink_;
+  const OrchestratorOptions& options_;
+  const Clock::time_point t_begin_;
+  Clock::time_point t_paths_begin_;
+
+  kinematics::RobotModel robot_;
+  kinematics::Joints start_, end_;
+  std::map<std::string, int> index_;
+  std::vector<std::string> types_;
+  std::vector<pb::WorkpieceSolution> solutions_;
+  std::vector<bool> feasible_;
+  std::set<int> dropped_;
+  google::protobuf::RepeatedPtrField<pb::Unreachable> unreachable_;
+  std::vector<Arc> forbidden_;
+  std::vector<pb::PlanPick> picks_;
+  pb::Timing timing_;
+  double sequencing_ms_ = 0;
+  std::string solver_;
+  bool proven_optimal_ = false;
+  uint32_t resequence_rounds_ = 0;
+
+  std::mutex mu_;
+  std::condition_variable cv_;
+  std::map<std::string, std::shared_ptr<SegmentResult>> cache_;  // guarded by mu_
+  uint32_t dispatched_ = 0;                                      // guarded by mu_
+  uint32_t emitted_ = 0;
+  double t_ = 0;  // trajectory time so far
+};
+
+}  // namespace
+
+Status RunPlan(const pb::PlanRequest& request, Clock::time_point deadline, Backends& backends,
+               const EventSink& sink, const OrchestratorOptions& options) {
+  try {
+    PlanRun run(request, deadline, backends, sink, options);
+    return run.Run();
+  } catch (const StatusError& e) {
+    return e.status();
+  } catch (const std::exception& e) {
+    return {StatusCode::kInternal, std::string("gateway: ") + e.what(), ""};
+  }
+}
+
+}  // namespace cellplan::gateway

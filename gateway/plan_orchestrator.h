@@ -1,0 +1,57 @@
+#pragma once
+// The gateway's job: one PlanRequest in, a stream of PlanEvents out. IK fans out per workpiece over
+// the IK replicas, the sequencer picks the order and the configurations, every segment goes to the
+// path replicas at once, and the segments are streamed back in execution order as soon as each
+// pick (grasp move + carry move) is planned. A segment that cannot be planned forbids that move and
+// re-sequences the rest from where the streamed prefix ends.
+#include <chrono>
+#include <cstdint>
+#include <functional>
+
+#include "cellplan/v1/gateway.pb.h"
+#include "cellplan/v1/ik.pb.h"
+#include "cellplan/v1/path.pb.h"
+#include "cellplan/v1/sequencing.pb.h"
+#include "common/status/status.h"
+
+namespace cellplan::gateway {
+
+using Clock = std::chrono::steady_clock;
+
+// The three services, as the orchestrator sees them. Implementations must be thread-safe: the
+// orchestrator calls them from many threads at once. `deadline` is absolute (time_point::max():
+// none); implementations pass the time remaining down with the call.
+class Backends {
+ public:
+  virtual ~Backends() = default;
+  virtual Status SolveWorkpieces(const cellplan::v1::SolveWorkpiecesRequest& request,
+                                 cellplan::v1::SolveWorkpiecesResponse* response,
+                                 Clock::time_point deadline) = 0;
+  virtual Status Sequence(const cellplan::v1::SequenceRequest& request,
+                          cellplan::v1::SequenceResponse* response,
+                          Clock::time_point deadline) = 0;
+  virtual Status PlanSegment(const cellplan::v1::PlanSegmentRequest& request,
+                             cellplan::v1::PlanSegmentResponse* response,
+                             Clock::time_point deadline) = 0;
+};
+
+struct OrchestratorOptions {
+  int ik_batch = 1;                 // workpieces per SolveWorkpieces call
+  int max_parallel_calls = 24;      // per plan, all services together
+  // Used when PlanOptions leave them 0. A small sequencing budget keeps the first segment early.
+  double default_sequencing_budget_ms = 25;
+  double default_segment_budget_ms = 0;  // 0: the path service's default
+  uint32_t default_resequence_rounds = 3;
+  int max_workpieces = 200;         // larger tasks are INVALID_ARGUMENT
+};
+
+using EventSink = std::function<void(const cellplan::v1::PlanEvent&)>;
+
+// Runs one plan, writing events to `sink` from the calling thread only. Returns OK after the
+// summary was written; otherwise the error that ended the plan (INVALID_ARGUMENT naming the field
+// for bad input; UNAVAILABLE / DEADLINE_EXCEEDED from the services; ABORTED when no path reaches
+// the end configuration). Any number of plans may run at once with the same Backends.
+Status RunPlan(const cellplan::v1::PlanRequest& request, Clock::time_point deadline,
+               Backends& backends, const EventSink& sink, const OrchestratorOptions& options = {});
+
+}  // namespace cellplan::gateway

@@ -1,0 +1,445 @@
+#include "gateway/plan_orchestrator.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <atomic>
+#include <map>
+#include <mutex>
+#include <thread>
+
+namespace cellplan::gateway {
+namespace {
+
+namespace pb = cellplan::v1;
+
+pb::JointConfig Q(double a, double b = 0, double c = 0) {
+  pb::JointConfig q;
+  for (double v : {a, b, c, 0.0, 0.0, 0.0}) q.add_q(v);
+  return q;
+}
+
+// In-process stand-ins for the three services. IK: two candidates per pose (a workpiece whose id
+// starts with "bad" is unreachable); sequencing: task order (precedence respected), first
+// candidates not forbidden; path: a straight 1 s move, later segments answering sooner.
+class FakeBackends : public Backends {
+ public:
+  std::function<bool(const pb::SegmentSpec&)> fail_segment = [](const pb::SegmentSpec&) {
+    return false;
+  };
+  std::function<Status(const pb::WorkpieceRequest&)> ik_error;
+
+  Status SolveWorkpieces(const pb::SolveWorkpiecesRequest& req, pb::SolveWorkpiecesResponse* resp,
+                         Clock::time_point deadline) override {
+    Record(deadline);
+    ik_calls++;
+    for (const auto& w : req.workpieces()) {
+      if (ik_error) {
+        Status s = ik_error(w);
+        if (!s.ok()) return s;
+      }
+      auto* s = resp->add_workpieces();
+      s->set_id(w.id());
+      if (w.id().rfind("bad", 0) == 0) {
+        s->set_feasible(false);
+        s->set_reason("no grasp configuration: out of reach");
+        continue;
+      }
+      s->set_feasible(true);
+      const double x = w.grasp_poses(0).m(3), px = w.putaway_poses(0).m(3);
+      for (uint32_t c = 0; c < 2; ++c) {
+        auto* g = s->add_grasp();
+        *g->mutable_config() = Q(x, -0.5, 0.1 * c);
+        g->set_symmetry_step(c);
+        auto* p = s->add_putaway();
+        *p->mutable_config() = Q(px, 0.5, 0.1 * c);
+        p->set_symmetry_step(c);
+      }
+    }
+    return Status::Ok();
+  }
+
+  Status Sequence(const pb::SequenceRequest& req, pb::SequenceResponse* resp,
+                  Clock::time_point deadline) override {
+    Record(deadline);
+    {
+      std::lock_guard<std::mutex> lock(mu);
+      seq_requests.push_back(req);
+    }
+    auto forbidden = [&](pb::SeqNode::Kind fk, const std::string& fw, uint32_t fc,
+                         pb::SeqNode::Kind tk, const std::string& tw, uint32_t tc) {
+      for (const auto& a : req.forbidden()) {
+        bool from = a.from().kind() == fk &&
+                    (fk == pb::SeqNode::START || (a.from().workpiece() == fw && a.from().candidate() == fc));
+        bool to = a.to().kind() == tk &&
+                  (tk == pb::SeqNode::END || (a.to().workpiece() == tw && a.to().candidate() == tc));
+        if (from && to) return true;
+      }
+      return false;
+    };
+    // Precedence: repeatedly take the first workpiece with no unplaced predecessor.
+    std::vector<const pb::SeqWorkpiece*> todo;
+    for (const auto& w : req.workpieces()) todo.push_back(&w);
+    pb::SeqNode::Kind pk = pb::SeqNode::START;
+    std::string pw;
+    uint32_t pc = 0;
+    while (!todo.empty()) {
+      auto it = std::find_if(todo.begin(), todo.end(), [&](const pb::SeqWorkpiece* w) {
+        for (const auto& p : req.precedence())
+          if (p.after() == w->id())
+            for (auto* o : todo)
+              if (o->id() == p.before()) return false;
+        return true;
+      });
+      if (it == todo.end()) return {StatusCode::kFailedPrecondition, "precedence cycle", "precedence"};
+      const auto* w = *it;
+      todo.erase(it);
+      bool found = false;
+      for (uint32_t g = 0; g < static_cast<uint32_t>(w->grasp_size()) && !found; ++g) {
+        if (forbidden(pk, pw, pc, pb::SeqNode::GRASP, w->id(), g)) continue;
+        for (uint32_t p = 0; p < static_cast<uint32_t>(w->putaway_size()) && !found; ++p) {
+          if (forbidden(pb::SeqNode::GRASP, w->id(), g, pb::SeqNode::PUTAWAY, w->id(), p)) continue;
+          if (todo.empty() && forbidden(pb::SeqNode::PUTAWAY, w->id(), p, pb::SeqNode::END, "", 0))
+            continue;
+          resp->add_order(w->id());
+          resp->add_grasp_index(g);
+          resp->add_putaway_index(p);
+          pk = pb::SeqNode::PUTAWAY;
+          pw = w->id();
+          pc = p;
+          found = true;
+        }
+      }
+      if (!found) return {StatusCode::kFailedPrecondition, "every choice is forbidden", ""};
+    }
+    resp->set_motion_time_s(1.0);
+    resp->mutable_stats()->set_solver("fake-greedy");
+    return Status::Ok();
+  }
+
+  Status PlanSegment(const pb::PlanSegmentRequest& req, pb::PlanSegmentResponse* resp,
+                     Clock::time_point deadline) override {
+    Record(deadline);
+    const auto& spec = req.segment();
+    {
+      std::lock_guard<std::mutex> lock(mu);
+      path_requests.push_back(spec);
+    }
+    // Later dispatches answer first, so the gateway must re-order.
+    std::this_thread::sleep_for(std::chrono::microseconds(300 * std::max(0, 12 - int(spec.index()))));
+    if (fail_segment(spec)) return {StatusCode::kDeadlineExceeded, "no path within 50 ms", ""};
+    auto* seg = resp->mutable_segment();
+    seg->set_planner("direct");
+    for (int i = 0; i <= 2; ++i) {
+      auto* p = seg->add_points();
+      p->set_t(0.5 * i);
+      for (int j = 0; j < 6; ++j) {
+        p->add_q(spec.start().q(j) + (spec.goal().q(j) - spec.start().q(j)) * i / 2.0);
+        p->add_qd(0);
+      }
+    }
+    seg->set_duration_s(1.0);
+    return Status::Ok();
+  }
+
+  void Record(Clock::time_point d) {
+    std::lock_guard<std::mutex> lock(mu);
+    deadlines.push_back(d);
+  }
+
+  std::mutex mu;
+  std::vector<pb::SequenceRequest> seq_requests;
+  std::vector<pb::SegmentSpec> path_requests;
+  std::vector<Clock::time_point> deadlines;
+  std::atomic<int> ik_calls{0};
+};
+
+pb::Pose At(double x) {
+  pb::Pose p;
+  for (int i = 0; i < 16; ++i) p.add_m(i % 5 == 0 ? 1.0 : 0.0);
+  p.set_m(3, x);
+  return p;
+}
+
+pb::PlanRequest Request(const std::vector<std::string>& ids) {
+  pb::PlanRequest r;
+  r.mutable_robot()->set_preset("ur5");
+  r.mutable_cell()->add_workpiece_types()->set_name("box");
+  *r.mutable_task()->mutable_start() = Q(0);
+  *r.mutable_task()->mutable_end() = Q(0.05);
+  for (size_t i = 0; i < ids.size(); ++i) {
+    auto* w = r.mutable_task()->add_workpieces();
+    w->set_id(ids[i]);
+    *w->add_grasp_poses() = At(0.1 * (i + 1));
+    *w->add_putaway_poses() = At(-0.1 * (i + 1));
+    w->set_symmetry(2);
+  }
+  return r;
+}
+
+struct Events {
+  std::vector<pb::PlanEvent> all;
+  std::vector<pb::SegmentPlanned> segments;
+  pb::PlanSummary summary;
+  int ik_done = 0;
+  int sequences = 0;
+};
+
+Events RunIt(const pb::PlanRequest& req, FakeBackends& fake, Status* status,
+           Clock::time_point deadline = Clock::time_point::max()) {
+  Events ev;
+  *status = RunPlan(req, deadline, fake, [&](const pb::PlanEvent& e) {
+    ev.all.push_back(e);
+    if (e.has_segment()) ev.segments.push_back(e.segment());
+    if (e.has_ik_done()) ev.ik_done++;
+    if (e.has_sequence()) ev.sequences++;
+    if (e.has_summary()) ev.summary = e.summary();
+  });
+  return ev;
+}
+
+// Chained, in execution order, t running on, holding right.
+void ExpectWellFormed(const Events& ev, const pb::PlanRequest& req) {
+  const auto& order = ev.summary.order();
+  ASSERT_EQ(ev.segments.size(), 2u * order.size() + 1);
+  std::string prev_to = "start";
+  double t = 0;
+  std::vector<double> q = {req.task().start().q().begin(), req.task().start().q().end()};
+  for (size_t k = 0; k < ev.segments.size(); ++k) {
+    const auto& s = ev.segments[k];
+    EXPECT_EQ(s.index(), k);
+    EXPECT_EQ(s.from(), prev_to);
+    const std::string want_to = k + 1 == ev.segments.size() ? "end"
+                                : k % 2 == 0               ? "grasp:" + order[k / 2]
+                                                           : "putaway:" + order[k / 2];
+    EXPECT_EQ(s.to(), want_to);
+    EXPECT_EQ(s.holding(), k % 2 == 1 && k + 1 < ev.segments.size() ? order[k / 2] : "");
+    ASSERT_GE(s.segment().points_size(), 2);
+    EXPECT_DOUBLE_EQ(s.segment().points(0).t(), t);
+    for (int j = 0; j < 6; ++j) EXPECT_DOUBLE_EQ(s.segment().points(0).q(j), q[j]);
+    for (int i = 1; i < s.segment().points_size(); ++i)
+      EXPECT_GT(s.segment().points(i).t(), s.segment().points(i - 1).t());
+    const auto& last = s.segment().points(s.segment().points_size() - 1);
+    t = last.t();
+    q.assign(last.q().begin(), last.q().end());
+    prev_to = s.to();
+  }
+  EXPECT_DOUBLE_EQ(ev.summary.motion_time_s(), t);
+  ASSERT_EQ(ev.summary.picks_size(), order.size());
+  for (int i = 0; i < order.size(); ++i) EXPECT_EQ(ev.summary.picks(i).workpiece(), order[i]);
+}
+
+TEST(Orchestrator, StreamsEventsInOrderWithSegmentsInExecutionOrder) {
+  FakeBackends fake;
+  auto req = Request({"a", "b", "c"});
+  Status s;
+  Events ev = RunIt(req, fake, &s);
+  ASSERT_TRUE(s.ok()) << s.ToString();
+  ASSERT_TRUE(ev.all.front().has_accepted());
+  EXPECT_EQ(ev.all.front().accepted().workpieces(), 3u);
+  EXPECT_TRUE(ev.all[1].has_ik_done());
+  EXPECT_EQ(ev.ik_done, 3);
+  EXPECT_EQ(fake.ik_calls.load(), 3);  // one call per workpiece
+  EXPECT_TRUE(ev.all[4].has_sequence());
+  EXPECT_TRUE(ev.all.back().has_summary());
+  EXPECT_EQ(ev.summary.status(), pb::PLAN_OK);
+  EXPECT_EQ(ev.summary.order_size(), 3);
+  EXPECT_EQ(ev.summary.solver(), "fake-greedy");
+  EXPECT_DOUBLE_EQ(ev.summary.motion_time_s(), 7.0);
+  for (const auto& seg : ev.segments) EXPECT_EQ(seg.count(), 7u);
+  ExpectWellFormed(ev, req);
+  // The path service is told the workpiece TYPE held; plan events carry the workpiece id.
+  int holding = 0;
+  for (const auto& spec : fake.path_requests) holding += spec.holding() == "box";
+  EXPECT_EQ(holding, 3);
+  // The pick's pose is the task pose turned by the candidate's symmetry step (here 0).
+  EXPECT_DOUBLE_EQ(ev.summary.picks(0).grasp_pose().m(3), 0.1);
+  EXPECT_GT(ev.summary.timing().total_ms(), 0);
+  EXPECT_GE(ev.summary.timing().first_segment_ms(), 0);
+}
+
+TEST(Orchestrator, UnreachableWorkpieceGivesPartialWithReason) {
+  FakeBackends fake;
+  auto req = Request({"a", "bad1", "c"});
+  auto* p = req.mutable_task()->add_precedence();
+  p->set_before("bad1");
+  p->set_after("c");
+  Status s;
+  Events ev = RunIt(req, fake, &s);
+  ASSERT_TRUE(s.ok()) << s.ToString();
+  EXPECT_EQ(ev.summary.status(), pb::PLAN_PARTIAL);
+  ASSERT_EQ(ev.summary.unreachable_size(), 1);
+  EXPECT_EQ(ev.summary.unreachable(0).workpiece(), "bad1");
+  EXPECT_NE(ev.summary.unreachable(0).reason().find("out of reach"), std::string::npos);
+  EXPECT_EQ(ev.summary.order_size(), 2);
+  ExpectWellFormed(ev, req);
+  ASSERT_EQ(fake.seq_requests.size(), 1u);
+  EXPECT_EQ(fake.seq_requests[0].workpieces_size(), 2);
+  EXPECT_EQ(fake.seq_requests[0].precedence_size(), 0);  // about a left-out workpiece
+}
+
+TEST(Orchestrator, FailedCarryMoveIsForbiddenAndTheRestResequenced) {
+  FakeBackends fake;
+  auto req = Request({"a", "b", "c"});
+  // b's carry move with grasp candidate 0 to put-down candidate 0 has no path.
+  fake.fail_segment = [](const pb::SegmentSpec& spec) {
+    return std::abs(spec.start().q(0) - 0.2) < 1e-9 && spec.start().q(2) == 0 &&
+           std::abs(spec.goal().q(0) + 0.2) < 1e-9 && spec.goal().q(2) == 0;
+  };
+  Status s;
+  Events ev = RunIt(req, fake, &s);
+  ASSERT_TRUE(s.ok()) << s.ToString();
+  EXPECT_EQ(ev.summary.status(), pb::PLAN_OK);
+  EXPECT_EQ(ev.summary.resequence_rounds(), 1u);
+  ExpectWellFormed(ev, req);
+  ASSERT_EQ(fake.seq_requests.size(), 2u);
+  const auto& second = fake.seq_requests[1];
+  // Re-sequenced from where the streamed prefix ends (a's put-down), without a.
+  EXPECT_DOUBLE_EQ(second.start().q(0), -0.1);
+  EXPECT_DOUBLE_EQ(second.start().q(1), 0.5);
+  ASSERT_EQ(second.workpieces_size(), 2);
+  EXPECT_EQ(second.workpieces(0).id(), "b");
+  ASSERT_EQ(second.forbidden_size(), 1);
+  EXPECT_EQ(second.forbidden(0).from().kind(), pb::SeqNode::GRASP);
+  EXPECT_EQ(second.forbidden(0).from().workpiece(), "b");
+  EXPECT_EQ(second.forbidden(0).to().kind(), pb::SeqNode::PUTAWAY);
+  EXPECT_EQ(ev.sequences, 2);
+  // b now uses another candidate pair.
+  const auto& pick_b = ev.summary.picks(1);
+  EXPECT_EQ(pick_b.workpiece(), "b");
+  EXPECT_NE(pick_b.putaway_config().q(2), 0.0);
+}
+
+TEST(Orchestrator, FailedApproachForbidsTheArcFromTheStreamedPrefix) {
+  FakeBackends fake;
+  auto req = Request({"a", "b"});
+  // a's put-down (candidate 0) to b's grasp candidate 0 has no path.
+  fake.fail_segment = [](const pb::SegmentSpec& spec) {
+    return std::abs(spec.start().q(0) + 0.1) < 1e-9 && spec.start().q(2) == 0 &&
+           std::abs(spec.goal().q(0) - 0.2) < 1e-9 && spec.goal().q(2) == 0;
+  };
+  Status s;
+  Events ev = RunIt(req, fake, &s);
+  ASSERT_TRUE(s.ok()) << s.ToString();
+  ExpectWellFormed(ev, req);
+  ASSERT_EQ(fake.seq_requests.size(), 2u);
+  ASSERT_EQ(fake.seq_requests[1].forbidden_size(), 1);
+  // The arc out of the prefix's last put-down becomes an arc out of the new START.
+  EXPECT_EQ(fake.seq_requests[1].forbidden(0).from().kind(), pb::SeqNode::START);
+  EXPECT_EQ(fake.seq_requests[1].forbidden(0).to().workpiece(), "b");
+}
+
+TEST(Orchestrator, OutOfRoundsLeavesTheWorkpieceOutAsPartial) {
+  FakeBackends fake;
+  auto req = Request({"a", "b", "c"});
+  req.mutable_options()->set_max_resequence_rounds(1);
+  // Nothing reaches b's put-downs.
+  fake.fail_segment = [](const pb::SegmentSpec& spec) {
+    return std::abs(spec.goal().q(0) + 0.2) < 1e-9;
+  };
+  Status s;
+  Events ev = RunIt(req, fake, &s);
+  ASSERT_TRUE(s.ok()) << s.ToString();
+  EXPECT_EQ(ev.summary.status(), pb::PLAN_PARTIAL);
+  ASSERT_EQ(ev.summary.unreachable_size(), 1);
+  EXPECT_EQ(ev.summary.unreachable(0).workpiece(), "b");
+  EXPECT_NE(ev.summary.unreachable(0).reason().find("no collision-free path"), std::string::npos);
+  EXPECT_EQ(ev.summary.order_size(), 2);
+  ExpectWellFormed(ev, req);
+}
+
+TEST(Orchestrator, DwellIsAHoldAndTimeRunsOn) {
+  FakeBackends fake;
+  auto req = Request({"a", "b"});
+  req.mutable_task()->set_grasp_dwell_s(0.25);
+  req.mutable_task()->set_putaway_dwell_s(0.5);
+  Status s;
+  Events ev = RunIt(req, fake, &s);
+  ASSERT_TRUE(s.ok()) << s.ToString();
+  ExpectWellFormed(ev, req);
+  EXPECT_DOUBLE_EQ(ev.summary.motion_time_s(), 5 + 2 * 0.25 + 2 * 0.5);
+  EXPECT_DOUBLE_EQ(ev.segments[1].segment().points(1).t() - ev.segments[1].segment().points(0).t(), 0.25);
+  EXPECT_GE(ev.summary.motion_time_s(), ev.summary.sequence_motion_time_s());
+}
+
+TEST(Orchestrator, DeadlineIsPassedToEveryCall) {
+  FakeBackends fake;
+  const auto deadline = Clock::now() + std::chrono::seconds(30);
+  Status s;
+  RunIt(Request({"a", "b"}), fake, &s, deadline);
+  ASSERT_TRUE(s.ok()) << s.ToString();
+  EXPECT_EQ(fake.deadlines.size(), 2u + 1u + 5u);
+  for (auto d : fake.deadlines) EXPECT_EQ(d, deadline);
+}
+
+TEST(Orchestrator, PassedDeadlineFailsWithDeadlineExceeded) {
+  FakeBackends fake;
+  fake.fail_segment = [](const pb::SegmentSpec&) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(30));
+    return false;
+  };
+  Status s;
+  RunIt(Request({"a", "b"}), fake, &s, Clock::now() + std::chrono::milliseconds(20));
+  EXPECT_EQ(s.code, StatusCode::kDeadlineExceeded) << s.ToString();
+}
+
+TEST(Orchestrator, IkErrorNamesTheTaskField) {
+  FakeBackends fake;
+  fake.ik_error = [](const pb::WorkpieceRequest& w) {
+    return w.id() == "c" ? InvalidArgument("workpieces[0].grasp_poses[0]", "not orthonormal")
+                         : Status::Ok();
+  };
+  Status s;
+  Events ev = RunIt(Request({"a", "b", "c"}), fake, &s);
+  EXPECT_EQ(s.code, StatusCode::kInvalidArgument);
+  EXPECT_EQ(s.field, "task.workpieces[2].grasp_poses[0]");
+  EXPECT_FALSE(ev.all.back().has_summary());
+}
+
+TEST(Orchestrator, BadInputIsInvalidArgument) {
+  FakeBackends fake;
+  Status s;
+  auto req = Request({"a", "a"});
+  RunIt(req, fake, &s);
+  EXPECT_EQ(s.code, StatusCode::kInvalidArgument);
+  EXPECT_EQ(s.field, "task.workpieces[1].id");
+  req = Request({"a"});
+  req.mutable_task()->mutable_start()->add_q(1);
+  RunIt(req, fake, &s);
+  EXPECT_EQ(s.code, StatusCode::kInvalidArgument);
+  EXPECT_EQ(s.field.rfind("task.start", 0), 0u) << s.field;
+  req = Request({"a"});
+  req.mutable_robot()->set_preset("ur99");
+  RunIt(req, fake, &s);
+  EXPECT_EQ(s.code, StatusCode::kInvalidArgument);
+  EXPECT_EQ(fake.ik_calls.load(), 0);
+}
+
+TEST(Orchestrator, EmptyTaskIsOneMoveToTheEnd) {
+  FakeBackends fake;
+  auto req = Request({});
+  Status s;
+  Events ev = RunIt(req, fake, &s);
+  ASSERT_TRUE(s.ok()) << s.ToString();
+  ExpectWellFormed(ev, req);
+  EXPECT_EQ(ev.summary.status(), pb::PLAN_OK);
+}
+
+TEST(Orchestrator, ConcurrentPlansShareTheBackends) {
+  FakeBackends fake;
+  std::vector<std::thread> threads;
+  std::atomic<int> ok{0};
+  for (int i = 0; i < 6; ++i) {
+    threads.emplace_back([&] {
+      Status s;
+      auto req = Request({"a", "b", "c", "d"});
+      Events ev = RunIt(req, fake, &s);
+      if (s.ok() && ev.summary.order_size() == 4 && ev.segments.size() == 9) ok++;
+    });
+  }
+  for (auto& t : threads) t.join();
+  EXPECT_EQ(ok.load(), 6);
+}
+
+}  // namespace
+}  // namespace cellplan::gateway
