@@ -1,0 +1,110 @@
+// The demo cell (deploy/demo/cell.yaml) as the planner sees it.
+#include <gtest/gtest.h>
+
+#include "common/collision/collision_model.h"
+#include "common/config/cell_file.h"
+#include "common/kinematics/forward_kinematics.h"
+#include "common/kinematics/inverse_kinematics.h"
+#include "common/kinematics/robot_proto.h"
+#include "tests/unit/collision/test_util.h"
+
+namespace cellplan::collision {
+namespace {
+
+using kinematics::Joints;
+
+class DemoCell : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    const config::CellFile file =
+        config::LoadCellFile(std::string(CELLPLAN_SOURCE_DIR) + "/deploy/demo/cell.yaml");
+    model_ = new CollisionModel(kinematics::RobotFromProto(file.robot),
+                                CellFromProto(file.cell));
+  }
+  static void TearDownTestSuite() { delete model_; }
+
+  // Collision-free IK solutions of a pose.
+  static std::vector<Joints> FreeSolutions(const Eigen::Isometry3d& tcp, const std::string& holding,
+                                           std::string* why = nullptr) {
+    std::vector<Joints> out;
+    const auto ik = kinematics::SolveIk(model_->robot(), tcp);
+    for (const auto& s : ik.solutions) {
+      const CollisionResult r = model_->Check(s.q, holding);
+      if (!r.in_collision) {
+        out.push_back(s.q);
+      } else if (why) {
+        *why += r.body_a + "/" + r.body_b + " ";
+      }
+    }
+    return out;
+  }
+  static CollisionModel* model_;
+};
+CollisionModel* DemoCell::model_ = nullptr;
+
+const Joints kStart = (Joints() << M_PI / 2, -M_PI / 2, M_PI / 2, -M_PI / 2, -M_PI / 2, 0).finished();
+
+TEST_F(DemoCell, StartConfigIsFreeEmptyAndHolding) {
+  const CollisionResult r = model_->Check(kStart);
+  EXPECT_FALSE(r.in_collision) << r.body_a << " / " << r.body_b;
+  EXPECT_TRUE(model_->IsFree(kStart, "box"));
+  // The TCP parks where the issue says.
+  const Eigen::Vector3d tcp = kinematics::ForwardKinematics(model_->robot(), kStart).translation();
+  EXPECT_NEAR(tcp.x(), 0.11, 0.01);
+  EXPECT_NEAR(tcp.y(), -0.49, 0.01);
+  EXPECT_NEAR(tcp.z(), 0.28, 0.01);
+}
+
+TEST_F(DemoCell, GraspsOverTheTrayAreFree) {
+  for (double x = 0.25; x <= 0.551; x += 0.05) {
+    for (double y = -0.40; y <= -0.199; y += 0.05) {
+      for (double yaw : {0.0, M_PI / 2, M_PI / 4}) {
+        std::string why;
+        EXPECT_FALSE(FreeSolutions(testing::ToolDown({x, y, 0.04}, yaw), "", &why).empty())
+            << "grasp at " << x << ", " << y << " yaw " << yaw << ": " << why;
+        // Just after closing the gripper the piece still rests on the tray: allowed.
+        EXPECT_FALSE(FreeSolutions(testing::ToolDown({x, y, 0.04}, yaw), "box").empty())
+            << "holding at " << x << ", " << y;
+      }
+    }
+  }
+}
+
+TEST_F(DemoCell, PutDownsOverEverySlotAreFree) {
+  for (int i = 0; i < 5; ++i) {
+    for (int j = 0; j < 8; ++j) {
+      const double x = 0.30 + 0.05 * i, y = 0.175 + 0.05 * j;
+      for (double yaw : {0.0, M_PI / 2}) {
+        std::string why;
+        EXPECT_FALSE(FreeSolutions(testing::ToolDown({x, y, 0.06}, yaw), "box", &why).empty())
+            << "put-down at slot " << x << ", " << y << " yaw " << yaw << ": " << why;
+      }
+    }
+  }
+}
+
+TEST_F(DemoCell, ToolInThePostNamesThePost) {
+  const auto ik = kinematics::SolveIk(model_->robot(), testing::ToolDown({0.45, 0.02, 0.25}));
+  ASSERT_FALSE(ik.solutions.empty());
+  int named_post = 0;
+  for (const auto& s : ik.solutions) {
+    const CollisionResult r = model_->Check(s.q);
+    EXPECT_TRUE(r.in_collision);
+    named_post += r.body_b == "post";
+  }
+  EXPECT_GT(named_post, 0);
+}
+
+TEST_F(DemoCell, TableIsAnObstacleForTheArm) {
+  // Tool pointing down with the TCP 2 cm under the table top.
+  int hits = 0;
+  for (const auto& s : kinematics::SolveIk(model_->robot(), testing::ToolDown({0.5, 0.0, -0.02})).solutions) {
+    const CollisionResult r = model_->Check(s.q);
+    EXPECT_TRUE(r.in_collision);
+    hits += r.body_b == "table";
+  }
+  EXPECT_GT(hits, 0);
+}
+
+}  // namespace
+}  // namespace cellplan::collision
