@@ -14,6 +14,7 @@ add_library(cellplan_sequencing STATIC
   lib/gtsp_file.cc
   lib/instance_json.cc
   lib/sequencing_service.cc
+  lib/random_instance.cc
 )
 target_include_directories(cellplan_sequencing PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(cellplan_sequencing

@@ -153,6 +153,9 @@ Reduction Reduce(const SequencingProblem& p) {
       }
     }
   }
+  std::unordered_map<std::string, int> index;
+  for (int i = 0; i < nw; ++i) index[p.workpieces[i].id] = i;
+  for (const auto& [a, b] : p.precedence) g.precedence.emplace_back(index.at(a), index.at(b));
   r.dwell_total = nw * (p.grasp_dwell_s + p.putaway_dwell_s);
   return r;
 }

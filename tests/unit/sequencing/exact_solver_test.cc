@@ -1,0 +1,121 @@
+// The exact solver against brute-force enumeration on random small instances.
+#include <gtest/gtest.h>
+
+#include "common/status/status.h"
+#include "services/sequencing/lib/random_instance.h"
+#include "services/sequencing/lib/sequencing_solver.h"
+#include "tests/unit/sequencing/brute_force.h"
+
+namespace cellplan::sequencing {
+namespace {
+
+SolveOptions Exact() {
+  SolveOptions o;
+  o.solver = SolverChoice::kExact;
+  o.time_budget_ms = 10000;
+  return o;
+}
+
+struct Case {
+  double precedence = 0;
+  double forbidden = 0;
+};
+
+void CheckAgainstBruteForce(const Case& c, int instances, uint64_t seed0) {
+  int feasible = 0;
+  for (int s = 0; s < instances; ++s) {
+    const uint64_t seed = seed0 + s;
+    RandomInstanceSpec spec = Ur5LikeSpec(1 + s % 4, 1, seed);
+    spec.grasp_configs = 1 + s % 3;
+    spec.putaway_configs = 1 + (s / 3) % 3;
+    spec.precedence_probability = c.precedence;
+    spec.forbidden_probability = c.forbidden;
+    spec.dwell_s = 0.25 * (s % 2);
+    const SequencingProblem p = MakeRandomInstance(spec);
+    const double reference = testing::BruteForceOptimum(p);
+    SCOPED_TRACE("seed " + std::to_string(seed));
+    if (reference == kNoArc) {
+      try {
+        SolveSequencing(p, Exact());
+        ADD_FAILURE() << "expected FAILED_PRECONDITION for an infeasible instance";
+      } catch (const StatusError& e) {
+        EXPECT_EQ(e.status().code, StatusCode::kFailedPrecondition);
+        EXPECT_EQ(e.status().field, "forbidden");
+      }
+      continue;
+    }
+    ++feasible;
+    const SequencingSolution sol = SolveSequencing(p, Exact());
+    EXPECT_TRUE(sol.proven_optimal);
+    EXPECT_EQ(sol.stats.solver, "exact-dp");
+    EXPECT_NEAR(sol.motion_time_s, reference, 1e-9);
+    EXPECT_NEAR(EvaluateSequence(p, sol.order, sol.grasp_index, sol.putaway_index), sol.motion_time_s, 1e-12);
+    EXPECT_TRUE(testing::OrderHonoursPrecedence(p, sol.order));
+  }
+  EXPECT_GT(feasible, instances / 2);
+}
+
+TEST(ExactSolver, MatchesBruteForce) { CheckAgainstBruteForce({0, 0}, 60, 100); }
+
+TEST(ExactSolver, MatchesBruteForceWithPrecedence) { CheckAgainstBruteForce({0.4, 0}, 60, 200); }
+
+TEST(ExactSolver, MatchesBruteForceWithForbiddenArcs) { CheckAgainstBruteForce({0, 0.3}, 60, 300); }
+
+TEST(ExactSolver, MatchesBruteForceWithBoth) { CheckAgainstBruteForce({0.3, 0.2}, 60, 400); }
+
+TEST(ExactSolver, FiveWorkpiecesThreeConfigs) {
+  for (uint64_t seed = 1; seed <= 3; ++seed) {
+    RandomInstanceSpec spec = Ur5LikeSpec(5, 2, seed);
+    spec.precedence_probability = seed == 2 ? 0.3 : 0.0;
+    const SequencingProblem p = MakeRandomInstance(spec);
+    EXPECT_NEAR(SolveSequencing(p, Exact()).motion_time_s, testing::BruteForceOptimum(p), 1e-9);
+  }
+}
+
+TEST(ExactSolver, AutoUsesExactForTwelveByTen) {
+  const SequencingProblem p = MakeRandomInstance(Ur5LikeSpec(12, 10, 7));
+  SolveOptions o;
+  o.time_budget_ms = 20000;
+  const SequencingSolution s = SolveSequencing(p, o);
+  EXPECT_TRUE(s.proven_optimal);
+  EXPECT_EQ(s.stats.solver, "exact-dp");
+  // The heuristic cannot beat a proven optimum.
+  SolveOptions h;
+  h.solver = SolverChoice::kHeuristic;
+  h.max_iterations = 200;
+  EXPECT_GE(SolveSequencing(p, h).motion_time_s, s.motion_time_s - 1e-9);
+}
+
+TEST(ExactSolver, NoWorkpiecesIsStartToEnd) {
+  SequencingProblem p = MakeRandomInstance(Ur5LikeSpec(0, 1, 3));
+  const SequencingSolution s = SolveSequencing(p, Exact());
+  EXPECT_TRUE(s.order.empty());
+  EXPECT_TRUE(s.proven_optimal);
+  EXPECT_NEAR(s.motion_time_s, EvaluateSequence(p, {}, {}, {}), 1e-12);
+}
+
+TEST(ExactSolver, ForbiddenArcIsAvoided) {
+  SequencingProblem p = MakeRandomInstance(Ur5LikeSpec(3, 2, 11));
+  const SequencingSolution first = SolveSequencing(p, Exact());
+  // Forbid the first move the optimum uses; the new answer must not use it and cannot be cheaper.
+  using K = SeqNodeRef::Kind;
+  p.forbidden.push_back({{K::kStart, "", 0}, {K::kGrasp, first.order_ids[0], first.grasp_index[0]}});
+  const SequencingSolution second = SolveSequencing(p, Exact());
+  EXPECT_FALSE(second.order_ids[0] == first.order_ids[0] && second.grasp_index[0] == first.grasp_index[0]);
+  EXPECT_GE(second.motion_time_s, first.motion_time_s - 1e-12);
+  EXPECT_NEAR(second.motion_time_s, testing::BruteForceOptimum(p), 1e-9);
+}
+
+TEST(ExactSolver, TooLargeForExactIsResourceExhausted) {
+  const SequencingProblem p = MakeRandomInstance(Ur5LikeSpec(40, 2, 5));
+  try {
+    SolveSequencing(p, Exact());
+    FAIL() << "expected RESOURCE_EXHAUSTED";
+  } catch (const StatusError& e) {
+    EXPECT_EQ(e.status().code, StatusCode::kResourceExhausted);
+    EXPECT_EQ(e.status().field, "solver");
+  }
+}
+
+}  // namespace
+}  // namespace cellplan::sequencing
