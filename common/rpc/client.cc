@@ -226,7 +226,14 @@ Status Client::Impl::Attempt(const std::string& method, const std::string& paylo
       call->items.pop_front();
       *got_items = true;
       lk.unlock();
-      (*on_item)(item);
+      try {
+        (*on_item)(item);
+      } catch (...) {
+        // The caller's callback gave up on the stream: forget the call, then let it propagate.
+        lk.lock();
+        if (pending.erase(call->id) > 0) replicas[call->replica]->in_flight--;
+        throw;
+      }
       lk.lock();
       continue;
     }

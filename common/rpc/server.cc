@@ -447,6 +447,8 @@ int Server::RunUntilSignalled() {
   if (g_signal_pipe[0] < 0 && pipe2(g_signal_pipe, O_CLOEXEC | O_NONBLOCK) != 0) {
     throw std::runtime_error("rpc: cannot create the signal pipe");
   }
+  for (char c; read(g_signal_pipe[0], &c, 1) == 1;) {
+  }  // a signal left over from an earlier run must not stop this one
   struct sigaction sa {}, old_int{}, old_term{};
   sa.sa_handler = OnStopSignal;
   sigemptyset(&sa.sa_mask);

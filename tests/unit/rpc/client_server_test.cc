@@ -34,7 +34,12 @@ double MsSince(Clock::time_point t) {
   return std::chrono::duration<double, std::milli>(Clock::now() - t).count();
 }
 
-// Echo: "sleep:N" sleeps N ms first; "fail:CODE" returns that code; otherwise echoes.
+// Calls that said "gate:N" wait here until N such calls have arrived (over all servers), so no
+// call finishes before all are dispatched.
+std::atomic<int> g_gate_arrived{0};
+
+// Echo: "sleep:N" sleeps N ms first; "gate:N" waits for N gated calls (at most 3 s); "fail:CODE"
+// returns that code; otherwise echoes.
 std::unique_ptr<Server> EchoServer(ServerOptions options = {}, std::atomic<int>* calls = nullptr) {
   options.service_name = kService;
   if (options.endpoint.empty()) options.endpoint = "tcp://127.0.0.1:0";
@@ -45,6 +50,14 @@ std::unique_ptr<Server> EchoServer(ServerOptions options = {}, std::atomic<int>*
         if (calls) ++*calls;
         const std::string& v = in.value();
         if (v.rfind("sleep:", 0) == 0) std::this_thread::sleep_for(milliseconds(std::stoi(v.substr(6))));
+        if (v.rfind("gate:", 0) == 0) {
+          const int n = std::stoi(v.substr(5));
+          ++g_gate_arrived;
+          const auto give_up = Clock::now() + std::chrono::seconds(3);
+          while (g_gate_arrived.load() < n && Clock::now() < give_up) {
+            std::this_thread::sleep_for(milliseconds(1));
+          }
+        }
         if (v.rfind("fail:", 0) == 0) {
           return Status{static_cast<StatusCode>(std::stoi(v.substr(5))), "asked to fail", "value"};
         }
@@ -385,6 +398,7 @@ TEST(ClientServer, ManyThreadsManyCallsInFlight) {
 
 TEST(ClientServer, SpreadsCallsOverReplicasLeastInFlightFirst) {
   std::atomic<int> a_calls{0}, b_calls{0};
+  g_gate_arrived = 0;
   auto a = EchoServer({}, &a_calls);
   auto b = EchoServer({}, &b_calls);
   Client client(ClientFor({a->bound_endpoint() + "," + b->bound_endpoint()}));
@@ -394,12 +408,13 @@ TEST(ClientServer, SpreadsCallsOverReplicasLeastInFlightFirst) {
   for (int t = 0; t < 8; ++t) {
     threads.emplace_back([&] {
       StringValue out;
-      ok += client.Call(kEcho, Str("sleep:150"), &out, {milliseconds(5000)}).ok();
+      ok += client.Call(kEcho, Str("gate:8"), &out, {milliseconds(5000)}).ok();
     });
   }
   for (auto& th : threads) th.join();
   EXPECT_EQ(ok.load(), 8);
-  // Eight concurrent slow calls over two replicas: least in-flight puts four on each.
+  // Eight calls in flight at once over two replicas (4 workers each): least in-flight puts four
+  // on each.
   EXPECT_EQ(a_calls.load(), 4);
   EXPECT_EQ(b_calls.load(), 4);
 }
@@ -522,6 +537,17 @@ TEST(ClientServer, BindFailureThrows) {
   o.endpoint = a->bound_endpoint();
   Server b(o);
   EXPECT_THROW(b.Start(), std::runtime_error);
+}
+
+TEST(ClientServer, ThrowingStreamCallbackLeavesClientUsable) {
+  auto server = EchoServer();
+  Client client(ClientFor({server->bound_endpoint()}));
+  EXPECT_THROW(client.CallStreamRaw(kStream, Str("4"),
+                                    [](const std::string&) { throw std::runtime_error("stop"); },
+                                    {milliseconds(2000)}),
+               std::runtime_error);
+  StringValue out;
+  EXPECT_TRUE(client.Call(kEcho, Str("ok"), &out, {milliseconds(2000)}).ok());
 }
 
 TEST(ClientServer, NoEndpointsIsUnavailable) {
