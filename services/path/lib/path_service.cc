@@ -1,0 +1,372 @@
+#include "services/path/lib/path_service.h"
+
+#include <spdlog/spdlog.h>
+
+#include <algorithm>
+#include <atomic>
+#include <condition_variable>
+#include <cstdlib>
+#include <filesystem>
+#include <map>
+#include <mutex>
+#include <random>
+#include <thread>
+
+#include "common/collision/collision_model.h"
+#include "common/config/cell_file.h"
+#include "common/kinematics/forward_kinematics.h"
+#include "common/kinematics/inverse_kinematics.h"
+#include "common/kinematics/robot_proto.h"
+#include "services/path/lib/segment_planner.h"
+
+namespace cellplan::path {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double MsSince(Clock::time_point t) {
+  return std::chrono::duration<double, std::milli>(Clock::now() - t).count();
+}
+
+std::string ContextName(const std::string& holding) {
+  return holding.empty() ? "empty" : "holding:" + holding;
+}
+
+std::string HoldingOf(const std::string& context) {
+  return context.rfind("holding:", 0) == 0 ? context.substr(8) : "";
+}
+
+std::string FileSafe(std::string s) {
+  for (char& c : s) {
+    if (!std::isalnum(static_cast<unsigned char>(c)) && c != '-' && c != '_') c = '_';
+  }
+  return s;
+}
+
+// Task-like configurations: the TCP pointing down at a few heights above a grid on the top face of
+// every box obstacle in reach (trays, fixtures, the table), every IK solution. These put roadmap
+// nodes where pick-and-place moves start and end, down in the narrow space above the slots.
+std::vector<Joints> TopDownSeeds(const kinematics::RobotModel& robot,
+                                 const collision::CellModel& cell, int max_seeds, uint64_t seed) {
+  std::vector<Joints> seeds;
+  const Eigen::Vector3d base = robot.base.translation();
+  for (const collision::Obstacle& o : cell.obstacles) {
+    if (o.shape.kind != collision::Shape::Kind::kBox) continue;
+    const Eigen::Vector3d half = o.shape.box_size / 2;
+    for (int ix = 0; ix < 5; ++ix) {
+      for (int iy = 0; iy < 5; ++iy) {
+        const Eigen::Vector3d local(-half.x() + (ix + 0.5) * 2 * half.x() / 5,
+                                    -half.y() + (iy + 0.5) * 2 * half.y() / 5, half.z());
+        const Eigen::Vector3d top = o.pose * local;
+        if ((top - base).head<2>().norm() > 0.85) continue;
+        for (double h : {0.02, 0.10, 0.25}) {
+          for (double yaw : {0.0, M_PI / 2}) {
+            Eigen::Isometry3d tcp = Eigen::Isometry3d::Identity();
+            tcp.translation() = top + Eigen::Vector3d(0, 0, h);
+            tcp.linear() = (Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()) *
+                            Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX())).toRotationMatrix();
+            for (const auto& s : kinematics::SolveIk(robot, tcp).solutions) seeds.push_back(s.q);
+          }
+        }
+      }
+    }
+  }
+  std::mt19937_64 rng(seed);
+  std::shuffle(seeds.begin(), seeds.end(), rng);
+  if (static_cast<int>(seeds.size()) > max_seeds) seeds.resize(max_seeds);
+  return seeds;
+}
+
+struct RoadmapEntry {
+  std::string context;
+  std::string cache_file;
+  PlanningSpace space;
+  RoadmapOptions options;
+  std::atomic<bool> stop{false};
+  std::thread builder;
+  std::mutex mu;
+  std::condition_variable cv;
+  std::unique_ptr<Roadmap> roadmap;          // guarded by mu until published
+  std::atomic<const Roadmap*> ready{nullptr};  // set once phase 1 is done (or loaded)
+  bool built = false;
+  bool loaded_from_cache = false;
+  double build_ms = 0;
+  std::string note;
+
+  ~RoadmapEntry() {
+    stop = true;
+    if (builder.joinable()) builder.join();
+  }
+};
+
+struct CellEntry {
+  std::string hash;
+  kinematics::RobotModel robot;
+  collision::CellModel cell;
+  std::unique_ptr<collision::CollisionModel> model;
+  std::vector<Joints> seeds;
+  std::mutex mu;
+  std::map<std::string, std::unique_ptr<RoadmapEntry>> roadmaps;
+};
+
+PlanningSpace SpaceFor(const CellEntry& c, const std::string& holding) {
+  PlanningSpace s;
+  s.lower = c.robot.lower;
+  s.upper = c.robot.upper;
+  s.v_max = c.robot.v_max;
+  s.a_max = c.robot.a_max;
+  const collision::CollisionModel* model = c.model.get();
+  s.check = [model, holding](const Joints& q) {
+    const collision::CollisionResult r = model->Check(q, holding);
+    return r.in_collision ? StateCheck{false, r.body_a, r.body_b} : StateCheck{};
+  };
+  const kinematics::RobotModel* robot = &c.robot;
+  s.tcp = [robot](const Joints& q) {
+    return Eigen::Vector3d(kinematics::ForwardKinematics(*robot, q).translation());
+  };
+  return s;
+}
+
+void Build(RoadmapEntry* e, std::string hash) {
+  const Clock::time_point t0 = Clock::now();
+  const RoadmapKey key{hash, e->context, e->options.Fingerprint()};
+  std::string why;
+  std::unique_ptr<Roadmap> rm;
+  if (!e->cache_file.empty()) rm = Roadmap::Load(e->cache_file, key, e->options, &why);
+  if (rm) {
+    std::lock_guard lock(e->mu);
+    e->roadmap = std::move(rm);
+    e->ready = e->roadmap.get();
+    e->built = e->loaded_from_cache = true;
+    e->build_ms = MsSince(t0);
+    e->note = "loaded";
+    e->cv.notify_all();
+    spdlog::info("roadmap {} {}: loaded from {}", hash.substr(0, 12), e->context, e->cache_file);
+    return;
+  }
+  if (!e->cache_file.empty()) {
+    spdlog::info("roadmap {} {}: building ({})", hash.substr(0, 12), e->context, why);
+  }
+  rm = Roadmap::Sample(e->space, e->options, &e->stop);
+  if (!rm) return;
+  {
+    std::lock_guard lock(e->mu);
+    e->roadmap = std::move(rm);
+    e->ready = e->roadmap.get();
+    e->note = "rebuilt: " + why;
+  }
+  const bool done = e->roadmap->ValidateAllEdges(e->space, &e->stop);
+  if (!done) return;
+  std::string save_error;
+  if (!e->cache_file.empty() && !e->roadmap->Save(e->cache_file, key, &save_error)) {
+    spdlog::warn("roadmap {}: not saved: {}", e->context, save_error);
+  }
+  std::lock_guard lock(e->mu);
+  e->built = true;
+  e->build_ms = MsSince(t0);
+  e->cv.notify_all();
+  const RoadmapStats st = e->roadmap->Stats();
+  spdlog::info("roadmap {} {}: built, {} nodes, {} edges, {} components in {:.0f} ms",
+               hash.substr(0, 12), e->context, st.nodes, st.edges, st.components, e->build_ms);
+}
+
+}  // namespace
+
+std::string DefaultCacheDir() {
+  if (const char* d = std::getenv("CELLPLAN_PATH_CACHE_DIR"); d && *d) return d;
+  if (const char* x = std::getenv("XDG_CACHE_HOME"); x && *x) {
+    return std::string(x) + "/cellplan/roadmaps";
+  }
+  return ".cache/roadmaps";
+}
+
+struct PathService::Impl {
+  PathServiceOptions options;
+  std::mutex mu;
+  std::map<std::string, std::unique_ptr<CellEntry>> cells;
+
+  CellEntry* Cell(const v1::RobotModel& robot_msg, const v1::CellModel& cell_msg) {
+    const std::string hash = config::CellContentHash(robot_msg, cell_msg);
+    {
+      std::lock_guard lock(mu);
+      auto it = cells.find(hash);
+      if (it != cells.end()) return it->second.get();
+    }
+    // Parse outside the lock (meshes can be large); the first insert wins.
+    auto c = std::make_unique<CellEntry>();
+    c->hash = hash;
+    c->robot = kinematics::RobotFromProto(robot_msg, "robot");
+    c->cell = collision::CellFromProto(cell_msg, "cell");
+    c->model = std::make_unique<collision::CollisionModel>(c->robot, c->cell);
+    if (options.task_seeds) {
+      c->seeds = TopDownSeeds(c->robot, c->cell, options.max_task_seeds, options.roadmap.seed);
+    }
+    std::lock_guard lock(mu);
+    auto [it, inserted] = cells.emplace(hash, std::move(c));
+    return it->second.get();
+  }
+
+  RoadmapEntry* Roadmap(CellEntry* c, const std::string& holding) {
+    const std::string context = ContextName(holding);
+    std::lock_guard lock(c->mu);
+    auto& slot = c->roadmaps[context];
+    if (!slot) {
+      auto e = std::make_unique<RoadmapEntry>();
+      e->context = context;
+      e->space = SpaceFor(*c, holding);
+      e->options = options.roadmap;
+      e->options.seeds = c->seeds;
+      if (!options.cache_dir.empty()) {
+        e->cache_file = options.cache_dir + "/roadmap-" + c->hash.substr(0, 32) + "-" +
+                        FileSafe(context) + ".bin";
+      }
+      e->builder = std::thread(Build, e.get(), c->hash);
+      slot = std::move(e);
+    }
+    return slot.get();
+  }
+
+  void CheckHolding(const CellEntry& c, const std::string& holding, const std::string& field) {
+    if (holding.empty()) return;
+    for (const auto& w : c.cell.workpiece_types) {
+      if (w.name == holding) return;
+    }
+    ThrowInvalidArgument(field, "unknown workpiece type '" + holding + "' (not in cell.workpiece_types)");
+  }
+
+  void ToProto(const SegmentResult& r, uint32_t index, v1::Segment* s) {
+    s->set_index(index);
+    s->set_planner(r.planner);
+    for (const Joints& q : r.waypoints) kinematics::JointsToProto(q, s->add_waypoints());
+    for (const TimedPoint& p : r.trajectory.points) {
+      v1::TrajectoryPoint* tp = s->add_points();
+      tp->set_t(p.t);
+      for (int j = 0; j < kDof; ++j) {
+        tp->add_q(p.q[j]);
+        tp->add_qd(p.qd[j]);
+        tp->add_qdd(p.qdd[j]);
+      }
+    }
+    s->set_duration_s(r.trajectory.duration);
+    s->set_straight_duration_s(r.straight_duration_s);
+    v1::PlanStats* st = s->mutable_stats();
+    st->set_plan_ms(r.plan_ms);
+    st->set_smooth_ms(r.smooth_ms);
+    st->set_validate_ms(r.validate_ms);
+    st->set_raw_waypoints(static_cast<uint32_t>(r.raw_path.size()));
+    st->set_waypoints(static_cast<uint32_t>(r.waypoints.size()));
+    st->set_path_length_rad(r.path_length_rad);
+    st->set_tried(r.tried);
+  }
+
+  SegmentResult PlanSpec(CellEntry* c, const v1::SegmentSpec& spec, const v1::PathOptions& opt,
+                         const std::string& field, Clock::time_point deadline) {
+    CheckHolding(*c, spec.holding(), field + ".holding");
+    SegmentRequest req;
+    req.start = kinematics::JointsFromProto(spec.start(), field + ".start");
+    req.goal = kinematics::JointsFromProto(spec.goal(), field + ".goal");
+    req.seed = opt.seed() + spec.index();
+    req.skip_smoothing = opt.skip_smoothing();
+    req.field = field;
+    double budget = opt.time_budget_ms() > 0 ? opt.time_budget_ms() : kDefaultBudgetMs;
+    if (deadline != Clock::time_point::max()) {
+      const double left = std::chrono::duration<double, std::milli>(deadline - Clock::now()).count();
+      budget = std::min(budget, left * 0.9);
+      if (budget <= 0) {
+        throw StatusError(Status{StatusCode::kDeadlineExceeded, "the request's deadline passed", field});
+      }
+    }
+    req.time_budget_ms = budget;
+    RoadmapEntry* e = Roadmap(c, spec.holding());
+    return PlanOneSegment(e->space, e->ready.load(), req);
+  }
+};
+
+PathService::PathService(PathServiceOptions options) : impl_(std::make_unique<Impl>()) {
+  impl_->options = std::move(options);
+}
+
+PathService::~PathService() = default;
+
+v1::PlanSegmentResponse PathService::PlanSegment(const v1::PlanSegmentRequest& request,
+                                                 Clock::time_point deadline) {
+  CellEntry* c = impl_->Cell(request.robot(), request.cell());
+  const SegmentResult r =
+      impl_->PlanSpec(c, request.segment(), request.options(), "segment", deadline);
+  v1::PlanSegmentResponse resp;
+  impl_->ToProto(r, request.segment().index(), resp.mutable_segment());
+  return resp;
+}
+
+void PathService::PlanSegments(const v1::PlanSegmentsRequest& request,
+                               const std::function<void(const v1::PlanSegmentsItem&)>& emit,
+                               Clock::time_point deadline) {
+  CellEntry* c = impl_->Cell(request.robot(), request.cell());
+  const int n = request.segments_size();
+  std::atomic<int> next{0};
+  std::mutex emit_mu;
+  auto work = [&] {
+    for (int i = next++; i < n; i = next++) {
+      const v1::SegmentSpec& spec = request.segments(i);
+      v1::PlanSegmentsItem item;
+      item.set_index(spec.index());
+      try {
+        const SegmentResult r = impl_->PlanSpec(c, spec, request.options(),
+                                                "segments[" + std::to_string(i) + "]", deadline);
+        item.set_ok(true);
+        impl_->ToProto(r, spec.index(), item.mutable_segment());
+      } catch (const StatusError& e) {
+        item.set_ok(false);
+        item.set_error_code(static_cast<uint32_t>(e.status().code));
+        item.set_error_message(e.status().ToString());
+      } catch (const std::exception& e) {
+        item.set_ok(false);
+        item.set_error_code(static_cast<uint32_t>(StatusCode::kInternal));
+        item.set_error_message(e.what());
+      }
+      std::lock_guard lock(emit_mu);
+      emit(item);
+    }
+  };
+  const int workers = std::clamp(impl_->options.segment_workers, 1, std::max(1, n));
+  std::vector<std::thread> pool;
+  for (int w = 1; w < workers; ++w) pool.emplace_back(work);
+  work();
+  for (auto& t : pool) t.join();
+}
+
+v1::RoadmapStatusResponse PathService::RoadmapStatus(const v1::RoadmapStatusRequest& request) {
+  CellEntry* c = impl_->Cell(request.robot(), request.cell());
+  std::vector<std::string> holdings{""};
+  for (const auto& w : c->cell.workpiece_types) holdings.push_back(w.name);
+  v1::RoadmapStatusResponse resp;
+  resp.set_cell_hash(c->hash);
+  for (const std::string& h : holdings) {
+    RoadmapEntry* e = impl_->Roadmap(c, h);
+    v1::RoadmapInfo* info = resp.add_roadmaps();
+    info->set_context(e->context);
+    info->set_cache_file(e->cache_file);
+    std::lock_guard lock(e->mu);
+    info->set_built(e->built);
+    info->set_loaded_from_cache(e->loaded_from_cache);
+    info->set_build_ms(e->build_ms);
+    if (const Roadmap* rm = e->ready.load()) {
+      const RoadmapStats st = rm->Stats();
+      info->set_nodes(st.nodes);
+      info->set_edges(st.edges);
+      info->set_components(st.components);
+      info->set_largest_component(st.largest_component);
+    }
+  }
+  return resp;
+}
+
+bool PathService::WaitUntilBuilt(const v1::RobotModel& robot, const v1::CellModel& cell,
+                                 const std::string& context, std::chrono::milliseconds timeout) {
+  CellEntry* c = impl_->Cell(robot, cell);
+  RoadmapEntry* e = impl_->Roadmap(c, HoldingOf(context));
+  std::unique_lock lock(e->mu);
+  return e->cv.wait_for(lock, timeout, [&] { return e->built; });
+}
+
+}  // namespace cellplan::path

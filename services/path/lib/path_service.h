@@ -1,0 +1,60 @@
+#pragma once
+// The path service without sockets: cells cached by content hash (one CollisionModel each), one
+// roadmap per (cell, context) built in the background at first use and persisted in the cache
+// directory, and the three methods on protobuf messages. Thread-safe.
+#include <chrono>
+#include <functional>
+#include <memory>
+#include <string>
+
+#include "cellplan/v1/path.pb.h"
+#include "common/status/status.h"
+#include "services/path/lib/roadmap.h"
+
+namespace cellplan::path {
+
+struct PathServiceOptions {
+  std::string cache_dir = ".cache/roadmaps";  // empty: no persistence
+  RoadmapOptions roadmap;                     // seeds are added per cell (top-down IK above obstacles)
+  bool task_seeds = true;
+  int max_task_seeds = 600;
+  int segment_workers = 2;  // PlanSegments: segments planned at once per request
+};
+
+// Default cache folder: $CELLPLAN_PATH_CACHE_DIR, else $XDG_CACHE_HOME/cellplan/roadmaps, else
+// ./.cache/roadmaps.
+std::string DefaultCacheDir();
+
+class PathService {
+ public:
+  explicit PathService(PathServiceOptions options);
+  ~PathService();  // stops and joins background builds
+  PathService(const PathService&) = delete;
+  PathService& operator=(const PathService&) = delete;
+
+  // `deadline`: the caller's; the segment budget is cut to fit. Throws StatusError.
+  v1::PlanSegmentResponse PlanSegment(
+      const v1::PlanSegmentRequest& request,
+      std::chrono::steady_clock::time_point deadline = std::chrono::steady_clock::time_point::max());
+
+  // Calls `emit` (from worker threads, one call at a time) with each segment as it is done. Bad
+  // segments are items with ok = false; a bad robot or cell fails the whole call (thrown).
+  void PlanSegments(const v1::PlanSegmentsRequest& request,
+                    const std::function<void(const v1::PlanSegmentsItem&)>& emit,
+                    std::chrono::steady_clock::time_point deadline =
+                        std::chrono::steady_clock::time_point::max());
+
+  // Starts the builds of every context of the cell (empty and each workpiece type) and reports.
+  v1::RoadmapStatusResponse RoadmapStatus(const v1::RoadmapStatusRequest& request);
+
+  // For tests and benchmarks: blocks until the context's roadmap is fully built (started if need
+  // be). Context: "empty" or "holding:<type>". False on timeout.
+  bool WaitUntilBuilt(const v1::RobotModel& robot, const v1::CellModel& cell,
+                      const std::string& context, std::chrono::milliseconds timeout);
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace cellplan::path

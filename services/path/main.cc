@@ -1,0 +1,58 @@
+// cellplan-path: the path-planning service. Logic lives in cellplan_path (PathService).
+#include <CLI/CLI.hpp>
+
+#include <memory>
+
+#include "common/rpc/service_main.h"
+#include "services/path/lib/path_service.h"
+
+int main(int argc, char** argv) {
+  using namespace cellplan;
+  path::PathServiceOptions options;
+  options.cache_dir = path::DefaultCacheDir();
+  std::unique_ptr<path::PathService> service;
+  const rpc::ServiceDescription description{"cellplan-path", "cellplan.v1.PathService",
+                                            "tcp://127.0.0.1:5603", "CELLPLAN_PATH"};
+  return rpc::RunService(
+      argc, argv, description,
+      [&](CLI::App& app) {
+        app.add_option("--cache-dir", options.cache_dir,
+                       "roadmap cache folder (env CELLPLAN_PATH_CACHE_DIR; default "
+                       "$XDG_CACHE_HOME/cellplan/roadmaps or ./.cache/roadmaps; empty = none)")
+            ->capture_default_str();
+        app.add_option("--roadmap-nodes", options.roadmap.num_nodes, "nodes per roadmap")
+            ->envname("CELLPLAN_PATH_ROADMAP_NODES")
+            ->check(CLI::Range(2, 1000000))
+            ->capture_default_str();
+        app.add_option("--segment-workers", options.segment_workers,
+                       "segments of one PlanSegments request planned at once")
+            ->envname("CELLPLAN_PATH_SEGMENT_WORKERS")
+            ->check(CLI::Range(1, 256))
+            ->capture_default_str();
+      },
+      [&](rpc::Server& server) {
+        service = std::make_unique<path::PathService>(options);
+        path::PathService* svc = service.get();
+        server.AddUnary<v1::PlanSegmentRequest, v1::PlanSegmentResponse>(
+            "cellplan.v1.PathService/PlanSegment",
+            [svc](rpc::CallContext& ctx, const v1::PlanSegmentRequest& req,
+                  v1::PlanSegmentResponse* resp) {
+              *resp = svc->PlanSegment(req, ctx.deadline());
+              return Status::Ok();
+            });
+        server.AddStreaming<v1::PlanSegmentsRequest>(
+            "cellplan.v1.PathService/PlanSegments",
+            [svc](rpc::CallContext& ctx, const v1::PlanSegmentsRequest& req) {
+              svc->PlanSegments(req, [&ctx](const v1::PlanSegmentsItem& item) { ctx.Write(item); },
+                                ctx.deadline());
+              return Status::Ok();
+            });
+        server.AddUnary<v1::RoadmapStatusRequest, v1::RoadmapStatusResponse>(
+            "cellplan.v1.PathService/RoadmapStatus",
+            [svc](rpc::CallContext&, const v1::RoadmapStatusRequest& req,
+                  v1::RoadmapStatusResponse* resp) {
+              *resp = svc->RoadmapStatus(req);
+              return Status::Ok();
+            });
+      });
+}
