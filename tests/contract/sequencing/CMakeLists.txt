@@ -1,0 +1,4 @@
+cellplan_add_test(sequencing_contract_test LABEL contract
+  SOURCES sequencing_contract_test.cc
+  LIBS cellplan_rpc nlohmann_json::nlohmann_json)
+add_dependencies(sequencing_contract_test cellplan-seq)

@@ -1,0 +1,230 @@
+// Contract test: the real cellplan-seq process, served over ZeroMQ and in its offline modes.
+#include <fcntl.h>
+#include <gtest/gtest.h>
+#include <netinet/in.h>
+#include <signal.h>
+#include <sys/prctl.h>
+#include <sys/socket.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdio>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "cellplan/v1/health.pb.h"
+#include "cellplan/v1/sequencing.pb.h"
+#include "common/rpc/client.h"
+
+namespace cellplan {
+namespace {
+
+using std::chrono::milliseconds;
+using Clock = std::chrono::steady_clock;
+
+const std::string kBin = std::string(CELLPLAN_BIN_DIR) + "/cellplan-seq";
+constexpr char kHealth[] = "cellplan.v1.SequencingService/Health";
+constexpr char kSequence[] = "cellplan.v1.SequencingService/Sequence";
+
+int FreePort() {
+  int fd = socket(AF_INET, SOCK_STREAM, 0);
+  sockaddr_in addr{};
+  addr.sin_family = AF_INET;
+  addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  if (bind(fd, reinterpret_cast<sockaddr*>(&addr), sizeof addr) != 0) {
+    close(fd);
+    return -1;
+  }
+  socklen_t len = sizeof addr;
+  getsockname(fd, reinterpret_cast<sockaddr*>(&addr), &len);
+  close(fd);
+  return ntohs(addr.sin_port);
+}
+
+void AddConfig(v1::JointConfig* c, std::initializer_list<double> q) {
+  for (double x : q) c->add_q(x);
+}
+
+v1::SequenceRequest SmallRequest() {
+  v1::SequenceRequest r;
+  AddConfig(r.mutable_start(), {0, 0, 0, 0, 0, 0});
+  AddConfig(r.mutable_end(), {0, 0, 0, 0, 0, 0});
+  for (int j = 0; j < 6; ++j) {
+    r.add_v_max(M_PI);
+    r.add_a_max(M_PI);
+  }
+  for (int i = 0; i < 4; ++i) {
+    auto* w = r.add_workpieces();
+    w->set_id("p" + std::to_string(i));
+    AddConfig(w->add_grasp(), {0.3 * i, 0.1, 0, 0, 0, 0});
+    AddConfig(w->add_grasp(), {-0.3 * i, 0.2, 0, 0, 0, 0});
+    AddConfig(w->add_putaway(), {1.0, -0.5 * i, 0, 0, 0, 0});
+    AddConfig(w->add_putaway(), {-1.0, 0.5 * i, 0.2, 0, 0, 0});
+  }
+  auto* p = r.add_precedence();
+  p->set_before("p3");
+  p->set_after("p0");
+  r.set_grasp_dwell_s(0.2);
+  r.set_putaway_dwell_s(0.3);
+  return r;
+}
+
+class SeqProcess : public ::testing::Test {
+ protected:
+  void TearDown() override {
+    if (pid_ > 0) {
+      kill(pid_, SIGKILL);
+      waitpid(pid_, nullptr, 0);
+      pid_ = -1;
+    }
+  }
+
+  void Start() {
+    const int port = FreePort();
+    ASSERT_GT(port, 0);
+    endpoint_ = "tcp://127.0.0.1:" + std::to_string(port);
+    log_ = ::testing::TempDir() + "cellplan-seq-" + std::to_string(getpid()) + ".log";
+    pid_ = fork();
+    ASSERT_GE(pid_, 0);
+    if (pid_ == 0) {
+      prctl(PR_SET_PDEATHSIG, SIGKILL);
+      int fd = open(log_.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+      if (fd >= 0) dup2(fd, STDERR_FILENO);
+      execl(kBin.c_str(), kBin.c_str(), "--endpoint", endpoint_.c_str(), "--workers", "2",
+            static_cast<char*>(nullptr));
+      _exit(127);
+    }
+    rpc::ClientOptions o;
+    o.endpoints = {endpoint_};
+    o.unavailable_after = milliseconds(300);
+    client_ = std::make_unique<rpc::Client>(o);
+  }
+
+  Status Health(v1::HealthResponse* h) {
+    const auto give_up = Clock::now() + std::chrono::seconds(10);
+    Status s;
+    while (Clock::now() < give_up) {
+      s = client_->Call(kHealth, v1::HealthRequest(), h, {milliseconds(500), true});
+      if (s.ok()) return s;
+      std::this_thread::sleep_for(milliseconds(50));
+    }
+    return s;
+  }
+
+  std::string Log() const {
+    std::ifstream in(log_);
+    std::stringstream ss;
+    ss << in.rdbuf();
+    return ss.str();
+  }
+
+  pid_t pid_ = -1;
+  std::string endpoint_, log_;
+  std::unique_ptr<rpc::Client> client_;
+};
+
+TEST_F(SeqProcess, HealthThenSequenceThenBadRequest) {
+  Start();
+  v1::HealthResponse h;
+  ASSERT_TRUE(Health(&h).ok()) << Log();
+  EXPECT_EQ(h.status(), v1::HealthResponse::SERVING);
+
+  v1::SequenceResponse resp;
+  const Status s = client_->Call(kSequence, SmallRequest(), &resp, {milliseconds(5000), true});
+  ASSERT_TRUE(s.ok()) << s.ToString() << "\n" << Log();
+  ASSERT_EQ(resp.order_size(), 4);
+  ASSERT_EQ(resp.grasp_index_size(), 4);
+  ASSERT_EQ(resp.putaway_index_size(), 4);
+  EXPECT_TRUE(resp.proven_optimal());
+  EXPECT_EQ(resp.stats().solver(), "exact-dp");
+  EXPECT_GT(resp.motion_time_s(), 4 * 0.5);  // at least the dwell
+  int pos0 = -1, pos3 = -1;
+  for (int k = 0; k < 4; ++k) {
+    if (resp.order(k) == "p0") pos0 = k;
+    if (resp.order(k) == "p3") pos3 = k;
+  }
+  EXPECT_LT(pos3, pos0);  // precedence p3 before p0
+
+  v1::SequenceRequest bad = SmallRequest();
+  bad.mutable_workpieces(2)->clear_grasp();
+  const Status b = client_->Call(kSequence, bad, &resp, {milliseconds(5000), true});
+  EXPECT_EQ(b.code, StatusCode::kInvalidArgument) << b.ToString();
+  EXPECT_EQ(b.field, "workpieces[2].grasp");
+  EXPECT_NE(b.message.find("no candidate configuration"), std::string::npos);
+
+  v1::SequenceRequest cyc = SmallRequest();
+  auto* p = cyc.add_precedence();
+  p->set_before("p0");
+  p->set_after("p3");
+  const Status c = client_->Call(kSequence, cyc, &resp, {milliseconds(5000), true});
+  EXPECT_EQ(c.code, StatusCode::kInvalidArgument);
+  EXPECT_EQ(c.field, "precedence");
+  EXPECT_NE(c.message.find("p3"), std::string::npos);
+}
+
+// Runs the executable, returns (exit code, stdout); stderr goes to *err.
+int RunCli(const std::string& args, std::string* out, std::string* err) {
+  const std::string err_path = ::testing::TempDir() + "seq-cli-" + std::to_string(getpid()) + ".err";
+  FILE* f = popen((kBin + " " + args + " 2>" + err_path).c_str(), "r");
+  if (!f) return -1;
+  char buf[4096];
+  out->clear();
+  while (size_t n = fread(buf, 1, sizeof buf, f)) out->append(buf, n);
+  const int status = pclose(f);
+  std::ifstream in(err_path);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  *err = ss.str();
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+std::string WriteTemp(const std::string& name, const std::string& text) {
+  const std::string path = ::testing::TempDir() + std::to_string(getpid()) + "-" + name;
+  std::ofstream(path) << text;
+  return path;
+}
+
+TEST(SeqCli, SolvesJsonInstance) {
+  const std::string path = WriteTemp("inst.json", R"({
+    "start": [0,0,0,0,0,0], "end": [0,0,0,0,0,0], "v_max": 3.14159, "a_max": 3.14159, "dwell_s": 0.1,
+    "workpieces": [{"id": "a", "grasp": [[1,0,0,0,0,0]], "putaway": [[1,1,0,0,0,0],[2,1,0,0,0,0]]},
+                   {"id": "b", "grasp": [[0,1,0,0,0,0]], "putaway": [[0,2,0,0,0,0]]}],
+    "precedence": [["b", "a"]]})");
+  std::string out, err;
+  ASSERT_EQ(RunCli("--solve " + path, &out, &err), 0) << err;
+  const auto j = nlohmann::json::parse(out);
+  EXPECT_EQ(j["order"], nlohmann::json({"b", "a"}));
+  EXPECT_EQ(j["putaway_index"][1], 0);
+  EXPECT_TRUE(j["proven_optimal"].get<bool>());
+  EXPECT_GT(j["motion_time_s"].get<double>(), 0.4);
+  EXPECT_TRUE(j.contains("solve_ms"));
+}
+
+TEST(SeqCli, BadJsonNamesFieldAndExits2) {
+  const std::string path = WriteTemp("bad.json", R"({
+    "start": [0,0,0,0,0,0], "end": [0,0,0,0,0,0], "v_max": 3.14, "a_max": 3.14,
+    "workpieces": [{"id": "a", "grasp": [[1,0,0,0,0,0]], "putaway": [[1,1,0,0,0,0]]},
+                   {"id": "b", "grasp": [[0,1,0,0,0]], "putaway": [[0,2,0,0,0,0]]}]})");
+  std::string out, err;
+  EXPECT_EQ(RunCli("--solve " + path, &out, &err), 2);
+  EXPECT_NE(err.find("workpieces[1].grasp[0]"), std::string::npos) << err;
+}
+
+TEST(SeqCli, SolvesGtspFileAndRejectsBadOne) {
+  std::string out, err;
+  ASSERT_EQ(RunCli("--solve-gtsp /work/shared/gtsplib/4br17.gtsp", &out, &err), 0) << err;
+  const auto j = nlohmann::json::parse(out);
+  EXPECT_EQ(j["cost"].get<double>(), 31);
+  EXPECT_EQ(j["tour"].size(), 4u);
+  const std::string bad = WriteTemp("bad.gtsp", "TYPE : GTSP\nDIMENSION : 2\nGTSP_SETS : 1\nEDGE_WEIGHT_TYPE : EUC_2D\nNODE_COORD_SECTION\n1 0 0\n2 0 zz\n");
+  EXPECT_EQ(RunCli("--solve-gtsp " + bad, &out, &err), 2);
+  EXPECT_NE(err.find("bad.gtsp:7"), std::string::npos) << err;
+}
+
+}  // namespace
+}  // namespace cellplan
