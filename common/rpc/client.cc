@@ -340,6 +340,9 @@ void Client::Impl::OnMonitorEvent(Replica& r) {
       r.last_heard = Clock::now();
       spdlog::debug("rpc client: connected to {}", r.endpoint);
     } else if (event == ZMQ_EVENT_DISCONNECTED) {
+      // Replies that arrived before the connection closed are already queued: take them first,
+      // so a server that answered and then exited is not reported as lost.
+      OnReply(r, Clock::now());
       {
         std::lock_guard lk(mu);
         r.connected = false;
@@ -515,8 +518,8 @@ void Client::Impl::IoLoop() {
     }
     const auto after = Clock::now();
     for (size_t i = 0; i < replicas.size() && 1 + 2 * i + 1 < items.size(); ++i) {
-      if (items[1 + 2 * i + 1].revents & ZMQ_POLLIN) OnMonitorEvent(*replicas[i]);
       if (items[1 + 2 * i].revents & ZMQ_POLLIN) OnReply(*replicas[i], after);
+      if (items[1 + 2 * i + 1].revents & ZMQ_POLLIN) OnMonitorEvent(*replicas[i]);
     }
   }
   std::lock_guard lk(mu);

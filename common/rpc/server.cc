@@ -12,6 +12,8 @@
 #include <deque>
 #include <map>
 #include <mutex>
+#include <optional>
+#include <algorithm>
 #include <stdexcept>
 #include <thread>
 #include <vector>
@@ -268,8 +270,14 @@ void IoLoop(std::shared_ptr<Core> core, zmq::socket_t router) {
   zmq::pollitem_t items[] = {{router.handle(), 0, ZMQ_POLLIN, 0},
                              {nullptr, core->wake_fd, ZMQ_POLLIN, 0}};
   std::deque<Outgoing> out;
+  // After the stop request the loop runs on briefly: a client's DEALER (ZMQ_IMMEDIATE) discards
+  // replies still unread when it sees the connection close, so the last replies must arrive well
+  // before the close does. Requests arriving meanwhile get UNAVAILABLE (draining).
+  constexpr auto kCloseGrace = std::chrono::milliseconds(100);
+  std::optional<Clock::time_point> close_at;
   for (;;) {
-    const bool stopping = core->io_stop.load();
+    if (!close_at && core->io_stop.load()) close_at = Clock::now() + kCloseGrace;
+    const bool stopping = close_at && Clock::now() >= *close_at;
     {
       std::lock_guard lk(core->out_mu);
       out.swap(core->out);
@@ -287,7 +295,12 @@ void IoLoop(std::shared_ptr<Core> core, zmq::socket_t router) {
     out.clear();
     if (stopping) break;
     try {
-      zmq::poll(items, 2, std::chrono::milliseconds(200));
+      auto timeout = std::chrono::milliseconds(200);
+      if (close_at) {
+        timeout = std::clamp(std::chrono::ceil<std::chrono::milliseconds>(*close_at - Clock::now()),
+                             std::chrono::milliseconds(1), timeout);
+      }
+      zmq::poll(items, 2, timeout);
     } catch (const zmq::error_t& e) {
       if (e.num() == EINTR) continue;
       spdlog::error("rpc: poll failed, I/O thread stops: {}", e.what());
