@@ -23,3 +23,7 @@ target_link_libraries(cellplan_gateway_rpc PUBLIC cellplan_gateway cellplan_rpc)
 
 add_executable(cellplan-gateway main.cc)
 target_link_libraries(cellplan-gateway PRIVATE cellplan_gateway_rpc cellplan_rpc CLI11::CLI11)
+
+add_executable(cellplan client/main.cc)
+target_link_libraries(cellplan PRIVATE
+  cellplan_client cellplan_config cellplan_kinematics cellplan_rpc CLI11::CLI11)

@@ -50,7 +50,7 @@ Eigen::Matrix4d DownPose(double x, double y, double z, double yaw) {
 void FormatNumber(std::string* out, double v) {
   char buf[40];
   if (std::abs(v) < 5e-16) v = 0;  // no "-0" or 1e-17 noise in files people read
-  std::snprintf(buf, sizeof buf, "%.12g", v);
+  std::snprintf(buf, sizeof buf, "%.17g", v);
   *out += buf;
 }
 

@@ -1,0 +1,324 @@
+// cellplan: the client a cell controller runs.
+//   cellplan plan --cell CELL.yaml --task TASK --out plan.json [--urscript plan.script]
+//                 [--gateway ENDPOINT] [--deadline-ms N]
+//   cellplan gen-task --workpieces N --seed S [--format yaml|txt] [--out FILE]
+//   cellplan health ENDPOINT [--service NAME]
+// Exit codes: 0 complete, 3 PARTIAL, 2 bad input, 4 unavailable or deadline passed, 1 other errors.
+#include <unistd.h>
+
+#include <CLI/CLI.hpp>
+#include <chrono>
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+#include <sstream>
+
+#include "cellplan/v1/health.pb.h"
+#include "common/config/cell_file.h"
+#include "common/kinematics/robot_proto.h"
+#include "common/rpc/client.h"
+#include "gateway/client/gen_task.h"
+#include "gateway/client/plan_output.h"
+#include "gateway/client/task_file.h"
+
+namespace cellplan::client {
+namespace {
+
+constexpr int kExitOk = 0, kExitOther = 1, kExitBadInput = 2, kExitPartial = 3,
+              kExitUnavailable = 4;
+
+int ExitCodeFor(const Status& s) {
+  switch (s.code) {
+    case StatusCode::kOk: return kExitOk;
+    case StatusCode::kInvalidArgument: return kExitBadInput;
+    case StatusCode::kUnavailable:
+    case StatusCode::kDeadlineExceeded: return kExitUnavailable;
+    default: return kExitOther;
+  }
+}
+
+void PrintError(const Status& s) {
+  std::fprintf(stderr, "cellplan: error: %s%s%s [%s]\n", s.message.c_str(),
+               s.field.empty() ? "" : " (field ", s.field.empty() ? "" : (s.field + ")").c_str(),
+               StatusCodeName(s.code));
+}
+
+bool WriteFile(const std::string& path, const std::string& text) {
+  std::ofstream out(path, std::ios::binary | std::ios::trunc);
+  out << text;
+  out.close();
+  if (!out) {
+    std::fprintf(stderr, "cellplan: error: cannot write %s\n", path.c_str());
+    return false;
+  }
+  return true;
+}
+
+RobotInfo RobotInfoFrom(const v1::RobotModel& msg) {
+  kinematics::RobotModel r = kinematics::RobotFromProto(msg, "robot");
+  RobotInfo info;
+  info.model = r.model;
+  for (const auto& n : r.joint_names) info.joint_names.push_back(n);
+  for (int j = 0; j < kinematics::kDof; ++j) {
+    info.v_max.push_back(r.v_max[j]);
+    info.a_max.push_back(r.a_max[j]);
+  }
+  info.tcp_offset_z = r.tcp_offset_z;
+  const Eigen::Matrix4d m = r.base.matrix();
+  for (int i = 0; i < 4; ++i)
+    for (int k = 0; k < 4; ++k) info.base_pose.push_back(m(i, k));
+  return info;
+}
+
+double SecondsSince(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+// A progress bar on a terminal, plain log lines otherwise (both on stderr).
+class Progress {
+ public:
+  Progress() : tty_(isatty(STDERR_FILENO)), t0_(std::chrono::steady_clock::now()) {}
+  void On(const v1::PlanEvent& e) {
+    switch (e.event_case()) {
+      case v1::PlanEvent::kAccepted:
+        Log("accepted: " + std::to_string(e.accepted().workpieces()) + " workpieces");
+        break;
+      case v1::PlanEvent::kIkDone: {
+        const auto& w = e.ik_done().workpiece();
+        ++ik_;
+        if (!tty_)
+          Log("ik: " + w.id() + ": " + std::to_string(w.grasp_size()) + " grasp, " +
+              std::to_string(w.putaway_size()) + " put-down configurations" +
+              (w.feasible() ? "" : " - unreachable: " + w.reason()));
+        Bar();
+        break;
+      }
+      case v1::PlanEvent::kSequence: {
+        const auto& s = e.sequence();
+        char buf[160];
+        std::snprintf(buf, sizeof buf, "sequence (round %u): %d picks, %.3f s straight motion, %s%s",
+                      s.round(), s.order_size(), s.sequence_motion_time_s(), s.solver().c_str(),
+                      s.proven_optimal() ? " (optimal)" : "");
+        Log(buf);
+        break;
+      }
+      case v1::PlanEvent::kSegment: {
+        const auto& s = e.segment();
+        segments_ = s.index() + 1;
+        count_ = s.count();
+        if (!tty_) {
+          char buf[200];
+          std::snprintf(buf, sizeof buf, "segment %u/%u: %s -> %s (%s, %.3f s)", s.index() + 1,
+                        s.count(), s.from().c_str(), s.to().c_str(),
+                        s.segment().planner().c_str(), s.segment().duration_s());
+          Log(buf);
+        }
+        Bar();
+        break;
+      }
+      case v1::PlanEvent::kSummary: Done(); break;
+      default: break;
+    }
+  }
+  void Done() {
+    if (tty_ && bar_shown_) std::fprintf(stderr, "\n");
+    bar_shown_ = false;
+  }
+
+ private:
+  void Log(const std::string& line) {
+    if (tty_ && bar_shown_) std::fprintf(stderr, "\r\033[K");
+    std::fprintf(stderr, "[cellplan %7.3f s] %s\n", SecondsSince(t0_), line.c_str());
+    bar_shown_ = false;
+    Bar();
+  }
+  void Bar() {
+    if (!tty_ || count_ == 0) return;
+    const int width = 30;
+    const int filled = static_cast<int>(width * double(segments_) / count_);
+    std::string bar(filled, '#');
+    bar.resize(width, '.');
+    std::fprintf(stderr, "\r\033[K[%s] segments %u/%u  %.2f s", bar.c_str(), segments_, count_,
+                 SecondsSince(t0_));
+    std::fflush(stderr);
+    bar_shown_ = true;
+  }
+  const bool tty_;
+  const std::chrono::steady_clock::time_point t0_;
+  uint32_t segments_ = 0, count_ = 0, ik_ = 0;
+  bool bar_shown_ = false;
+};
+
+void PrintSummary(const CollectedPlan& plan) {
+  const auto& s = plan.summary;
+  const auto& t = s.timing();
+  std::printf("\n  %-28s %s\n", "status", s.status() == v1::PLAN_PARTIAL ? "PARTIAL" : "OK");
+  std::printf("  %-28s %d planned, %d unreachable (of %u)\n", "workpieces", s.order_size(),
+              s.unreachable_size(), plan.workpieces);
+  std::printf("  %-28s %.3f s (straight-line sequence %.3f s)\n", "motion time", s.motion_time_s(),
+              s.sequence_motion_time_s());
+  std::printf("  %-28s %s%s, %u re-sequencing rounds\n", "sequencing solver", s.solver().c_str(),
+              s.proven_optimal() ? " (proven optimal)" : "", s.resequence_rounds());
+  std::printf("  %-28s %9.1f ms\n", "planning: inverse kinematics", t.ik_ms());
+  std::printf("  %-28s %9.1f ms\n", "planning: sequencing", t.sequencing_ms());
+  std::printf("  %-28s %9.1f ms\n", "planning: path planning", t.path_planning_ms());
+  std::printf("  %-28s %9.1f ms\n", "time to first segment", t.first_segment_ms());
+  std::printf("  %-28s %9.1f ms\n", "planning: total", t.total_ms());
+  for (const auto& u : s.unreachable())
+    std::printf("  unreachable %-16s %s\n", u.workpiece().c_str(), u.reason().c_str());
+}
+
+struct PlanArgs {
+  std::string cell, task, out, urscript, gateway = "tcp://127.0.0.1:5600";
+  int deadline_ms = 60000;
+};
+
+int RunPlanCommand(const PlanArgs& a) {
+  v1::PlanRequest request;
+  RobotInfo robot;
+  try {
+    config::CellFile cell = config::LoadCellFile(a.cell);
+    TaskContext ctx;
+    ctx.robot = cell.robot;
+    if (cell.cell.workpiece_types_size() > 0) ctx.default_type = cell.cell.workpiece_types(0).name();
+    *request.mutable_task() = LoadTaskFile(a.task, ctx);
+    robot = RobotInfoFrom(cell.robot);
+    *request.mutable_robot() = std::move(cell.robot);
+    *request.mutable_cell() = std::move(cell.cell);
+  } catch (const StatusError& e) {
+    PrintError(e.status());
+    return ExitCodeFor(e.status());
+  }
+  CollectedPlan plan;
+  plan.grasp_dwell_s = request.task().grasp_dwell_s();
+  plan.putaway_dwell_s = request.task().putaway_dwell_s();
+
+  rpc::ClientOptions co;
+  co.endpoints = {a.gateway};
+  co.max_attempts = 1;
+  rpc::Client client(co);
+  rpc::CallOptions call;
+  call.deadline = std::chrono::milliseconds(a.deadline_ms);
+  Progress progress;
+  Status stream_error;
+  Status s = client.CallStream<v1::PlanEvent>(
+      "cellplan.v1.Gateway/Plan", request,
+      [&](const v1::PlanEvent& e) {
+        progress.On(e);
+        try {
+          plan.Add(e);
+        } catch (const StatusError& err) {
+          if (stream_error.ok()) stream_error = err.status();
+        }
+      },
+      call);
+  progress.Done();
+  if (s.ok() && !stream_error.ok()) s = stream_error;
+  if (s.ok() && !plan.has_summary) s = {StatusCode::kDataLoss, "the plan stream ended without a summary", ""};
+  if (!s.ok()) {
+    PrintError(s);
+    return ExitCodeFor(s);
+  }
+  if (!WriteFile(a.out, PlanJsonText(plan, robot))) return kExitOther;
+  if (!a.urscript.empty() && !WriteFile(a.urscript, PlanToUrScript(plan))) return kExitOther;
+  PrintSummary(plan);
+  return plan.summary.status() == v1::PLAN_PARTIAL ? kExitPartial : kExitOk;
+}
+
+int RunGenTask(int n, uint64_t seed, const std::string& format, const std::string& out) {
+  try {
+    v1::Task task = GenerateDemoTask({n, seed});
+    std::string text = format == "txt" ? TaskToText(task) : TaskToYaml(task);
+    if (out.empty()) {
+      std::fwrite(text.data(), 1, text.size(), stdout);
+      return kExitOk;
+    }
+    return WriteFile(out, text) ? kExitOk : kExitOther;
+  } catch (const StatusError& e) {
+    PrintError(e.status());
+    return kExitBadInput;
+  }
+}
+
+int RunHealth(const std::string& endpoint, const std::string& service, int timeout_ms) {
+  std::vector<std::string> names;
+  if (service.empty()) {
+    names = {"cellplan.v1.Gateway", "cellplan.v1.IkService", "cellplan.v1.SequencingService",
+             "cellplan.v1.PathService"};
+  } else {
+    names = {service.find('.') == std::string::npos ? "cellplan.v1." + service : service};
+  }
+  rpc::ClientOptions co;
+  co.endpoints = {endpoint};
+  co.max_attempts = 1;
+  co.unavailable_after = std::chrono::milliseconds(timeout_ms);
+  try {
+    rpc::Client client(co);
+    Status last;
+    for (const auto& name : names) {
+      v1::HealthRequest req;
+      v1::HealthResponse resp;
+      rpc::CallOptions call;
+      call.deadline = std::chrono::milliseconds(timeout_ms);
+      call.idempotent = true;
+      last = client.Call(name + "/Health", req, &resp, call);
+      if (last.code == StatusCode::kUnavailable || last.code == StatusCode::kDeadlineExceeded) break;
+      if (!last.ok()) continue;  // another service lives there: try the next name
+      std::printf("%s at %s: %s (version %s, up %.1f s, %u in flight, %u workers)\n",
+                  resp.service().empty() ? name.c_str() : resp.service().c_str(), endpoint.c_str(),
+                  v1::HealthResponse::ServingStatus_Name(resp.status()).c_str(),
+                  resp.version().c_str(), resp.uptime_s(), resp.in_flight(), resp.workers());
+      return resp.status() == v1::HealthResponse::SERVING ? kExitOk : kExitOther;
+    }
+    std::fprintf(stderr, "cellplan: %s: not healthy: %s\n", endpoint.c_str(), last.ToString().c_str());
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "cellplan: %s: %s\n", endpoint.c_str(), e.what());
+  }
+  return kExitOther;
+}
+
+}  // namespace
+}  // namespace cellplan::client
+
+int main(int argc, char** argv) {
+  using namespace cellplan::client;
+  CLI::App app{"cellplan: plan pick-and-place cells through the cellplan gateway"};
+  app.require_subcommand(1);
+
+  PlanArgs plan;
+  auto* p = app.add_subcommand("plan", "plan a task in a cell; writes plan.json");
+  p->add_option("--cell", plan.cell, "cell file (YAML)")->required();
+  p->add_option("--task", plan.task, "task file: YAML, or the thesis's plain-text format")->required();
+  p->add_option("--out", plan.out, "plan.json to write")->required();
+  p->add_option("--urscript", plan.urscript, "URScript program to write");
+  p->add_option("--gateway", plan.gateway, "gateway endpoint");
+  p->add_option("--deadline-ms", plan.deadline_ms, "deadline for the whole plan")
+      ->check(CLI::Range(1, 3600000));
+
+  int n = 10;
+  uint64_t seed = 1;
+  std::string format = "yaml", gen_out;
+  auto* g = app.add_subcommand("gen-task", "a random task for the demo cell (deploy/demo/cell.yaml)");
+  g->add_option("--workpieces", n, "number of workpieces, 0..40")->check(CLI::Range(0, 40));
+  g->add_option("--seed", seed, "random seed");
+  g->add_option("--format", format, "yaml or txt")->check(CLI::IsMember({"yaml", "txt"}));
+  g->add_option("--out", gen_out, "file to write (default: standard output)");
+
+  std::string endpoint, service;
+  int timeout_ms = 2000;
+  auto* h = app.add_subcommand("health", "probe a service's Health; exit 0 when SERVING");
+  h->add_option("endpoint", endpoint, "e.g. tcp://127.0.0.1:5600")->required();
+  h->add_option("--service", service,
+                "cellplan.v1.Gateway, IkService, SequencingService or PathService (default: try all)");
+  h->add_option("--timeout-ms", timeout_ms, "per probe")->check(CLI::Range(1, 60000));
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    int rc = app.exit(e);
+    return rc == 0 ? 0 : kExitBadInput;
+  }
+  if (*p) return RunPlanCommand(plan);
+  if (*g) return RunGenTask(n, seed, format, gen_out);
+  return RunHealth(endpoint, service, timeout_ms);
+}
