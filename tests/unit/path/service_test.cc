@@ -1,0 +1,202 @@
+// PathService on the demo cell: real collision model, small roadmaps, a temporary cache folder.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "common/collision/collision_model.h"
+#include "common/kinematics/forward_kinematics.h"
+#include "services/path/lib/path_service.h"
+#include "tests/unit/path/demo_util.h"
+
+namespace cellplan::path {
+namespace {
+
+namespace fs = std::filesystem;
+using kinematics::Joints;
+
+class DemoCell : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    file_ = testing::LoadDemoCell();
+    robot_ = kinematics::RobotFromProto(file_.robot);
+    cell_ = collision::CellFromProto(file_.cell);
+    model_ = std::make_unique<collision::CollisionModel>(robot_, cell_);
+    dir_ = fs::path(::testing::TempDir()) / ("path_cache_" + std::to_string(::getpid()) + "_" +
+                                             ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::remove_all(dir_);
+    options_.cache_dir = dir_.string();
+    options_.roadmap.num_nodes = 150;
+    options_.roadmap.k_neighbors = 8;
+    options_.max_task_seeds = 100;
+    grasp_ = *testing::TopDownConfig(robot_, *model_, 0.40, -0.30, 0.04, 0.3, "", testing::Home());
+    put_ = *testing::TopDownConfig(robot_, *model_, 0.45, 0.325, 0.06, 0.0, "box", grasp_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+
+  v1::PlanSegmentRequest Request(const Joints& a, const Joints& b, const std::string& holding) {
+    v1::PlanSegmentRequest req;
+    *req.mutable_robot() = file_.robot;
+    *req.mutable_cell() = file_.cell;
+    kinematics::JointsToProto(a, req.mutable_segment()->mutable_start());
+    kinematics::JointsToProto(b, req.mutable_segment()->mutable_goal());
+    req.mutable_segment()->set_holding(holding);
+    req.mutable_options()->set_seed(42);
+    return req;
+  }
+
+  // Independent of the planner: 0.2 deg steps along the waypoints and along the timed samples,
+  // CollisionModel::Check directly.
+  void ExpectValid(const v1::Segment& s, const Joints& a, const Joints& b, const std::string& holding) {
+    ASSERT_GE(s.waypoints_size(), 2);
+    std::vector<Joints> wp, timed;
+    for (const auto& w : s.waypoints()) wp.push_back(kinematics::JointsFromProto(w, "w"));
+    EXPECT_EQ(wp.front(), a);
+    EXPECT_EQ(wp.back(), b);
+    for (const auto& p : s.points()) {
+      v1::JointConfig jc;
+      *jc.mutable_q() = p.q();
+      timed.push_back(kinematics::JointsFromProto(jc, "p"));
+      for (int j = 0; j < 6; ++j) {
+        EXPECT_LE(std::abs(p.qd(j)), robot_.v_max[j] * (1 + 1e-9));
+        EXPECT_LE(std::abs(p.qdd(j)), robot_.a_max[j] * (1 + 1e-9));
+      }
+    }
+    EXPECT_EQ(timed.front(), a);
+    EXPECT_EQ(timed.back(), b);
+    for (const auto* path : {&wp, &timed}) {
+      for (size_t i = 0; i + 1 < path->size(); ++i) {
+        const Joints& p = (*path)[i];
+        const Joints& q = (*path)[i + 1];
+        const int n = std::max(1, int(std::ceil((q - p).cwiseAbs().maxCoeff() / (0.2 * M_PI / 180))));
+        for (int k = 0; k <= n; ++k) {
+          const auto r = model_->Check(p + (q - p) * (double(k) / n), holding);
+          ASSERT_FALSE(r.in_collision) << r.body_a << " / " << r.body_b << " segment " << i;
+        }
+      }
+    }
+    EXPECT_GE(s.duration_s(), s.straight_duration_s() - 1e-9);
+  }
+
+  config::CellFile file_;
+  kinematics::RobotModel robot_;
+  collision::CellModel cell_;
+  std::unique_ptr<collision::CollisionModel> model_;
+  fs::path dir_;
+  PathServiceOptions options_;
+  Joints grasp_, put_;
+};
+
+TEST_F(DemoCell, PlansTaskSegmentsThatAreValid) {
+  PathService svc(options_);
+  ASSERT_TRUE(svc.WaitUntilBuilt(file_.robot, file_.cell, "holding:box", std::chrono::seconds(60)));
+  ASSERT_TRUE(svc.WaitUntilBuilt(file_.robot, file_.cell, "empty", std::chrono::seconds(60)));
+  const auto a = svc.PlanSegment(Request(testing::Home(), grasp_, ""));
+  ExpectValid(a.segment(), testing::Home(), grasp_, "");
+  const auto b = svc.PlanSegment(Request(grasp_, put_, "box"));
+  ExpectValid(b.segment(), grasp_, put_, "box");
+  EXPECT_FALSE(b.segment().stats().tried().empty());
+}
+
+TEST_F(DemoCell, CacheIsReusedAndACorruptFileIsRebuilt) {
+  v1::RoadmapStatusRequest sreq;
+  *sreq.mutable_robot() = file_.robot;
+  *sreq.mutable_cell() = file_.cell;
+  v1::PlanSegmentResponse first;
+  std::string cache_file;
+  {
+    PathService svc(options_);
+    ASSERT_TRUE(svc.WaitUntilBuilt(file_.robot, file_.cell, "empty", std::chrono::seconds(60)));
+    first = svc.PlanSegment(Request(grasp_, testing::Home(), ""));
+    const auto st = svc.RoadmapStatus(sreq);
+    ASSERT_GE(st.roadmaps_size(), 2);
+    EXPECT_EQ(st.roadmaps(0).context(), "empty");
+    EXPECT_TRUE(st.roadmaps(0).built());
+    EXPECT_FALSE(st.roadmaps(0).loaded_from_cache());
+    EXPECT_GT(st.roadmaps(0).nodes(), 100u);
+    cache_file = st.roadmaps(0).cache_file();
+    EXPECT_TRUE(fs::exists(cache_file));
+  }
+  {
+    PathService svc(options_);
+    ASSERT_TRUE(svc.WaitUntilBuilt(file_.robot, file_.cell, "empty", std::chrono::seconds(60)));
+    const auto st = svc.RoadmapStatus(sreq);
+    EXPECT_TRUE(st.roadmaps(0).loaded_from_cache());
+    const auto again = svc.PlanSegment(Request(grasp_, testing::Home(), ""));
+    EXPECT_EQ(again.segment().planner(), first.segment().planner());
+    ASSERT_EQ(again.segment().waypoints_size(), first.segment().waypoints_size());
+    for (int i = 0; i < again.segment().waypoints_size(); ++i) {
+      for (int j = 0; j < 6; ++j) {
+        EXPECT_EQ(again.segment().waypoints(i).q(j), first.segment().waypoints(i).q(j));
+      }
+    }
+  }
+  {
+    std::fstream f(cache_file, std::ios::in | std::ios::out | std::ios::binary);
+    f.seekp(300);
+    f.write("garbage!", 8);
+  }
+  {
+    PathService svc(options_);
+    ASSERT_TRUE(svc.WaitUntilBuilt(file_.robot, file_.cell, "empty", std::chrono::seconds(60)));
+    const auto st = svc.RoadmapStatus(sreq);
+    EXPECT_TRUE(st.roadmaps(0).built());
+    EXPECT_FALSE(st.roadmaps(0).loaded_from_cache());
+  }
+  PathService svc(options_);  // the rebuilt file is good again
+  ASSERT_TRUE(svc.WaitUntilBuilt(file_.robot, file_.cell, "empty", std::chrono::seconds(60)));
+  EXPECT_TRUE(svc.RoadmapStatus(sreq).roadmaps(0).loaded_from_cache());
+}
+
+TEST_F(DemoCell, BadInputIsReportedAndStreamingTagsEachSegment) {
+  PathService svc(options_);
+  // Goal inside the post: FAILED_PRECONDITION naming the goal and the bodies.
+  // The TCP inside the post (its top is at z = 0.35).
+  Eigen::Isometry3d tcp = Eigen::Isometry3d::Identity();
+  tcp.translation() = Eigen::Vector3d(0.45, 0.02, 0.15);
+  tcp.linear() = Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX()).toRotationMatrix();
+  const auto sols = kinematics::SolveIk(robot_, tcp).solutions;
+  ASSERT_FALSE(sols.empty());
+  const Joints blocked = sols.front().q;
+  ASSERT_TRUE(model_->Check(blocked, "").in_collision);
+  try {
+    svc.PlanSegment(Request(testing::Home(), blocked, ""));
+    FAIL();
+  } catch (const StatusError& e) {
+    EXPECT_EQ(e.status().code, StatusCode::kFailedPrecondition);
+    EXPECT_EQ(e.status().field, "segment.goal");
+  }
+  auto req = Request(testing::Home(), grasp_, "");
+  req.mutable_segment()->mutable_goal()->add_q(0.0);
+  try {
+    svc.PlanSegment(req);
+    FAIL();
+  } catch (const StatusError& e) {
+    EXPECT_EQ(e.status().code, StatusCode::kInvalidArgument);
+    EXPECT_EQ(e.status().field.rfind("segment.goal", 0), 0u) << e.status().field;
+  }
+  v1::PlanSegmentsRequest batch;
+  *batch.mutable_robot() = file_.robot;
+  *batch.mutable_cell() = file_.cell;
+  const std::vector<std::tuple<Joints, Joints, std::string>> specs = {
+      {testing::Home(), grasp_, ""}, {grasp_, put_, "box"}, {put_, blocked, ""}, {put_, testing::Home(), ""}};
+  for (size_t i = 0; i < specs.size(); ++i) {
+    auto* s = batch.add_segments();
+    s->set_index(static_cast<uint32_t>(10 + i));
+    kinematics::JointsToProto(std::get<0>(specs[i]), s->mutable_start());
+    kinematics::JointsToProto(std::get<1>(specs[i]), s->mutable_goal());
+    s->set_holding(std::get<2>(specs[i]));
+  }
+  std::map<uint32_t, v1::PlanSegmentsItem> items;
+  svc.PlanSegments(batch, [&](const v1::PlanSegmentsItem& it) { items[it.index()] = it; });
+  ASSERT_EQ(items.size(), 4u);
+  EXPECT_TRUE(items[10].ok());
+  EXPECT_TRUE(items[11].ok());
+  EXPECT_FALSE(items[12].ok());
+  EXPECT_EQ(items[12].error_code(), static_cast<uint32_t>(StatusCode::kFailedPrecondition));
+  EXPECT_TRUE(items[13].ok());
+  ExpectValid(items[11].segment(), grasp_, put_, "box");
+}
+
+}  // namespace
+}  // namespace cellplan::path
