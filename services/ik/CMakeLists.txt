@@ -7,3 +7,6 @@ target_include_directories(cellplan_ik_lib PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(cellplan_ik_lib
   PUBLIC proto cellplan_kinematics cellplan_collision cellplan_status
   PRIVATE cellplan_config Threads::Threads)
+
+add_executable(cellplan-ik main.cc)
+target_link_libraries(cellplan-ik PRIVATE cellplan_ik_lib cellplan_rpc CLI11::CLI11)

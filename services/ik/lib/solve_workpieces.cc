@@ -126,7 +126,8 @@ WorkpieceSolver::WorkpieceSolver(SolverOptions options)
     : options_(options), cache_(options.cache_capacity) {}
 
 cellplan::v1::SolveWorkpiecesResponse WorkpieceSolver::Solve(
-    const cellplan::v1::SolveWorkpiecesRequest& request) {
+    const cellplan::v1::SolveWorkpiecesRequest& request,
+    std::chrono::steady_clock::time_point deadline) {
   const auto t0 = std::chrono::steady_clock::now();
   kinematics::IkOptions opt;
   opt.position_tolerance =
@@ -187,6 +188,12 @@ cellplan::v1::SolveWorkpiecesResponse WorkpieceSolver::Solve(
   for (int w = 0; w < n; ++w) response.add_workpieces()->set_id(request.workpieces(w).id());
 
   const auto solve_one = [&](int w) {
+    if (std::chrono::steady_clock::now() >= deadline) {
+      throw StatusError(Status{StatusCode::kDeadlineExceeded,
+                               "deadline passed after " + std::to_string(w) + " of " +
+                                   std::to_string(n) + " workpieces",
+                               ""});
+    }
     cellplan::v1::WorkpieceSolution* sol = response.mutable_workpieces(w);
     const WorkpieceInput& in = inputs[w];
     SolveCandidates(*ctx, in.grasp, in.symmetry, "", opt, sol->mutable_grasp(),

@@ -8,6 +8,7 @@
 // (the workpiece being grasped is not an obstacle); put-down configurations holding the
 // workpiece's type. The 2pi variants of a branch share one geometry, so a branch is checked once
 // and a colliding branch gives ONE rejection (its first variant as config).
+#include <chrono>
 #include <memory>
 
 #include "cellplan/v1/ik.pb.h"
@@ -28,8 +29,11 @@ class WorkpieceSolver {
   // Throws StatusError(INVALID_ARGUMENT) naming the field for bad input: "robot.dh",
   // "cell.obstacles[2]...", "workpieces[3].grasp_poses[0]", "workpieces[1].id" (empty or
   // duplicate), "workpieces[0].type" (unknown), "options.position_tolerance". A workpiece without
-  // a valid grasp or put-down is reported (feasible = false, reason), not an error.
-  cellplan::v1::SolveWorkpiecesResponse Solve(const cellplan::v1::SolveWorkpiecesRequest& request);
+  // a valid grasp or put-down is reported (feasible = false, reason), not an error. Past
+  // `deadline` (checked between workpieces) it throws StatusError(DEADLINE_EXCEEDED).
+  cellplan::v1::SolveWorkpiecesResponse Solve(
+      const cellplan::v1::SolveWorkpiecesRequest& request,
+      std::chrono::steady_clock::time_point deadline = std::chrono::steady_clock::time_point::max());
 
   const ModelCache& cache() const { return cache_; }
 

@@ -1,0 +1,41 @@
+// cellplan-ik: grasp and put-down poses to collision-free joint configurations. The logic lives in
+// cellplan_ik_lib (WorkpieceSolver); this file only wires it to the RPC server.
+#include <CLI/CLI.hpp>
+
+#include <memory>
+
+#include "common/rpc/service_main.h"
+#include "services/ik/lib/solve_workpieces.h"
+
+int main(int argc, char** argv) {
+  using namespace cellplan;
+  ik::SolverOptions options;
+  std::unique_ptr<ik::WorkpieceSolver> solver;
+  const rpc::ServiceDescription description{"cellplan-ik", "cellplan.v1.IkService",
+                                            "tcp://127.0.0.1:5601", "CELLPLAN_IK"};
+  return rpc::RunService(
+      argc, argv, description,
+      [&](CLI::App& app) {
+        app.add_option("--cache-size", options.cache_capacity,
+                       "distinct (robot, cell) collision models kept (LRU)")
+            ->envname("CELLPLAN_IK_CACHE_SIZE")
+            ->check(CLI::Range(1, 1024))
+            ->capture_default_str();
+        app.add_option("--solve-threads", options.threads,
+                       "threads working on the workpieces of one request")
+            ->envname("CELLPLAN_IK_SOLVE_THREADS")
+            ->check(CLI::Range(1, 256))
+            ->capture_default_str();
+      },
+      [&](rpc::Server& server) {
+        solver = std::make_unique<ik::WorkpieceSolver>(options);
+        ik::WorkpieceSolver* s = solver.get();
+        server.AddUnary<v1::SolveWorkpiecesRequest, v1::SolveWorkpiecesResponse>(
+            "cellplan.v1.IkService/SolveWorkpieces",
+            [s](rpc::CallContext& ctx, const v1::SolveWorkpiecesRequest& req,
+                v1::SolveWorkpiecesResponse* resp) {
+              *resp = s->Solve(req, ctx.deadline());
+              return Status::Ok();
+            });
+      });
+}
