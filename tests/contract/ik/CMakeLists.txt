@@ -1,0 +1,4 @@
+cellplan_add_test(ik_contract_test LABEL contract
+  SOURCES ik_contract_test.cc
+  LIBS cellplan_rpc cellplan_config cellplan_kinematics)
+add_dependencies(ik_contract_test cellplan-ik)
