@@ -39,7 +39,8 @@ class Parser {
     if (node.IsDefined() && node.Mark().line >= 0) {
       where += ":" + std::to_string(node.Mark().line + 1);
     }
-    ThrowInvalidArgument(key_path, where + ": " + key_path + ": " + why);
+    // The key path is the status field; ToString() shows "field: file:line: why".
+    ThrowInvalidArgument(key_path, where + ": " + why);
   }
 
   void Remember(const std::string& proto_path, const YAML::Node& node, const std::string& key_path) {
@@ -55,15 +56,13 @@ class Parser {
         const std::string& key = it->second.first;
         std::string where = source_;
         if (it->second.second.line >= 0) where += ":" + std::to_string(it->second.second.line + 1);
-        ThrowInvalidArgument(key, where + ": " + key + ": " + e.status().message + " (" +
-                                      e.status().field + ")");
+        ThrowInvalidArgument(key, where + ": " + e.status().message + " (" + e.status().field + ")");
       }
       const size_t cut = path.find_last_of(".[");
       if (cut == std::string::npos) break;
       path.resize(cut);
     }
-    ThrowInvalidArgument(e.status().field, source_ + ": " + e.status().field + ": " +
-                                               e.status().message);
+    ThrowInvalidArgument(e.status().field, source_ + ": " + e.status().message);
   }
 
   void CheckKeys(const YAML::Node& map, const std::string& key_path,
