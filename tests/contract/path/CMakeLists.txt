@@ -1,0 +1,3 @@
+cellplan_add_test(path_contract_test LABEL contract SOURCES path_contract_test.cc
+  LIBS cellplan_rpc cellplan_config cellplan_collision cellplan_kinematics proto)
+add_dependencies(path_contract_test cellplan-path)

@@ -1,0 +1,209 @@
+// Starts the real cellplan-path on a free port with a temporary cache folder and talks to it.
+#include <gtest/gtest.h>
+#include <netinet/in.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/socket.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <map>
+#include <thread>
+
+#include "cellplan/v1/health.pb.h"
+#include "cellplan/v1/path.pb.h"
+#include "common/collision/collision_model.h"
+#include "common/rpc/client.h"
+#include "tests/unit/path/demo_util.h"
+
+extern char** environ;
+
+namespace cellplan::path {
+namespace {
+
+namespace fs = std::filesystem;
+using kinematics::Joints;
+
+int FreePort() {
+  int fd = ::socket(AF_INET, SOCK_STREAM, 0);
+  sockaddr_in addr{};
+  addr.sin_family = AF_INET;
+  addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  ::bind(fd, reinterpret_cast<sockaddr*>(&addr), sizeof addr);
+  socklen_t len = sizeof addr;
+  ::getsockname(fd, reinterpret_cast<sockaddr*>(&addr), &len);
+  ::close(fd);
+  return ntohs(addr.sin_port);
+}
+
+class PathContract : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    cache_ = fs::path(::testing::TempDir()) / ("path_contract_" + std::to_string(::getpid()));
+    fs::remove_all(cache_);
+    endpoint_ = "tcp://127.0.0.1:" + std::to_string(FreePort());
+    const std::string exe = std::string(CELLPLAN_BIN_DIR) + "/cellplan-path";
+    std::vector<std::string> args = {exe, "--endpoint", endpoint_, "--cache-dir", cache_.string(),
+                                     "--roadmap-nodes", "150", "--workers", "2"};
+    std::vector<char*> argv;
+    for (auto& a : args) argv.push_back(a.data());
+    argv.push_back(nullptr);
+    ASSERT_EQ(posix_spawn(&pid_, exe.c_str(), nullptr, nullptr, argv.data(), environ), 0);
+    rpc::ClientOptions o;
+    o.endpoints = {endpoint_};
+    client_ = new rpc::Client(o);
+    // Wait for Health.
+    for (int i = 0; i < 100; ++i) {
+      v1::HealthResponse h;
+      rpc::CallOptions co;
+      co.deadline = std::chrono::milliseconds(200);
+      if (client_->Call("cellplan.v1.PathService/Health", v1::HealthRequest(), &h, co).ok()) return;
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    }
+    FAIL() << "cellplan-path did not come up on " << endpoint_;
+  }
+  static void TearDownTestSuite() {
+    delete client_;
+    client_ = nullptr;
+    if (pid_ > 0) {
+      ::kill(pid_, SIGTERM);
+      int status = 0;
+      for (int i = 0; i < 100 && ::waitpid(pid_, &status, WNOHANG) == 0; ++i) {
+        std::this_thread::sleep_for(std::chrono::milliseconds(50));
+      }
+      if (::waitpid(pid_, &status, WNOHANG) == 0) {
+        ::kill(pid_, SIGKILL);
+        ::waitpid(pid_, &status, 0);
+      }
+    }
+    fs::remove_all(cache_);
+  }
+
+  void SetUp() override {
+    file_ = testing::LoadDemoCell();
+    robot_ = kinematics::RobotFromProto(file_.robot);
+    model_ = std::make_unique<collision::CollisionModel>(robot_, collision::CellFromProto(file_.cell));
+    grasp_ = *testing::TopDownConfig(robot_, *model_, 0.35, -0.25, 0.04, 0.5, "", testing::Home());
+    put_ = *testing::TopDownConfig(robot_, *model_, 0.40, 0.375, 0.06, 0.0, "box", grasp_);
+  }
+
+  void Fill(v1::SegmentSpec* s, uint32_t index, const Joints& a, const Joints& b,
+            const std::string& holding) {
+    s->set_index(index);
+    kinematics::JointsToProto(a, s->mutable_start());
+    kinematics::JointsToProto(b, s->mutable_goal());
+    s->set_holding(holding);
+  }
+
+  rpc::CallOptions Opts() {
+    rpc::CallOptions o;
+    o.deadline = std::chrono::milliseconds(10000);
+    return o;
+  }
+
+  static inline pid_t pid_ = -1;
+  static inline std::string endpoint_;
+  static inline fs::path cache_;
+  static inline rpc::Client* client_ = nullptr;
+  config::CellFile file_;
+  kinematics::RobotModel robot_;
+  std::unique_ptr<collision::CollisionModel> model_;
+  Joints grasp_, put_;
+};
+
+TEST_F(PathContract, PlanSegmentOnTheDemoCell) {
+  v1::PlanSegmentRequest req;
+  *req.mutable_robot() = file_.robot;
+  *req.mutable_cell() = file_.cell;
+  Fill(req.mutable_segment(), 3, grasp_, put_, "box");
+  v1::PlanSegmentResponse resp;
+  const Status s = client_->Call("cellplan.v1.PathService/PlanSegment", req, &resp, Opts());
+  ASSERT_TRUE(s.ok()) << s.ToString();
+  const v1::Segment& seg = resp.segment();
+  EXPECT_EQ(seg.index(), 3u);
+  EXPECT_TRUE(seg.planner() == "direct" || seg.planner() == "roadmap" || seg.planner() == "rrtconnect");
+  ASSERT_GE(seg.points_size(), 2);
+  for (int j = 0; j < 6; ++j) {
+    EXPECT_EQ(seg.points(0).q(j), grasp_[j]);
+    EXPECT_EQ(seg.points(seg.points_size() - 1).q(j), put_[j]);
+  }
+  // Every timed point is collision-free with the held box.
+  for (const auto& p : seg.points()) {
+    Joints q;
+    for (int j = 0; j < 6; ++j) q[j] = p.q(j);
+    EXPECT_FALSE(model_->Check(q, "box").in_collision);
+  }
+  EXPECT_GT(seg.duration_s(), 0);
+  EXPECT_GT(seg.straight_duration_s(), 0);
+}
+
+TEST_F(PathContract, GoalInCollisionIsFailedPreconditionAndTheServiceStaysUp) {
+  Eigen::Isometry3d tcp = Eigen::Isometry3d::Identity();
+  tcp.translation() = Eigen::Vector3d(0.45, 0.02, 0.15);  // inside the post
+  tcp.linear() = Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX()).toRotationMatrix();
+  const auto sols = kinematics::SolveIk(robot_, tcp).solutions;
+  ASSERT_FALSE(sols.empty());
+  v1::PlanSegmentRequest req;
+  *req.mutable_robot() = file_.robot;
+  *req.mutable_cell() = file_.cell;
+  Fill(req.mutable_segment(), 0, testing::Home(), sols.front().q, "");
+  v1::PlanSegmentResponse resp;
+  Status s = client_->Call("cellplan.v1.PathService/PlanSegment", req, &resp, Opts());
+  EXPECT_EQ(s.code, StatusCode::kFailedPrecondition) << s.ToString();
+  EXPECT_EQ(s.field, "segment.goal");
+  EXPECT_NE(s.message.find("goal"), std::string::npos);
+  // Wrong joint count: INVALID_ARGUMENT with the field.
+  req.mutable_segment()->mutable_start()->clear_q();
+  s = client_->Call("cellplan.v1.PathService/PlanSegment", req, &resp, Opts());
+  EXPECT_EQ(s.code, StatusCode::kInvalidArgument) << s.ToString();
+  EXPECT_EQ(s.field.rfind("segment.start", 0), 0u) << s.field;
+  v1::HealthResponse h;
+  EXPECT_TRUE(client_->Call("cellplan.v1.PathService/Health", v1::HealthRequest(), &h, Opts()).ok());
+}
+
+TEST_F(PathContract, PlanSegmentsStreamsEverySegmentTagged) {
+  v1::PlanSegmentsRequest req;
+  *req.mutable_robot() = file_.robot;
+  *req.mutable_cell() = file_.cell;
+  Fill(req.add_segments(), 0, testing::Home(), grasp_, "");
+  Fill(req.add_segments(), 1, grasp_, put_, "box");
+  Fill(req.add_segments(), 2, put_, testing::Home(), "");
+  std::map<uint32_t, v1::PlanSegmentsItem> items;
+  const Status s = client_->CallStream<v1::PlanSegmentsItem>(
+      "cellplan.v1.PathService/PlanSegments", req,
+      [&](const v1::PlanSegmentsItem& it) { items[it.index()] = it; }, Opts());
+  ASSERT_TRUE(s.ok()) << s.ToString();
+  ASSERT_EQ(items.size(), 3u);
+  for (auto& [i, it] : items) {
+    EXPECT_TRUE(it.ok()) << it.error_message();
+    EXPECT_EQ(it.segment().index(), i);
+    EXPECT_GE(it.segment().points_size(), 2);
+  }
+}
+
+TEST_F(PathContract, RoadmapStatusReportsEveryContextAndTheCacheFile) {
+  v1::RoadmapStatusRequest req;
+  *req.mutable_robot() = file_.robot;
+  *req.mutable_cell() = file_.cell;
+  v1::RoadmapStatusResponse resp;
+  bool built = false;
+  for (int i = 0; i < 200 && !built; ++i) {
+    ASSERT_TRUE(client_->Call("cellplan.v1.PathService/RoadmapStatus", req, &resp, Opts()).ok());
+    built = resp.roadmaps_size() == 2 && resp.roadmaps(0).built() && resp.roadmaps(1).built();
+    if (!built) std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  }
+  ASSERT_TRUE(built);
+  EXPECT_FALSE(resp.cell_hash().empty());
+  EXPECT_EQ(resp.roadmaps(0).context(), "empty");
+  EXPECT_EQ(resp.roadmaps(1).context(), "holding:box");
+  for (const auto& r : resp.roadmaps()) {
+    EXPECT_GT(r.nodes(), 100u);
+    EXPECT_GT(r.edges(), 0u);
+    EXPECT_GE(r.components(), 1u);
+    EXPECT_TRUE(fs::exists(r.cache_file())) << r.cache_file();
+  }
+}
+
+}  // namespace
+}  // namespace cellplan::path
