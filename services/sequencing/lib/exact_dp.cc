@@ -3,6 +3,7 @@
 #include <bit>
 #include <cmath>
 #include <limits>
+#include <utility>
 
 namespace cellplan::sequencing {
 namespace {
@@ -48,10 +49,7 @@ ExactResult SolveExactDp(const ClusterGraph& g, std::chrono::steady_clock::time_
 
   std::vector<double> dp(num_sets * rest);
   std::vector<uint8_t> reached(num_sets);
-  std::vector<int> us;
-  std::vector<double> vals;
-  us.reserve(rest);
-  vals.reserve(rest);
+  std::vector<std::pair<int, int>> ranges;
   double best_cost = kInf;
 
   for (int r = 0; r < n0; ++r) {
@@ -78,24 +76,24 @@ ExactResult SolveExactDp(const ClusterGraph& g, std::chrono::steady_clock::time_
         return result;
       }
       const double* row = &dp[static_cast<size_t>(s) * rest];
-      us.clear();
-      vals.clear();
+      // Clusters of S as contiguous node ranges; unreached entries are +inf and drop out of min.
+      ranges.clear();
       for (uint32_t bits = s; bits; bits &= bits - 1) {
         const int j = std::countr_zero(bits) + 1;
-        for (int u = g.begin[j]; u < g.begin[j + 1]; ++u) {
-          if (row[u - n0] < kInf) {
-            us.push_back(u);
-            vals.push_back(row[u - n0]);
-          }
+        if (!ranges.empty() && ranges.back().second == g.begin[j]) {
+          ranges.back().second = g.begin[j + 1];  // merge adjacent clusters
+        } else {
+          ranges.emplace_back(g.begin[j], g.begin[j + 1]);
         }
       }
-      const int count = static_cast<int>(us.size());
       if (s == full) {
-        for (int i = 0; i < count; ++i) {
-          const double c = g.Arc(us[i], r);
-          if (c < kPenaltyThreshold && vals[i] + c < r_best) {
-            r_best = vals[i] + c;
-            r_last = us[i];
+        for (const auto& [lo, hi] : ranges) {
+          for (int u = lo; u < hi; ++u) {
+            const double c = g.Arc(u, r);
+            if (c < kPenaltyThreshold && row[u - n0] + c < r_best) {
+              r_best = row[u - n0] + c;
+              r_last = u;
+            }
           }
         }
         continue;
@@ -109,7 +107,13 @@ ExactResult SolveExactDp(const ClusterGraph& g, std::chrono::steady_clock::time_
         for (int v = g.begin[j]; v < g.begin[j + 1]; ++v) {
           const double* ct = &cost_t[static_cast<size_t>(v) * g.n];
           double best = kInf;
-          for (int i = 0; i < count; ++i) best = std::min(best, vals[i] + ct[us[i]]);
+          for (const auto& [lo, hi] : ranges) {
+            const double* dv = row - n0;
+            for (int u = lo; u < hi; ++u) {
+              const double x = dv[u] + ct[u];
+              best = x < best ? x : best;
+            }
+          }
           if (best < kPenaltyThreshold && best < trow[v - n0]) {
             trow[v - n0] = best;
             reached[t] = 1;

@@ -9,6 +9,11 @@
 namespace cellplan::sequencing {
 namespace {
 
+// A new local optimum becomes the next starting point if it is at most this much (relative) worse
+// than the best; after 50 perturbations without a new best the search returns to the best.
+// Chosen by measurement on 20-40 workpiece x 10 instances (0, 0.2 %, 0.5 % tried).
+constexpr double kAcceptWorse = 0.003;
+
 class Ils {
  public:
   Ils(const ClusterGraph& g, const IlsOptions& options)
@@ -19,6 +24,8 @@ class Ils {
     std::vector<int> best = initial;
     double best_cost = CycleCost(g_, best);
     LocalSearch(best, best_cost);
+    std::vector<int> cur = best;
+    double cur_cost = best_cost;
     uint64_t stall = 0;
     std::vector<int> cand;
     while (true) {
@@ -26,20 +33,26 @@ class Ils {
       if (options_.stall_iterations && stall >= options_.stall_iterations) break;
       if (std::chrono::steady_clock::now() >= options_.deadline) break;
       if (g_.m <= 2) break;  // nothing to reorder
-      cand = best;
+      cand = cur;
       Perturb(cand);
       double cost = CycleCost(g_, cand);
       LocalSearch(cand, cost);
       ++out.iterations;
       if (cost < best_cost - Eps(best_cost)) {
         stall = 0;
+        best = cand;
+        best_cost = cost;
       } else {
         ++stall;
       }
-      // Equal tours are accepted too: drifting over plateaus helps on symmetric instances.
-      if (cost <= best_cost + Eps(best_cost)) {
-        best.swap(cand);
-        best_cost = cost;
+      // Accept equal or slightly worse tours as the next starting point (plateaus, escapes).
+      if (cost <= cur_cost + Eps(cur_cost) || cost < best_cost * (1 + kAcceptWorse)) {
+        cur.swap(cand);
+        cur_cost = cost;
+      }
+      if (stall > 0 && stall % 50 == 0) {
+        cur = best;
+        cur_cost = best_cost;
       }
     }
     out.cost = CycleCost(g_, best);
@@ -52,9 +65,20 @@ class Ils {
   int C(int v) const { return g_.cluster_of[v]; }
   uint64_t Rand(uint64_t n) { return rng_() % n; }
 
+  // Don't-look bits: or-opt only tries segments touching a cluster marked dirty (moved, or next
+  // to a change); 2-opt and the node re-choice are cheap enough to run over the whole tour.
+  void MarkAll() { dirty_.assign(g_.m, 1); }
+  void MarkAround(const std::vector<int>& t, int pos) {
+    const int m = static_cast<int>(t.size());
+    for (int d = -1; d <= 1; ++d) dirty_[C(t[((pos + d) % m + m) % m])] = 1;
+  }
+
   void LocalSearch(std::vector<int>& t, double& cost) {
     std::vector<int> order, nodes;
-    for (int round = 0; round < 1000; ++round) {
+    if (dirty_.size() != static_cast<size_t>(g_.m)) MarkAll();
+    for (int round = 0; round < 10000; ++round) {
+      active_.swap(dirty_);
+      dirty_.assign(g_.m, 0);
       bool improved = false;
       for (int len = 1; len <= 3; ++len) improved |= OrOpt(t, cost, len);
       improved |= TwoOpt(t, cost);
@@ -63,12 +87,15 @@ class Ils {
       for (size_t k = 0; k < t.size(); ++k) order[k] = C(t[k]);
       const double c = BestNodesForOrder(g_, order, &nodes);
       if (c < cost - Eps(cost)) {
+        for (size_t k = 0; k < t.size(); ++k)
+          if (nodes[k] != t[k]) MarkAround(nodes, static_cast<int>(k));
         t = nodes;
         cost = CycleCost(g_, t);
         continue;
       }
       break;
     }
+    dirty_.assign(g_.m, 0);
   }
 
   // Commits `next` if it is really cheaper (guards against rounding in the deltas).
@@ -103,6 +130,9 @@ class Ils {
     bool improved = false;
     std::vector<int> r, next;
     for (int i = 1; i + len - 1 <= m - 1; ++i) {
+      bool active = false;
+      for (int x = 0; x < len; ++x) active |= active_[C(t[i + x])] || dirty_[C(t[i + x])];
+      if (!active) continue;
       const int prev = t[i - 1], next_node = t[(i + len) % m];
       const int s0 = t[i], sl = t[i + len - 1];
       const double gain = g_.Arc(prev, s0) + g_.Arc(sl, next_node) - g_.Arc(prev, next_node);
@@ -145,7 +175,13 @@ class Ils {
         next.insert(next.end(), t.begin() + i, t.begin() + i + len);
       }
       next.insert(next.end(), r.begin() + best_q + 1, r.end());
-      if (Commit(t, cost, next)) improved = true;
+      if (Commit(t, cost, next)) {
+        improved = true;
+        MarkAround(t, i - 1 < static_cast<int>(t.size()) ? i - 1 : 0);
+        MarkAround(t, i < static_cast<int>(t.size()) ? i : 0);
+        MarkAround(t, best_q + 1 < static_cast<int>(t.size()) ? best_q + 1 : 0);
+        MarkAround(t, std::min(best_q + len, static_cast<int>(t.size()) - 1));
+      }
     }
     return improved;
   }
@@ -180,7 +216,10 @@ class Ils {
     if (bi < 0) return false;
     std::vector<int> next = t;
     std::reverse(next.begin() + bi, next.begin() + bj + 1);
-    return Commit(t, cost, next);
+    if (!Commit(t, cost, next)) return false;
+    MarkAround(t, bi);
+    MarkAround(t, bj);
+    return true;
   }
 
   void Perturb(std::vector<int>& t) {
@@ -196,16 +235,23 @@ class Ils {
         next.insert(next.end(), t.begin() + cut[0], t.begin() + cut[1]);
         next.insert(next.end(), t.begin() + cut[2], t.end());
         t.swap(next);
+        dirty_.assign(g_.m, 0);
+        for (int c : cut) MarkAround(t, c);
+        for (int c : cut) MarkAround(t, c - 1);
+        MarkAround(t, cut[0] + cut[2] - cut[1]);
         return;
       }
     }
     // Ruin and recreate.
     const int max_k = std::max(2, std::min(m - 1, 3 + (m - 1) / 8));
     const int k = 1 + static_cast<int>(Rand(max_k));
+    dirty_.assign(g_.m, 0);
     std::vector<int> removed;
     for (int x = 0; x < k && t.size() > 1; ++x) {
       const size_t pos = 1 + Rand(t.size() - 1);
       removed.push_back(C(t[pos]));
+      dirty_[C(t[pos - 1])] = 1;
+      dirty_[C(t[(pos + 1) % t.size()])] = 1;
       t.erase(t.begin() + pos);
     }
     for (int c : removed) {
@@ -222,6 +268,7 @@ class Ils {
         }
       }
       t.insert(t.begin() + best_q + 1, best_w);
+      MarkAround(t, best_q + 1);
     }
   }
 
@@ -229,6 +276,7 @@ class Ils {
   IlsOptions options_;
   std::mt19937_64 rng_;
   std::vector<double> fwd_, rev_;
+  std::vector<uint8_t> dirty_, active_;  // per cluster
 };
 
 }  // namespace

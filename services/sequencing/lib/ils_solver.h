@@ -3,7 +3,7 @@
 // clusters; a single moved cluster also picks its best node at the new place), asymmetric 2-opt
 // (segment reversal), and, when no move helps, the exact best nodes for the order (layered
 // shortest path). Perturbation: ruin-and-recreate (remove a few clusters, reinsert each at its best
-// place) or a double bridge when there is no precedence. Deterministic for a seed when it stops on
+// place) or a double bridge when there is no precedence; acceptance of slightly worse tours. Deterministic for a seed when it stops on
 // iterations rather than the deadline; always honours precedence.
 #include <chrono>
 #include <cstdint>

@@ -1,6 +1,8 @@
 #include "services/sequencing/lib/sequencing_solver.h"
 
+#include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <limits>
 #include <unordered_map>
 
@@ -36,6 +38,27 @@ struct Reduction {
 double Move(const SequencingProblem& p, const Config& a, const Config& b) {
   return motion::MoveTime(a, b, p.v_max, p.a_max);
 }
+
+// MoveTime for the cost matrix. When every joint has the same limits (the UR5 case) the slowest
+// joint is the one that moves farthest, so one JointMoveTime per move suffices.
+class MoveTimer {
+ public:
+  explicit MoveTimer(const SequencingProblem& p) : p_(p) {
+    uniform_ = true;
+    for (size_t j = 1; j < p.v_max.size(); ++j)
+      uniform_ &= p.v_max[j] == p.v_max[0] && p.a_max[j] == p.a_max[0];
+  }
+  double operator()(const Config& a, const Config& b) const {
+    if (!uniform_) return Move(p_, a, b);
+    double d = 0;
+    for (size_t j = 0; j < a.size(); ++j) d = std::max(d, std::abs(b[j] - a[j]));
+    return motion::JointMoveTime(d, p_.v_max[0], p_.a_max[0]);
+  }
+
+ private:
+  const SequencingProblem& p_;
+  bool uniform_ = false;
+};
 
 ForbiddenSets BuildForbidden(const SequencingProblem& p, const std::vector<int>& put_offset,
                              const std::vector<int>& grasp_offset, int n_put, int n_grasp) {
@@ -83,6 +106,7 @@ Reduction Reduce(const SequencingProblem& p) {
   }
   const int n = put_offset[nw], ng = grasp_offset[nw];
   const ForbiddenSets forb = BuildForbidden(p, put_offset, grasp_offset, n, ng);
+  const MoveTimer move(p);
   GtspProblem& g = r.gtsp;
   g.kind = TourKind::kPath;
   g.num_nodes = n;
@@ -104,7 +128,7 @@ Reduction Reduce(const SequencingProblem& p) {
     carry[j].resize(w.grasp.size() * np);
     for (size_t a = 0; a < w.grasp.size(); ++a)
       for (size_t b = 0; b < np; ++b)
-        carry[j][a * np + b] = forb.grasp_put[j][a * np + b] ? kNoArc : Move(p, w.grasp[a], w.putaway[b]);
+        carry[j][a * np + b] = forb.grasp_put[j][a * np + b] ? kNoArc : move(w.grasp[a], w.putaway[b]);
   }
   // Best grasp between a source configuration and each put-down of j.
   auto best_via_grasp = [&](int j, const std::vector<double>& to_grasp, double* cost_out,
@@ -132,21 +156,21 @@ Reduction Reduce(const SequencingProblem& p) {
     const auto& w = p.workpieces[j];
     to_grasp.resize(w.grasp.size());
     for (size_t a = 0; a < w.grasp.size(); ++a)
-      to_grasp[a] = forb.start_grasp[j][a] ? kNoArc : Move(p, p.start, w.grasp[a]);
+      to_grasp[a] = forb.start_grasp[j][a] ? kNoArc : move(p.start, w.grasp[a]);
     best_via_grasp(j, to_grasp, &g.start_cost[put_offset[j]], &r.start_grasp[put_offset[j]]);
   }
   for (int i = 0; i < nw; ++i) {
     const auto& wi = p.workpieces[i];
     for (size_t b = 0; b < wi.putaway.size(); ++b) {
       const int u = put_offset[i] + static_cast<int>(b);
-      g.end_cost[u] = forb.put_end[i][b] ? kNoArc : Move(p, wi.putaway[b], p.end);
+      g.end_cost[u] = forb.put_end[i][b] ? kNoArc : move(wi.putaway[b], p.end);
       for (int j = 0; j < nw; ++j) {
         if (j == i) continue;
         const auto& wj = p.workpieces[j];
         to_grasp.resize(wj.grasp.size());
         for (size_t a = 0; a < wj.grasp.size(); ++a) {
           const bool no = !forb.put_grasp.empty() && forb.put_grasp[u][grasp_offset[j] + a];
-          to_grasp[a] = no ? kNoArc : Move(p, wi.putaway[b], wj.grasp[a]);
+          to_grasp[a] = no ? kNoArc : move(wi.putaway[b], wj.grasp[a]);
         }
         const size_t row = static_cast<size_t>(u) * n + put_offset[j];
         best_via_grasp(j, to_grasp, &g.cost[row], &r.arc_grasp[row]);

@@ -13,9 +13,10 @@ enum class SolverChoice {
 
 struct SolveOptions {
   SolverChoice solver = SolverChoice::kAuto;
-  double time_budget_ms = 1000;  // wall time for the whole solve; the heuristic stops at it
+  double time_budget_ms = 2000;  // wall time for the whole solve; the heuristic stops at it
   uint64_t seed = 1;
-  // The exact solver is used (kAuto) only while its estimated work and memory fit these.
+  // The exact solver is used (kAuto) only while its estimated work and memory fit these, and its
+  // estimated time (at 1e9 operations/s) is at most half of time_budget_ms.
   double exact_max_ops = 4e8;             // estimated inner-loop operations
   double exact_max_bytes = 512.0 * (1 << 20);
   // Heuristic stopping rules besides the deadline (0 = unlimited). Reaching them before the

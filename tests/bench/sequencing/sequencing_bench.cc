@@ -1,0 +1,204 @@
+// Sequencing benchmark: prints markdown tables for tests/bench/REPORT.md.
+//   sequencing_bench [--quick] [--gtsp-dir DIR]
+// Table 1: thesis-like instances (UR5 preset limits and speeds, random configurations within the
+// joint limits, 10 fixed seeds per size), cost-matrix construction included in the solve time.
+// Table 2: the public GTSP library instances against their published optima.
+#include <time.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "common/kinematics/robot_model.h"
+#include "common/status/status.h"
+#include "services/sequencing/lib/gtsp_file.h"
+#include "services/sequencing/lib/gtsp_solver.h"
+#include "services/sequencing/lib/random_instance.h"
+#include "services/sequencing/lib/sequencing_solver.h"
+
+namespace {
+
+using namespace cellplan;
+using namespace cellplan::sequencing;
+
+struct Size {
+  int workpieces, configs;
+};
+
+RandomInstanceSpec Ur5Spec(int workpieces, int configs, uint64_t seed) {
+  const kinematics::RobotModel ur5 = kinematics::MakePresetRobot("ur5");
+  RandomInstanceSpec s;
+  s.workpieces = workpieces;
+  s.grasp_configs = s.putaway_configs = configs;
+  for (int j = 0; j < kinematics::kDof; ++j) {
+    s.lower.push_back(ur5.lower[j]);
+    s.upper.push_back(ur5.upper[j]);
+    s.v_max.push_back(ur5.v_max[j]);
+    s.a_max.push_back(ur5.a_max[j]);
+  }
+  s.seed = seed;
+  return s;
+}
+
+// CPU time of this thread: the machine may be shared, so wall time alone can mislead.
+double ThreadCpuMs() {
+  timespec ts;
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return ts.tv_sec * 1e3 + ts.tv_nsec * 1e-6;
+}
+
+double Mean(const std::vector<double>& v) {
+  double s = 0;
+  for (double x : v) s += x;
+  return v.empty() ? NAN : s / v.size();
+}
+
+std::string Fmt(double x, const char* f = "%.3f") {
+  if (std::isnan(x)) return "–";
+  char buf[64];
+  std::snprintf(buf, sizeof buf, f, x);
+  return buf;
+}
+
+void SequencingTable(bool quick) {
+  const std::vector<Size> sizes = {{3, 5}, {4, 5}, {5, 5}, {6, 5}, {5, 10}, {10, 10}, {12, 10},
+                                   {15, 10}, {20, 10}, {25, 10}, {30, 10}, {40, 10}};
+  const int instances = quick ? 3 : 10;
+  const double ref_ms_40 = quick ? 1000 : 10000;
+  const double ref_ms_other = quick ? 500 : 2000;
+  std::printf("### Sequencing: thesis-like instances\n\n");
+  std::printf("UR5 preset (180 deg/s, a_max %.4f rad/s^2 = kinematics::kDefaultAccelerationLimit), "
+              "configurations uniform in the joint limits, %d instances per size (seeds size*1000+k), "
+              "no dwell. `ours` = SolveSequencing with default options (auto: exact DP while it fits, "
+              "else ILS), time includes the cost matrix. `optimum` = exact DP (proven) where it fits "
+              "(<= 15 workpieces x 10); `ref` = best of an ILS run of %.1f s (40 x 10) / %.1f s (others, "
+              "seed 99) where no proof is available. `NN` = nearest-neighbour baseline.\n\n",
+              kinematics::kDefaultAccelerationLimit, instances, ref_ms_40 / 1000, ref_ms_other / 1000);
+  std::printf("| workpieces x configs | ours: motion s | proven optimal | optimum s | gap to optimum %% "
+              "| ref s | gap to ref %% | ours: mean ms | ours: max ms | ours: mean CPU ms | NN motion s | NN gap %% | NN ms |\n");
+  std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+  for (const Size& sz : sizes) {
+    std::vector<double> ours, opt, ref, ms, cpu, nn, nn_ms, gap_opt, gap_ref, gap_nn;
+    int proven = 0;
+    for (int k = 0; k < instances; ++k) {
+      const SequencingProblem p =
+          MakeRandomInstance(Ur5Spec(sz.workpieces, sz.configs, sz.workpieces * 1000 + k));
+      const double cpu0 = ThreadCpuMs();
+      const SequencingSolution s = SolveSequencing(p, SolveOptions{});
+      cpu.push_back(ThreadCpuMs() - cpu0);
+      ours.push_back(s.motion_time_s);
+      ms.push_back(s.stats.solve_ms);
+      proven += s.proven_optimal;
+      const SequencingSolution b = SolveSequencingNearestNeighbour(p);
+      nn.push_back(b.motion_time_s);
+      nn_ms.push_back(b.stats.solve_ms);
+      double best = NAN;
+      if (sz.workpieces <= 15) {
+        SolveOptions e;
+        e.solver = SolverChoice::kExact;
+        e.time_budget_ms = 60000;
+        best = s.proven_optimal ? s.motion_time_s : SolveSequencing(p, e).motion_time_s;
+        opt.push_back(best);
+        gap_opt.push_back(100 * (s.motion_time_s / best - 1));
+      } else {
+        SolveOptions r;
+        r.solver = SolverChoice::kHeuristic;
+        r.seed = 99;
+        r.time_budget_ms = sz.workpieces == 40 ? ref_ms_40 : ref_ms_other;
+        r.stall_iterations = 1ull << 62;  // run to the deadline
+        best = std::min(SolveSequencing(p, r).motion_time_s, s.motion_time_s);
+        ref.push_back(best);
+        gap_ref.push_back(100 * (s.motion_time_s / best - 1));
+      }
+      gap_nn.push_back(100 * (b.motion_time_s / best - 1));
+    }
+    std::printf("| %d x %d | %.3f | %d/%d | %s | %s | %s | %s | %.2f | %.2f | %.2f | %.3f | %.2f | %.3f |\n",
+                sz.workpieces, sz.configs, Mean(ours), proven, instances, Fmt(Mean(opt)).c_str(),
+                Fmt(Mean(gap_opt), "%.3f").c_str(), Fmt(Mean(ref)).c_str(),
+                Fmt(Mean(gap_ref), "%.3f").c_str(), Mean(ms), *std::max_element(ms.begin(), ms.end()),
+                Mean(cpu), Mean(nn), Mean(gap_nn), Mean(nn_ms));
+    std::fflush(stdout);
+  }
+  std::printf("\n");
+}
+
+void GtspTable(const std::string& dir, bool quick) {
+  std::ifstream in(dir + "/optima.csv");
+  if (!in) {
+    std::printf("(no %s/optima.csv; GTSP table skipped)\n", dir.c_str());
+    return;
+  }
+  std::printf("### Generic GTSP mode: public GTSP library\n\n");
+  std::printf("`auto` = SolveGtsp default (exact DP while its estimate fits 4e8 operations, else ILS "
+              "with the default stall rule), budget 10 s; `ILS` = heuristic only, seed 1, default stall "
+              "rule. Times include building the solver's graph, not reading the file.\n\n");
+  std::printf("| instance | nodes | sets | optimum | auto cost | gap %% | proven | auto ms | ILS cost | ILS gap %% | ILS ms |\n");
+  std::printf("|---|---|---|---|---|---|---|---|---|---|---|\n");
+  std::string line;
+  std::getline(in, line);  // header
+  std::vector<double> gaps_auto, gaps_ils;
+  while (std::getline(in, line)) {
+    const size_t comma = line.find(',');
+    if (comma == std::string::npos) continue;
+    const std::string name = line.substr(0, comma);
+    const double optimum = std::stod(line.substr(comma + 1));
+    GtspFile f;
+    try {
+      f = ReadGtspFile(dir + "/" + name + ".gtsp");
+    } catch (const StatusError& e) {
+      std::printf("| %s | error: %s |\n", name.c_str(), e.what());
+      continue;
+    }
+    if (quick && f.problem.num_nodes > 110) continue;
+    SolveOptions a;
+    a.time_budget_ms = 10000;
+    const GtspSolution sa = SolveGtsp(f.problem, a);
+    SolveOptions h;
+    h.solver = SolverChoice::kHeuristic;
+    h.time_budget_ms = 10000;
+    const GtspSolution sh = SolveGtsp(f.problem, h);
+    const double ga = 100 * (sa.cost / optimum - 1), gh = 100 * (sh.cost / optimum - 1);
+    gaps_auto.push_back(ga);
+    gaps_ils.push_back(gh);
+    std::printf("| %s | %d | %zu | %.0f | %.0f | %.2f | %s | %.1f | %.0f | %.2f | %.1f |\n", name.c_str(),
+                f.problem.num_nodes, f.problem.clusters.size(), optimum, sa.cost, ga,
+                sa.proven_optimal ? "yes" : "no", sa.stats.solve_ms, sh.cost, gh, sh.stats.solve_ms);
+    std::fflush(stdout);
+  }
+  std::printf("\nMean gap: auto %.3f %%, ILS %.3f %% over %zu instances.\n\n", Mean(gaps_auto),
+              Mean(gaps_ils), gaps_auto.size());
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  bool quick = false;
+  std::string dir = "/work/shared/gtsplib";
+  for (int i = 1; i < argc; ++i) {
+    if (std::strcmp(argv[i], "--quick") == 0) quick = true;
+    else if (std::strcmp(argv[i], "--gtsp-dir") == 0 && i + 1 < argc) dir = argv[++i];
+    else {
+      std::fprintf(stderr, "usage: sequencing_bench [--quick] [--gtsp-dir DIR]\n");
+      return 2;
+    }
+  }
+  double load[3] = {0, 0, 0};
+  if (std::FILE* f = std::fopen("/proc/loadavg", "r")) {
+    if (std::fscanf(f, "%lf %lf %lf", &load[0], &load[1], &load[2]) != 3) load[0] = -1;
+    std::fclose(f);
+  }
+  std::printf("Load average at start: %.2f (other work on the machine inflates wall times; the CPU "
+              "column is this thread's CPU time).\n\n", load[0]);
+  std::printf("Measured with `sequencing_bench%s` (%s build), %u hardware threads, single-threaded solver.\n\n",
+              quick ? " --quick" : "", CELLPLAN_BUILD_TYPE, std::thread::hardware_concurrency());
+  SequencingTable(quick);
+  GtspTable(dir, quick);
+  return 0;
+}
