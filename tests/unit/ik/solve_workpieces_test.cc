@@ -170,6 +170,29 @@ TEST(SolveWorkpieces, GraspIsEmptyHandedPutDownHoldsTheType) {
   EXPECT_NE(sol.reason().find("put-down"), std::string::npos) << sol.reason();
 }
 
+// Tool-down poses close to the base column: some branches fold the gripper into the arm itself.
+TEST(SolveWorkpieces, SelfCollisionIsReportedAsSuch) {
+  WorkpieceSolver solver;
+  SolveWorkpiecesRequest req = DemoRequest(0);
+  int i = 0;
+  for (double x : {0.15, 0.2, 0.25}) {
+    for (double z : {0.1, 0.3, 0.5}) {
+      *req.add_workpieces() = MakeWorkpiece("near" + std::to_string(i++), ToolDownPose(x, 0.1, z, 0),
+                                            ToolDownPose(x, 0.1, z, 0));
+    }
+  }
+  const SolveWorkpiecesResponse resp = solver.Solve(req);
+  int self = 0;
+  for (const auto& w : resp.workpieces()) {
+    for (const auto& r : w.grasp_rejected()) {
+      if (r.reason() != cellplan::v1::SELF_COLLISION) continue;
+      ++self;
+      EXPECT_EQ(r.detail().rfind("collision: ", 0), 0u);
+    }
+  }
+  EXPECT_GT(self, 0);
+}
+
 TEST(SolveWorkpieces, BadInputNamesTheField) {
   WorkpieceSolver solver;
   {
