@@ -419,7 +419,7 @@ void Server::Shutdown() {
   impl_->stopped = true;
   Core& core = *impl_->core;
   core.draining = true;
-  bool overran = false;
+  int overran = 0;
   {
     std::unique_lock lk(core.task_mu);
     core.idle_cv.wait_until(lk, Clock::now() + core.options.drain_timeout,
@@ -430,16 +430,16 @@ void Server::Shutdown() {
       core.in_flight.fetch_sub(1);
     }
     core.tasks.clear();
-    overran = core.running > 0;
+    overran = core.running;
     core.stop_workers = true;
   }
   core.task_cv.notify_all();
   core.io_stop = true;
   core.Wake();
   impl_->io.join();
-  if (overran) {
+  if (overran > 0) {
     spdlog::warn("rpc: {} handler(s) still running after the {} ms drain bound; abandoning them",
-                 core.running, core.options.drain_timeout.count());
+                 overran, core.options.drain_timeout.count());
     for (auto& w : impl_->workers) w.detach();
   } else {
     for (auto& w : impl_->workers) w.join();
