@@ -479,6 +479,7 @@ void Client::Impl::ReResolve() {
 
 void Client::Impl::IoLoop() {
   auto last_resolve = Clock::now();
+  auto last_housekeeping = Clock::now();
   std::vector<zmq::pollitem_t> items;
   while (!stop.load()) {
     const auto now = Clock::now();
@@ -492,7 +493,11 @@ void Client::Impl::IoLoop() {
       r.unsent.push_back(std::move(o));
     }
     for (auto& r : replicas) FlushUnsent(*r, now);
-    Housekeeping(now);
+    // Timers need ~10 ms resolution; scanning in-flight calls on every message would be wasteful.
+    if (now - last_housekeeping >= std::chrono::milliseconds(10)) {
+      last_housekeeping = now;
+      Housekeeping(now);
+    }
     if (any_named && opt.re_resolve_interval.count() > 0 &&
         now - last_resolve >= opt.re_resolve_interval) {
       last_resolve = now;

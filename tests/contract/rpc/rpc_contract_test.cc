@@ -60,7 +60,13 @@ EchoRequest Echo(const std::string& text, uint32_t sleep_ms = 0) {
 
 class EchoServerProcess : public ::testing::Test {
  protected:
-  void TearDown() override { Kill(); }
+  void TearDown() override {
+    Kill();
+    for (pid_t p : others_) {
+      kill(p, SIGKILL);
+      waitpid(p, nullptr, 0);
+    }
+  }
 
   // Starts the server; `env` entries are NAME=VALUE added to the child's environment.
   void Start(std::vector<std::string> args, const std::vector<std::string>& env = {}) {
@@ -155,7 +161,17 @@ class EchoServerProcess : public ::testing::Test {
     return std::make_unique<Client>(o);
   }
 
+  // Starts the current server as an extra replica and keeps it apart from pid_ (still killed in
+  // TearDown); returns its pid and endpoint.
+  std::pair<pid_t, std::string> StartReplica(std::vector<std::string> extra = {}) {
+    StartOnFreePort(extra);
+    others_.push_back(pid_);
+    pid_ = -1;
+    return {others_.back(), endpoint_};
+  }
+
   pid_t pid_ = -1;
+  std::vector<pid_t> others_;
   std::string endpoint_;
   std::string log_path_;
   static inline int counter_ = 0;
@@ -272,6 +288,60 @@ TEST_F(EchoServerProcess, SigtermDrainsInFlightAndExitsZero) {
   ASSERT_TRUE(status.has_value()) << "server did not exit after SIGTERM\n" << Log();
   EXPECT_TRUE(WIFEXITED(*status)) << Log();
   EXPECT_EQ(WEXITSTATUS(*status), 0) << Log();
+}
+
+// The gateway's "kill a path replica mid-plan": calls in flight on a replica that is SIGKILLed fail
+// over at once (idempotent) instead of waiting for their deadline.
+TEST_F(EchoServerProcess, KilledReplicaFailsOverImmediately) {
+  auto [pid_a, ep_a] = StartReplica();
+  auto [pid_b, ep_b] = StartReplica();
+  ClientOptions o;
+  o.endpoints = {ep_a + "," + ep_b};
+  Client client(o);
+  ASSERT_EQ(client.replica_count(), 2u);
+  std::atomic<int> ok{0}, unavailable{0};
+  std::vector<std::thread> threads;
+  const auto t0 = Clock::now();
+  for (int t = 0; t < 4; ++t) {
+    threads.emplace_back([&, t] {
+      EchoResponse out;
+      const bool idempotent = t < 2;
+      Status s = client.Call(kEcho, Echo("t" + std::to_string(t), 800), &out,
+                             {milliseconds(10000), idempotent});
+      if (s.ok() && out.text() == "t" + std::to_string(t)) ++ok;
+      if (!idempotent && s.code == StatusCode::kUnavailable) ++unavailable;
+      if (idempotent) EXPECT_TRUE(s.ok()) << s.ToString();
+    });
+  }
+  std::this_thread::sleep_for(milliseconds(200));
+  kill(pid_a, SIGKILL);
+  for (auto& th : threads) th.join();
+  const double ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+  EXPECT_LT(ms, 4000);  // far below the 10 s deadline
+  EXPECT_EQ(ok + unavailable, 4);
+  EXPECT_GE(ok.load(), 2);
+}
+
+// A hung replica (SIGSTOP: connection open, no answers) is found by the health probe.
+TEST_F(EchoServerProcess, HungReplicaIsAbandonedAfterUnavailableAfter) {
+  auto [pid_a, ep_a] = StartReplica();
+  auto [pid_b, ep_b] = StartReplica();
+  ClientOptions o;
+  o.endpoints = {ep_a, ep_b};
+  o.unavailable_after = milliseconds(400);
+  Client client(o);
+  EchoResponse out;
+  ASSERT_TRUE(client.Call(kEcho, Echo("warm"), &out, {milliseconds(2000)}).ok());
+  ASSERT_TRUE(client.Call(kEcho, Echo("warm"), &out, {milliseconds(2000)}).ok());
+  kill(pid_a, SIGSTOP);
+  const auto t0 = Clock::now();
+  for (int i = 0; i < 4; ++i) {
+    Status s = client.Call(kEcho, Echo("x" + std::to_string(i)), &out, {milliseconds(8000), true});
+    EXPECT_TRUE(s.ok()) << s.ToString();
+  }
+  const double ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+  EXPECT_LT(ms, 3000);
+  kill(pid_a, SIGCONT);
 }
 
 TEST_F(EchoServerProcess, SigintExitsZero) {
