@@ -550,6 +550,21 @@ TEST(ClientServer, ThrowingStreamCallbackLeavesClientUsable) {
   EXPECT_TRUE(client.Call(kEcho, Str("ok"), &out, {milliseconds(2000)}).ok());
 }
 
+TEST(ClientServer, HostNameEndpointIsResolvedAndReResolved) {
+  auto server = EchoServer();
+  const std::string ep = server->bound_endpoint();  // tcp://127.0.0.1:PORT
+  ClientOptions o = ClientFor({"tcp://localhost:" + ep.substr(ep.rfind(':') + 1)});
+  o.re_resolve_interval = milliseconds(10);
+  Client client(o);
+  EXPECT_EQ(client.replica_count(), 1u);
+  for (int i = 0; i < 20; ++i) {
+    StringValue out;
+    ASSERT_TRUE(client.Call(kEcho, Str("sleep:5"), &out, {milliseconds(2000)}).ok());
+  }
+  // Re-resolution ran many times and found the same single address.
+  EXPECT_EQ(client.replica_count(), 1u);
+}
+
 TEST(ClientServer, NoEndpointsIsUnavailable) {
   Client client(ClientOptions{});
   StringValue out;
