@@ -149,6 +149,7 @@ Eigen::Isometry3d PoseFromProto(const cellplan::v1::Pose& msg, const std::string
 
 void PoseToProto(const Eigen::Isometry3d& pose, cellplan::v1::Pose* msg) {
   msg->clear_m();
+  msg->mutable_m()->Reserve(16);
   const Eigen::Matrix4d& m = pose.matrix();
   for (int i = 0; i < 4; ++i) {
     for (int j = 0; j < 4; ++j) msg->add_m(i == 3 ? (j == 3 ? 1.0 : 0.0) : m(i, j));
@@ -170,6 +171,7 @@ Joints JointsFromProto(const cellplan::v1::JointConfig& msg, const std::string& 
 
 void JointsToProto(const Joints& q, cellplan::v1::JointConfig* msg) {
   msg->clear_q();
+  msg->mutable_q()->Reserve(kDof);  // one allocation, not four (the response holds thousands)
   for (int i = 0; i < kDof; ++i) msg->add_q(q[i]);
 }
 

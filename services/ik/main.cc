@@ -34,7 +34,7 @@ int main(int argc, char** argv) {
             "cellplan.v1.IkService/SolveWorkpieces",
             [s](rpc::CallContext& ctx, const v1::SolveWorkpiecesRequest& req,
                 v1::SolveWorkpiecesResponse* resp) {
-              *resp = s->Solve(req, ctx.deadline());
+              s->SolveInto(req, resp, ctx.deadline());
               return Status::Ok();
             });
       });

@@ -75,6 +75,7 @@ void SolveCandidates(const CellContext& ctx, const std::vector<Eigen::Isometry3d
           rej->set_detail("collision: " + c.body_a + " with " + c.body_b);
           kinematics::JointsToProto(ik.solutions[i].q, rej->mutable_config());
         } else {
+          out->Reserve(out->size() + static_cast<int>(j - i));
           for (size_t s = i; s < j; ++s) {
             IkCandidate* cand = out->Add();
             kinematics::JointsToProto(ik.solutions[s].q, cand->mutable_config());
@@ -128,6 +129,14 @@ WorkpieceSolver::WorkpieceSolver(SolverOptions options)
 cellplan::v1::SolveWorkpiecesResponse WorkpieceSolver::Solve(
     const cellplan::v1::SolveWorkpiecesRequest& request,
     std::chrono::steady_clock::time_point deadline) {
+  cellplan::v1::SolveWorkpiecesResponse response;
+  SolveInto(request, &response, deadline);
+  return response;
+}
+
+void WorkpieceSolver::SolveInto(const cellplan::v1::SolveWorkpiecesRequest& request,
+                                cellplan::v1::SolveWorkpiecesResponse* out,
+                                std::chrono::steady_clock::time_point deadline) {
   const auto t0 = std::chrono::steady_clock::now();
   kinematics::IkOptions opt;
   opt.position_tolerance =
@@ -183,6 +192,7 @@ cellplan::v1::SolveWorkpiecesResponse WorkpieceSolver::Solve(
     }
   }
 
+  // Built in a local and swapped in, so that `out` is untouched when this throws.
   cellplan::v1::SolveWorkpiecesResponse response;
   response.set_cell_hash(ctx->hash);
   for (int w = 0; w < n; ++w) response.add_workpieces()->set_id(request.workpieces(w).id());
@@ -234,7 +244,7 @@ cellplan::v1::SolveWorkpiecesResponse WorkpieceSolver::Solve(
   }
   response.set_solve_ms(
       std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
-  return response;
+  out->Swap(&response);
 }
 
 }  // namespace cellplan::ik

@@ -34,6 +34,11 @@ class WorkpieceSolver {
   cellplan::v1::SolveWorkpiecesResponse Solve(
       const cellplan::v1::SolveWorkpiecesRequest& request,
       std::chrono::steady_clock::time_point deadline = std::chrono::steady_clock::time_point::max());
+  // The same, into `*response` (no copy of the large answer; untouched when it throws).
+  void SolveInto(
+      const cellplan::v1::SolveWorkpiecesRequest& request,
+      cellplan::v1::SolveWorkpiecesResponse* response,
+      std::chrono::steady_clock::time_point deadline = std::chrono::steady_clock::time_point::max());
 
   const ModelCache& cache() const { return cache_; }
 

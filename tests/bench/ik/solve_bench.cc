@@ -1,6 +1,7 @@
 // Collision check of one configuration (primitive UR5 vs the demo cell) and SolveWorkpieces for 40
 // demo workpieces, in-process and as a round trip through cellplan-ik's RPC server over a socket.
-// Targets (issue 3): collision check <= 10 us; 40-workpiece round trip <= 20 ms.
+// Targets (issue 3): collision check <= 10 us; 40-workpiece round trip <= 20 ms. The SolveWorkpieces
+// benchmarks report wall time and the CPU time of the whole process (client and server threads).
 #include <benchmark/benchmark.h>
 
 #include <random>
@@ -78,7 +79,23 @@ void BM_SolveWorkpieces40_InProcess(benchmark::State& state) {
   state.counters["candidates"] = static_cast<double>(candidates);
   state.SetLabel("threads=" + std::to_string(state.range(0)));
 }
-BENCHMARK(BM_SolveWorkpieces40_InProcess)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_SolveWorkpieces40_InProcess)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime()->UseRealTime();
+
+// What the wire adds on top of the solve: serialising and parsing the 40-workpiece answer.
+void BM_SolveWorkpieces40_SerializeParse(benchmark::State& state) {
+  WorkpieceSolver solver;
+  const v1::SolveWorkpiecesResponse resp = solver.Solve(DemoRequest(40));
+  std::string bytes;
+  for (auto _ : state) {
+    bytes.clear();
+    resp.SerializeToString(&bytes);
+    v1::SolveWorkpiecesResponse back;
+    back.ParseFromString(bytes);
+    benchmark::DoNotOptimize(back);
+  }
+  state.counters["reply_MB"] = bytes.size() / 1e6;
+}
+BENCHMARK(BM_SolveWorkpieces40_SerializeParse)->Unit(benchmark::kMillisecond);
 
 void BM_SolveWorkpieces40_RoundTrip(benchmark::State& state) {
   WorkpieceSolver solver(SolverOptions{.cache_capacity = 4, .threads = static_cast<int>(state.range(0))});
@@ -91,7 +108,7 @@ void BM_SolveWorkpieces40_RoundTrip(benchmark::State& state) {
       "cellplan.v1.IkService/SolveWorkpieces",
       [&solver](rpc::CallContext& ctx, const v1::SolveWorkpiecesRequest& req,
                 v1::SolveWorkpiecesResponse* resp) {
-        *resp = solver.Solve(req, ctx.deadline());
+        solver.SolveInto(req, resp, ctx.deadline());
         return Status::Ok();
       });
   server.Start();
@@ -115,7 +132,7 @@ void BM_SolveWorkpieces40_RoundTrip(benchmark::State& state) {
   state.SetLabel("threads=" + std::to_string(state.range(0)));
   server.Shutdown();
 }
-BENCHMARK(BM_SolveWorkpieces40_RoundTrip)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_SolveWorkpieces40_RoundTrip)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime()->UseRealTime();
 
 }  // namespace
 }  // namespace cellplan::ik
