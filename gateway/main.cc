@@ -36,6 +36,9 @@ int main(int argc, char** argv) {
     app.add_option("--parallel-calls", options.max_parallel_calls,
                    "service calls in flight per plan")
         ->envname("CELLPLAN_GATEWAY_PARALLEL_CALLS")->check(CLI::Range(1, 512));
+    app.add_option("--max-candidates", options.max_candidates,
+                   "IK candidates per workpiece and stage given to the sequencer (0 = all)")
+        ->envname("CELLPLAN_GATEWAY_MAX_CANDIDATES")->check(CLI::Range(0, 100000));
     app.add_option("--sequencing-budget-ms", options.default_sequencing_budget_ms,
                    "sequencer time budget when the request gives none")
         ->envname("CELLPLAN_GATEWAY_SEQUENCING_BUDGET_MS")->check(CLI::Range(1.0, 60000.0));

@@ -278,7 +278,11 @@ class PlanRun {
       }
     }
     for (int i = 0; i < n; ++i) {
-      if (feasible_[i]) continue;
+      if (feasible_[i]) {
+        Prune(solutions_[i].mutable_grasp());
+        Prune(solutions_[i].mutable_putaway());
+        continue;
+      }
       std::string reason = solutions_[i].reason();
       if (reason.empty())
         reason = solutions_[i].grasp_size() == 0 ? "no valid grasp configuration"
@@ -287,6 +291,35 @@ class PlanRun {
     }
     timing_.set_ik_ms(MsBetween(t0, Clock::now()));
     return Status::Ok();
+  }
+
+  double TimeFromStart(const pb::JointConfig& c) const {
+    kinematics::Joints q;
+    for (int j = 0; j < kinematics::kDof; ++j) q[j] = c.q_size() > j ? c.q(j) : 0.0;
+    return motion::MoveTime(std::span<const double>(start_.data(), kinematics::kDof),
+                            std::span<const double>(q.data(), kinematics::kDof),
+                            std::span<const double>(robot_.v_max.data(), kinematics::kDof),
+                            std::span<const double>(robot_.a_max.data(), kinematics::kDof));
+  }
+
+  void Prune(google::protobuf::RepeatedPtrField<pb::IkCandidate>* cands) const {
+    const int limit = options_.max_candidates;
+    if (limit <= 0 || cands->size() <= limit) return;
+    std::vector<std::pair<double, int>> scored;
+    for (int k = 0; k < cands->size(); ++k) scored.push_back({TimeFromStart((*cands)[k].config()), k});
+    std::stable_sort(scored.begin(), scored.end());
+    std::vector<int> keep;
+    std::set<uint32_t> branches;
+    for (const auto& [t, k] : scored)  // the best of each branch first
+      if (static_cast<int>(keep.size()) < limit && branches.insert((*cands)[k].branch()).second)
+        keep.push_back(k);
+    for (const auto& [t, k] : scored)
+      if (static_cast<int>(keep.size()) < limit && std::find(keep.begin(), keep.end(), k) == keep.end())
+        keep.push_back(k);
+    std::sort(keep.begin(), keep.end());
+    google::protobuf::RepeatedPtrField<pb::IkCandidate> kept;
+    for (int k : keep) *kept.Add() = (*cands)[k];
+    cands->Swap(&kept);
   }
 
   void Drop(int wp, const std::string& reason) {

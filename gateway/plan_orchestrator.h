@@ -43,6 +43,10 @@ struct OrchestratorOptions {
   double default_segment_budget_ms = 0;  // 0: the path service's default
   uint32_t default_resequence_rounds = 3;
   int max_workpieces = 200;         // larger tasks are INVALID_ARGUMENT
+  // Candidates per workpiece and stage handed to the sequencer (0 = all). IK returns every 2pi
+  // variant of every branch, often hundreds, and the sequencer's cost matrix grows with the
+  // square: the best of each branch is kept, then the ones nearest the start in motion time.
+  int max_candidates = 16;
 };
 
 using EventSink = std::function<void(const cellplan::v1::PlanEvent&)>;

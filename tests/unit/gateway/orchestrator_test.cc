@@ -28,6 +28,7 @@ class FakeBackends : public Backends {
     return false;
   };
   std::function<Status(const pb::WorkpieceRequest&)> ik_error;
+  int extra_candidates = 0;  // more grasp candidates per workpiece, on branches 1..
 
   Status SolveWorkpieces(const pb::SolveWorkpiecesRequest& req, pb::SolveWorkpiecesResponse* resp,
                          Clock::time_point deadline) override {
@@ -54,6 +55,11 @@ class FakeBackends : public Backends {
         auto* p = s->add_putaway();
         *p->mutable_config() = Q(px, 0.5, 0.1 * c);
         p->set_symmetry_step(c);
+      }
+      for (int k = 0; k < extra_candidates; ++k) {  // farther from the start as k grows
+        auto* g = s->add_grasp();
+        *g->mutable_config() = Q(x + 1.0 + 0.1 * k, -0.5, 0.0);
+        g->set_branch(1 + k % 3);
       }
     }
     return Status::Ok();
@@ -413,6 +419,31 @@ TEST(Orchestrator, BadInputIsInvalidArgument) {
   RunIt(req, fake, &s);
   EXPECT_EQ(s.code, StatusCode::kInvalidArgument);
   EXPECT_EQ(fake.ik_calls.load(), 0);
+}
+
+TEST(Orchestrator, SequencerGetsTheBestCandidatesOfEveryBranch) {
+  FakeBackends fake;
+  fake.extra_candidates = 30;
+  auto req = Request({"a", "b"});
+  Status s;
+  OrchestratorOptions options;
+  options.max_candidates = 5;
+  Events ev;
+  s = RunPlan(req, Clock::time_point::max(), fake, [&](const pb::PlanEvent& e) {
+    if (e.has_ik_done()) EXPECT_EQ(e.ik_done().workpiece().grasp_size(), 32);  // reported in full
+    if (e.has_segment()) ev.segments.push_back(e.segment());
+    if (e.has_summary()) ev.summary = e.summary();
+  }, options);
+  ASSERT_TRUE(s.ok()) << s.ToString();
+  ExpectWellFormed(ev, req);
+  ASSERT_EQ(fake.seq_requests.size(), 1u);
+  const auto& w = fake.seq_requests[0].workpieces(0);
+  ASSERT_EQ(w.grasp_size(), 5);
+  EXPECT_EQ(w.putaway_size(), 2);
+  // Branch 0: both near ones; branches 1, 2, 3: their nearest (k = 0, 1, 2), in IK order.
+  const double x = 0.1;
+  const double want[5] = {x, x, x + 1.0, x + 1.1, x + 1.2};
+  for (int k = 0; k < 5; ++k) EXPECT_NEAR(w.grasp(k).q(0), want[k], 1e-12) << k;
 }
 
 TEST(Orchestrator, EmptyTaskIsOneMoveToTheEnd) {
