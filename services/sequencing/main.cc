@@ -2,6 +2,7 @@
 //   cellplan-seq --solve instance.json [--solver auto|exact|heuristic] [--time-budget-ms X] [--seed N]
 //   cellplan-seq --solve-gtsp file.gtsp [same options]
 // The offline modes print JSON on stdout and exit 0, or print the error on stderr and exit 2.
+#include <algorithm>
 #include <cstdlib>
 #include <cstring>
 #include <fstream>
@@ -92,7 +93,17 @@ int main(int argc, char** argv) {
   return rpc::RunService(argc, argv, description, nullptr, [](rpc::Server& server) {
     server.AddUnary<cellplan::v1::SequenceRequest, cellplan::v1::SequenceResponse>(
         "cellplan.v1.SequencingService/Sequence",
-        [](rpc::CallContext&, const cellplan::v1::SequenceRequest& req,
-           cellplan::v1::SequenceResponse* resp) { return HandleSequence(req, resp); });
+        [](rpc::CallContext& ctx, const cellplan::v1::SequenceRequest& req,
+           cellplan::v1::SequenceResponse* resp) {
+          // Finish inside the caller's deadline: cap the solver budget at 90 % of what is left.
+          const double budget = req.time_budget_ms() > 0 ? req.time_budget_ms() : kDefaultTimeBudgetMs;
+          const double left = ctx.RemainingMs();
+          if (left < budget / 0.9) {
+            cellplan::v1::SequenceRequest capped = req;
+            capped.set_time_budget_ms(std::max(1.0, 0.9 * left));
+            return HandleSequence(capped, resp);
+          }
+          return HandleSequence(req, resp);
+        });
   });
 }

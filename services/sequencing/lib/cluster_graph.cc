@@ -59,6 +59,9 @@ ClusterGraph BuildClusterGraph(const GtspProblem& p) {
       g.cost[static_cast<size_t>(u) * g.n + v] = Finite(c);
     }
   }
+  g.cost_t.resize(g.cost.size());
+  for (int u = 0; u < g.n; ++u)
+    for (int v = 0; v < g.n; ++v) g.cost_t[static_cast<size_t>(v) * g.n + u] = g.Arc(u, v);
   if (p.kind == TourKind::kPath && !p.precedence.empty()) {
     g.has_precedence = true;
     std::vector<std::pair<int, int>> pairs;

@@ -20,12 +20,16 @@ struct ClusterGraph {
   std::vector<int> begin;         // m + 1: cluster k holds nodes [begin[k], begin[k+1])
   std::vector<int> cluster_of;    // n
   std::vector<double> cost;       // n * n row-major
+  std::vector<double> cost_t;     // transposed: cost_t[v * n + u] = cost(u -> v), for column scans
   std::vector<int> to_problem_node;     // -1 for the depot
   bool has_depot = false;
   bool has_precedence = false;
   std::vector<std::vector<uint8_t>> before;  // m x m closure: before[a][b] = a precedes b
 
   double Arc(int u, int v) const { return cost[static_cast<size_t>(u) * n + v]; }
+  // Row of costs into v: In(v)[u] = cost(u -> v).
+  const double* In(int v) const { return &cost_t[static_cast<size_t>(v) * n]; }
+  const double* Out(int u) const { return &cost[static_cast<size_t>(u) * n]; }
   int ClusterSize(int k) const { return begin[k + 1] - begin[k]; }
 };
 

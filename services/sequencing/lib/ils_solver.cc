@@ -149,16 +149,12 @@ class Ils {
         const int x = r[q], y = r[(q + 1) % rs];
         const double base = g_.Arc(x, y) + gain;
         if (len == 1) {
-          if (q == i - 1) {
-            // Same place: only a different node can help.
-            for (int w = g_.begin[members[0]]; w < g_.begin[members[0] + 1]; ++w) {
-              const double d = g_.Arc(x, w) + g_.Arc(w, y) - base;
-              if (w != s0 && d < best) best = d, best_q = q, best_w = w;
-            }
-            continue;
-          }
+          // Best node of the moved cluster between x and y (at the same place only a different
+          // node can help, and the current one gives exactly 0).
+          const double* out_x = g_.Out(x);
+          const double* in_y = g_.In(y);
           for (int w = g_.begin[members[0]]; w < g_.begin[members[0] + 1]; ++w) {
-            const double d = g_.Arc(x, w) + g_.Arc(w, y) - base;
+            const double d = out_x[w] + in_y[w] - base;
             if (d < best) best = d, best_q = q, best_w = w;
           }
         } else {
@@ -198,8 +194,12 @@ class Ils {
     }
     double best = -Eps(cost);
     int bi = -1, bj = -1;
+    // Only reversals with an end next to a recent change (don't-look bits); the first call of a
+    // local search has every cluster marked.
+    auto marked = [&](int pos) { return active_[C(t[pos])] || dirty_[C(t[pos])]; };
     for (int i = 1; i + 1 <= m - 1; ++i) {
       const int a = t[i - 1];
+      const bool mi = marked(i) || marked(i - 1);
       for (int j = i + 1; j <= m - 1; ++j) {
         if (g_.has_precedence) {
           bool clash = false;
@@ -207,6 +207,7 @@ class Ils {
           for (int k = i; k < j && !clash; ++k) clash = g_.before[C(t[k])][cj];
           if (clash) break;  // every longer segment contains the same pair
         }
+        if (!mi && !marked(j) && !marked((j + 1) % m)) continue;
         const int b = t[(j + 1) % m];
         const double d = g_.Arc(a, t[j]) + (rev_[j] - rev_[i]) + g_.Arc(t[i], b) -
                          g_.Arc(a, t[i]) - (fwd_[j] - fwd_[i]) - g_.Arc(t[j], b);
@@ -262,8 +263,10 @@ class Ils {
       int best_q = lo, best_w = g_.begin[c];
       for (int q = lo; q <= hi; ++q) {
         const int x = t[q], y = t[(q + 1) % rs];
+        const double* out_x = g_.Out(x);
+        const double* in_y = g_.In(y);
         for (int w = g_.begin[c]; w < g_.begin[c + 1]; ++w) {
-          const double d = g_.Arc(x, w) + g_.Arc(w, y) - g_.Arc(x, y);
+          const double d = out_x[w] + in_y[w] - out_x[y];
           if (d < best) best = d, best_q = q, best_w = w;
         }
       }

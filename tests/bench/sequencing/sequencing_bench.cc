@@ -9,6 +9,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <fstream>
 #include <sstream>
@@ -67,7 +68,7 @@ std::string Fmt(double x, const char* f = "%.3f") {
   return buf;
 }
 
-void SequencingTable(bool quick) {
+void SequencingTable(bool quick, int only) {
   const std::vector<Size> sizes = {{3, 5}, {4, 5}, {5, 5}, {6, 5}, {5, 10}, {10, 10}, {12, 10},
                                    {15, 10}, {20, 10}, {25, 10}, {30, 10}, {40, 10}};
   const int instances = quick ? 3 : 10;
@@ -85,6 +86,7 @@ void SequencingTable(bool quick) {
               "| ref s | gap to ref %% | ours: mean ms | ours: max ms | ours: mean CPU ms | NN motion s | NN gap %% | NN ms |\n");
   std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
   for (const Size& sz : sizes) {
+    if (only > 0 && sz.workpieces != only) continue;
     std::vector<double> ours, opt, ref, ms, cpu, nn, nn_ms, gap_opt, gap_ref, gap_nn;
     int proven = 0;
     for (int k = 0; k < instances; ++k) {
@@ -180,12 +182,15 @@ void GtspTable(const std::string& dir, bool quick) {
 
 int main(int argc, char** argv) {
   bool quick = false;
+  int only = 0;       // --only W: just the rows with W workpieces (for tuning)
+  bool gtsp = true;
   std::string dir = "/work/shared/gtsplib";
   for (int i = 1; i < argc; ++i) {
     if (std::strcmp(argv[i], "--quick") == 0) quick = true;
     else if (std::strcmp(argv[i], "--gtsp-dir") == 0 && i + 1 < argc) dir = argv[++i];
+    else if (std::strcmp(argv[i], "--only") == 0 && i + 1 < argc) only = std::atoi(argv[++i]), gtsp = false;
     else {
-      std::fprintf(stderr, "usage: sequencing_bench [--quick] [--gtsp-dir DIR]\n");
+      std::fprintf(stderr, "usage: sequencing_bench [--quick] [--gtsp-dir DIR] [--only WORKPIECES]\n");
       return 2;
     }
   }
@@ -198,7 +203,7 @@ int main(int argc, char** argv) {
               "column is this thread's CPU time).\n\n", load[0]);
   std::printf("Measured with `sequencing_bench%s` (%s build), %u hardware threads, single-threaded solver.\n\n",
               quick ? " --quick" : "", CELLPLAN_BUILD_TYPE, std::thread::hardware_concurrency());
-  SequencingTable(quick);
-  GtspTable(dir, quick);
+  SequencingTable(quick, only);
+  if (gtsp) GtspTable(dir, quick);
   return 0;
 }
