@@ -241,6 +241,10 @@ Status Client::Impl::Attempt(const std::string& method, const std::string& paylo
       if (response != nullptr) *response = std::move(call->payload);
       return call->status;
     }
+    if (deadline == Clock::time_point::max()) {
+      call->cv.wait(lk);  // no deadline: only a reply or a replica failure ends the wait
+      continue;
+    }
     if (call->cv.wait_until(lk, deadline) == std::cv_status::timeout && !call->done &&
         call->items.empty()) {
       auto it = pending.find(call->id);
@@ -381,6 +385,23 @@ void Client::Impl::OnReply(Replica& r, Clock::time_point now) {
     if (it == pending.end()) {
       spdlog::debug("rpc client: late reply id={} from {} dropped", id, r.endpoint);
       r.sent.erase(id);
+      continue;
+    }
+    const bool streaming = it->second->streaming;
+    if (reply.kind() == cellplan::v1::STREAM_ITEM && !streaming) {
+      r.sent.erase(id);
+      CompleteLocked(id,
+                     {StatusCode::kFailedPrecondition,
+                      it->second->method + " is a streaming method; use CallStream", "method"},
+                     "");
+      continue;  // its remaining replies are dropped as late
+    }
+    if (reply.kind() == cellplan::v1::UNARY && streaming && reply.code() == cellplan::v1::OK) {
+      r.sent.erase(id);
+      CompleteLocked(id,
+                     {StatusCode::kFailedPrecondition,
+                      it->second->method + " is a unary method; use Call", "method"},
+                     "");
       continue;
     }
     if (reply.kind() == cellplan::v1::STREAM_ITEM) {

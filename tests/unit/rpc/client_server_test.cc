@@ -127,6 +127,26 @@ TEST(ClientServer, UnaryEcho) {
   EXPECT_EQ(out.value(), "hello");
 }
 
+TEST(ClientServer, CallWithoutDeadline) {
+  auto server = EchoServer();
+  Client client(ClientFor({server->bound_endpoint()}));
+  StringValue out;
+  ASSERT_TRUE(client.Call(kEcho, Str("sleep:50"), &out).ok());
+  EXPECT_EQ(out.value(), "sleep:50");
+}
+
+TEST(ClientServer, WrongCallKindIsFailedPrecondition) {
+  auto server = EchoServer();
+  Client client(ClientFor({server->bound_endpoint()}));
+  StringValue out;
+  Status s = client.Call(kStream, Str("3"), &out, {milliseconds(2000)});
+  EXPECT_EQ(s.code, StatusCode::kFailedPrecondition) << s.ToString();
+  s = client.CallStreamRaw(kEcho, Str("x"), [](const std::string&) {}, {milliseconds(2000)});
+  EXPECT_EQ(s.code, StatusCode::kFailedPrecondition) << s.ToString();
+  // The client is still fine afterwards.
+  ASSERT_TRUE(client.Call(kEcho, Str("ok"), &out, {milliseconds(2000)}).ok());
+}
+
 TEST(ClientServer, HealthIsBuiltIn) {
   ServerOptions o;
   o.workers = 3;
