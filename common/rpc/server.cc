@@ -468,7 +468,13 @@ int Server::RunUntilSignalled() {
   sa.sa_flags = SA_RESTART;
   sigaction(SIGINT, &sa, &old_int);
   sigaction(SIGTERM, &sa, &old_term);
-  Start();
+  try {
+    Start();
+  } catch (...) {
+    sigaction(SIGINT, &old_int, nullptr);
+    sigaction(SIGTERM, &old_term, nullptr);
+    throw;
+  }
   const Core& core = *impl_->core;
   spdlog::info("{} {} serving on {} ({} workers, max payload {} MiB)", core.options.service_name,
                core.options.version, impl_->bound, core.workers(),
