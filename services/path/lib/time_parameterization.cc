@@ -169,9 +169,11 @@ int FirstBadBlend(const PlanningSpace& space, const Chain& c, const TimingOption
                   int* states) {
   for (size_t b = 0; b < c.blend_windows.size(); ++b) {
     const auto [t0, t1] = c.blend_windows[b];
-    Joints q0, qd, qdd;
+    Joints q0, qd, qdd, q1, qd1;
     c.Eval(t0, &q0, &qd, &qdd);
-    const double speed = std::max(1e-6, (qd.cwiseAbs().array()).maxCoeff());
+    c.Eval(t1, &q1, &qd1, &qdd);
+    // Velocity is linear over a blend, so its largest joint speed is at one of the two ends.
+    const double speed = std::max({1e-6, qd.cwiseAbs().maxCoeff(), qd1.cwiseAbs().maxCoeff()});
     const int n = std::max(2, static_cast<int>(std::ceil((t1 - t0) * speed / options.dense.max_joint_step)));
     std::vector<Joints> samples;
     for (int i = 0; i <= n; ++i) {

@@ -132,7 +132,10 @@ TEST_F(PathContract, PlanSegmentOnTheDemoCell) {
   for (const auto& p : seg.points()) {
     Joints q;
     for (int j = 0; j < 6; ++j) q[j] = p.q(j);
-    EXPECT_FALSE(model_->Check(q, "box").in_collision);
+    const auto r = model_->Check(q, "box");
+    EXPECT_FALSE(r.in_collision) << "t=" << p.t() << " of " << seg.duration_s() << " " << r.body_a
+                                 << "/" << r.body_b << " planner " << seg.planner() << " tried "
+                                 << seg.stats().tried();
   }
   EXPECT_GT(seg.duration_s(), 0);
   EXPECT_GT(seg.straight_duration_s(), 0);
