@@ -16,6 +16,7 @@ constexpr double kWristSingular = 1e-10;
 
 double WrapPi(double x) {
   // To (-pi, pi]; the inputs are sums of a few atan2 results, so a couple of steps suffice.
+  if (!std::isfinite(x)) return x;  // NaN from a NaN pose: rejected by the FK check
   while (x > M_PI) x -= 2 * M_PI;
   while (x <= -M_PI) x += 2 * M_PI;
   return x;

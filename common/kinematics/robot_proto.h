@@ -8,6 +8,9 @@
 
 namespace cellplan::kinematics {
 
+// Empty repeated fields keep the preset's defaults; per-joint arrays need 0 or 6 entries; limits
+// lower <= upper, |limit| <= 4pi; v_max, a_max > 0; tcp_offset_z >= 0; a custom dh table needs the
+// UR geometry (CheckUrGeometry). link_meshes are the collision model's (LinkMeshesFromProto).
 RobotModel RobotFromProto(const cellplan::v1::RobotModel& msg, const std::string& field = "robot");
 
 // A rigid transform: 16 finite numbers, rotation orthonormal within 1e-6 with det +1, last row

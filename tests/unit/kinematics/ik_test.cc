@@ -167,6 +167,17 @@ TEST(InverseKinematics, OutOfReachPose) {
   EXPECT_EQ(r2.rejected[0].branch, -1);
 }
 
+TEST(InverseKinematics, NonFinitePoseGivesNoSolutionNotACrash) {
+  const RobotModel ur5 = MakePresetRobot("ur5");
+  for (double bad : {std::nan(""), HUGE_VAL}) {
+    Eigen::Isometry3d pose(Eigen::Translation3d(0.3, 0.2, 0.1));
+    pose.linear()(1, 1) = bad;
+    const IkResult r = SolveIk(ur5, pose);
+    EXPECT_TRUE(r.solutions.empty());
+    EXPECT_FALSE(r.rejected.empty());
+  }
+}
+
 TEST(InverseKinematics, JointLimitRejection) {
   RobotModel ur5 = MakePresetRobot("ur5");
   const Joints q = (Joints() << 0.3, -1.2, 1.1, -0.4, 0.9, 0.2).finished();
