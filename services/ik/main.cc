@@ -1,6 +1,7 @@
 // cellplan-ik: grasp and put-down poses to collision-free joint configurations. The logic lives in
 // cellplan_ik_lib (WorkpieceSolver); this file only wires it to the RPC server.
 #include <CLI/CLI.hpp>
+#include <malloc.h>
 
 #include <memory>
 
@@ -9,6 +10,10 @@
 
 int main(int argc, char** argv) {
   using namespace cellplan;
+  // Replies are ~1 MB of small messages: keep freed memory in the heap instead of unmapping and
+  // page-faulting it back on every request (perf showed the kernel at the top of a round trip).
+  mallopt(M_MMAP_THRESHOLD, 32 << 20);
+  mallopt(M_TRIM_THRESHOLD, 256 << 20);
   ik::SolverOptions options;
   std::unique_ptr<ik::WorkpieceSolver> solver;
   const rpc::ServiceDescription description{"cellplan-ik", "cellplan.v1.IkService",

@@ -3,6 +3,7 @@
 // Targets (issue 3): collision check <= 10 us; 40-workpiece round trip <= 20 ms. The SolveWorkpieces
 // benchmarks report wall time and the CPU time of the whole process (client and server threads).
 #include <benchmark/benchmark.h>
+#include <malloc.h>
 
 #include <random>
 #include <vector>
@@ -19,6 +20,14 @@
 
 namespace cellplan::ik {
 namespace {
+
+// The allocator setting of cellplan-ik's main() (services/ik/main.cc); here it also helps the
+// client half of the round trip, which a real client may not have.
+const int kMallocTuned = [] {
+  mallopt(M_MMAP_THRESHOLD, 32 << 20);
+  mallopt(M_TRIM_THRESHOLD, 256 << 20);
+  return 0;
+}();
 
 const config::CellFile& DemoCell() {
   static const config::CellFile cell =
