@@ -1,0 +1,146 @@
+#include "tests/fuzz/decoders.h"
+
+#include <algorithm>
+
+#include "cellplan/v1/gateway.pb.h"
+#include "cellplan/v1/ik.pb.h"
+#include "cellplan/v1/path.pb.h"
+#include "cellplan/v1/sequencing.pb.h"
+#include "common/collision/cell_model.h"
+#include "common/collision/collision_model.h"
+#include "common/config/cell_file.h"
+#include "common/kinematics/robot_proto.h"
+#include "common/rpc/envelope.h"
+#include "common/status/status.h"
+#include "gateway/client/task_file.h"
+#include "gateway/plan_orchestrator.h"
+#include "services/ik/lib/solve_workpieces.h"
+#include "services/sequencing/lib/sequencing_service.h"
+
+namespace cellplan::fuzz {
+namespace {
+
+// Bounds that keep one input's work small (the services bound them by payload size and deadline).
+constexpr size_t kMaxItems = 64;
+
+std::string AsString(const uint8_t* data, size_t size) {
+  return std::string(reinterpret_cast<const char*>(data), size);
+}
+
+template <class F>
+void Guard(F&& f) {
+  try {
+    f();
+  } catch (const StatusError&) {
+    // A clear error is the right answer to bad input.
+  }
+}
+
+void DecodeRpcEnvelope(const uint8_t* data, size_t size) {
+  // Frames separated by 0xff 0x00, as many as the input has.
+  std::vector<std::string> frames(1);
+  for (size_t i = 0; i < size; ++i) {
+    if (i + 1 < size && data[i] == 0xff && data[i + 1] == 0x00) {
+      frames.emplace_back();
+      ++i;
+    } else {
+      frames.back().push_back(static_cast<char>(data[i]));
+    }
+  }
+  v1::RequestEnvelope env;
+  (void)rpc::DecodeRequestFrames(frames, 1u << 16, &env);
+}
+
+void DecodeIkRequest(const uint8_t* data, size_t size) {
+  v1::SolveWorkpiecesRequest req;
+  if (!req.ParseFromArray(data, static_cast<int>(size))) return;
+  if (req.workpieces_size() > static_cast<int>(kMaxItems)) return;
+  for (auto& wp : *req.mutable_workpieces()) wp.set_symmetry(std::min<uint32_t>(wp.symmetry(), 16));
+  static ik::WorkpieceSolver solver;
+  Guard([&] { (void)solver.Solve(req); });
+}
+
+void DecodeSequenceRequest(const uint8_t* data, size_t size) {
+  v1::SequenceRequest req;
+  if (!req.ParseFromArray(data, static_cast<int>(size))) return;
+  if (req.workpieces_size() > static_cast<int>(kMaxItems)) return;
+  req.set_time_budget_ms(std::clamp(req.time_budget_ms(), 0.0, 5.0));
+  if (req.time_budget_ms() == 0) req.set_time_budget_ms(5.0);
+  v1::SequenceResponse resp;
+  (void)sequencing::HandleSequence(req, &resp);
+}
+
+void DecodePathRequest(const uint8_t* data, size_t size) {
+  // What the path service decodes before planning: robot, cell, both ends, the held type.
+  v1::PlanSegmentRequest req;
+  if (!req.ParseFromArray(data, static_cast<int>(size))) return;
+  Guard([&] {
+    const auto robot = kinematics::RobotFromProto(req.robot(), "robot");
+    const auto cell = collision::CellFromProto(req.cell(), "cell");
+    const auto start = kinematics::JointsFromProto(req.segment().start(), "segment.start");
+    const auto goal = kinematics::JointsFromProto(req.segment().goal(), "segment.goal");
+    collision::CollisionModel model(robot, cell);
+    (void)model.Check(start, req.segment().holding());
+    (void)model.Check(goal, req.segment().holding());
+  });
+}
+
+// Backends that are never there: RunPlan must validate the request and end with a clear status.
+class AbsentBackends : public gateway::Backends {
+ public:
+  Status SolveWorkpieces(const v1::SolveWorkpiecesRequest&, v1::SolveWorkpiecesResponse*,
+                         gateway::Clock::time_point) override {
+    return {StatusCode::kUnavailable, "fuzz: no IK service", ""};
+  }
+  Status Sequence(const v1::SequenceRequest&, v1::SequenceResponse*,
+                  gateway::Clock::time_point) override {
+    return {StatusCode::kUnavailable, "fuzz: no sequencing service", ""};
+  }
+  Status PlanSegment(const v1::PlanSegmentRequest&, v1::PlanSegmentResponse*,
+                     gateway::Clock::time_point) override {
+    return {StatusCode::kUnavailable, "fuzz: no path service", ""};
+  }
+};
+
+void DecodePlanRequest(const uint8_t* data, size_t size) {
+  v1::PlanRequest req;
+  if (!req.ParseFromArray(data, static_cast<int>(size))) return;
+  AbsentBackends backends;
+  Guard([&] {
+    (void)gateway::RunPlan(req, gateway::Clock::now() + std::chrono::seconds(1), backends,
+                           [](const v1::PlanEvent&) {});
+  });
+}
+
+void DecodeTaskFile(const uint8_t* data, size_t size) {
+  const std::string text = AsString(data, size);
+  client::TaskContext context;
+  context.robot.set_preset("ur5");
+  context.default_type = "box";
+  Guard([&] { (void)client::ParseTaskYaml(text, "fuzz.yaml", context); });
+  Guard([&] { (void)client::ParseTaskText(text, "fuzz.txt", context); });
+}
+
+void DecodeCellFile(const uint8_t* data, size_t size) {
+  // Mesh paths resolve under a folder that does not exist, so no file is read.
+  Guard([&] { (void)config::ParseCellYaml(AsString(data, size), "/nonexistent-fuzz-dir", "fuzz.yaml"); });
+}
+
+}  // namespace
+
+const std::vector<Target>& Targets() {
+  static const std::vector<Target> targets{
+      {"rpc_envelope", DecodeRpcEnvelope},     {"ik_request", DecodeIkRequest},
+      {"sequence_request", DecodeSequenceRequest}, {"path_request", DecodePathRequest},
+      {"plan_request", DecodePlanRequest},     {"task_file", DecodeTaskFile},
+      {"cell_file", DecodeCellFile}};
+  return targets;
+}
+
+Decoder FindDecoder(const std::string& name) {
+  for (const auto& t : Targets())
+    if (name == t.name) return t.decode;
+  return nullptr;
+}
+
+}  // namespace cellplan::fuzz
