@@ -118,6 +118,7 @@ std::string GlobalField(const std::string& field, const std::vector<int>& batch)
 }
 
 struct SegmentResult {
+  Node from, to;
   bool done = false;
   Status status;
   pb::Segment segment;
@@ -452,6 +453,8 @@ class PlanRun {
     auto& slot = cache_[key];
     if (slot) return slot;
     slot = std::make_shared<SegmentResult>();
+    slot->from = from;
+    slot->to = to;
     auto result = slot;
     pb::PlanSegmentRequest call;
     *call.mutable_robot() = req_.robot();
@@ -590,7 +593,17 @@ class PlanRun {
         return {StatusCode::kAborted, why, ""};
       if (rest.empty() && to.kind == pb::SeqNode::END)
         return {StatusCode::kAborted, why, ""};
-      forbidden_.push_back({from, to});
+      // Every move known to have no path is forbidden, not only this one: segments of the old
+      // order that failed meanwhile would otherwise cost a round each.
+      {
+        std::lock_guard<std::mutex> lock(mu_);
+        for (const auto& [key, r] : cache_) {
+          if (!r->done || r->status.ok() || IsFatal(r->status, deadline_)) continue;
+          bool known = false;
+          for (const Arc& a : forbidden_) known |= a.from == r->from && a.to == r->to;
+          if (!known) forbidden_.push_back({r->from, r->to});
+        }
+      }
       ++round;
       if (round > max_rounds) {
         // Out of rounds: the workpiece this move serves is left out, so each further failure

@@ -20,7 +20,7 @@ using cellplan::v1::Task;
 
 [[noreturn]] void Fail(const std::string& source, int line, const std::string& field,
                        const std::string& what) {
-  std::string where = source + (line > 0 ? ":" + std::to_string(line) : "");
+  std::string where = source + (line > 0 ? ", line " + std::to_string(line) : "");
   throw StatusError(Status{StatusCode::kInvalidArgument, where + ": " + what, field});
 }
 

@@ -1,7 +1,7 @@
 #pragma once
 // The task a cell controller hands to `cellplan plan`: YAML or the thesis's plain-text format, read
 // into a v1::Task. Every error is a StatusError(INVALID_ARGUMENT) whose message starts with
-// "<file>:<line>: " and whose field names the offending entry (e.g. "workpieces[2].grasp_poses[0]").
+// "<file>, line <n>: " and whose field names the offending entry (e.g. "workpieces[2].grasp_poses[0]").
 #include <string>
 
 #include "cellplan/v1/gateway.pb.h"

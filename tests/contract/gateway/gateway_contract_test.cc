@@ -245,7 +245,7 @@ TEST_F(GatewayContract, ClientExitCodes) {
   rc = RunToExit({bin, "plan", "--cell", cell, "--task", dir + "gw-bad.txt", "--out", out,
                   "--gateway", endpoint_}, dir + "gw-client.log");
   EXPECT_EQ(rc, 2);
-  EXPECT_NE(Slurp(dir + "gw-client.log").find("gw-bad.txt:3:"), std::string::npos)
+  EXPECT_NE(Slurp(dir + "gw-client.log").find("gw-bad.txt, line 3:"), std::string::npos)
       << Slurp(dir + "gw-client.log");
   // Nobody at the gateway endpoint: exit 4.
   rc = RunToExit({bin, "plan", "--cell", cell, "--task", dir + "gw-task.txt", "--out", out,

@@ -90,7 +90,7 @@ TEST(TaskYaml, UnknownKeyNamesLineAndField) {
   std::string text = kYaml;
   text.replace(text.find("    symmetry: 2"), 15, "    symetry: 2");
   std::string err = ErrorOf([&] { ParseTaskYaml(text, "task.yaml", Context()); });
-  EXPECT_NE(err.find("task.yaml:7:"), std::string::npos) << err;
+  EXPECT_NE(err.find("task.yaml, line 7:"), std::string::npos) << err;
   EXPECT_NE(err.find("unknown key 'symetry'"), std::string::npos) << err;
   EXPECT_NE(err.find("| workpieces[0].symetry"), std::string::npos) << err;
 }
@@ -99,7 +99,7 @@ TEST(TaskYaml, BadNumberNonRigidPoseAndMissingKeys) {
   std::string text = kYaml;
   text.replace(text.find("0.4, 0, -1"), 3, "abc");
   std::string err = ErrorOf([&] { ParseTaskYaml(text, "t.yaml", Context()); });
-  EXPECT_NE(err.find("t.yaml:9:"), std::string::npos) << err;
+  EXPECT_NE(err.find("t.yaml, line 9:"), std::string::npos) << err;
   EXPECT_NE(err.find("workpieces[0].grasp_poses[0][3]"), std::string::npos) << err;
 
   text = kYaml;
@@ -112,7 +112,7 @@ TEST(TaskYaml, BadNumberNonRigidPoseAndMissingKeys) {
   EXPECT_NE(err.find("missing key 'workpieces'"), std::string::npos) << err;
 
   err = ErrorOf([&] { ParseTaskYaml("start: [0,0,0]\nend: [0,0,0,0,0,0]\nworkpieces: []\n", "t.yaml", Context()); });
-  EXPECT_NE(err.find("t.yaml:1:"), std::string::npos) << err;
+  EXPECT_NE(err.find("t.yaml, line 1:"), std::string::npos) << err;
   EXPECT_NE(err.find("expected 6 numbers, got 3"), std::string::npos) << err;
 
   err = ErrorOf([&] { ParseTaskYaml("start: [0,0,0,0,0,0\n", "t.yaml", Context()); });
@@ -123,7 +123,7 @@ TEST(TaskYaml, PrecedenceMustNameKnownWorkpieces) {
   std::string text = kYaml;
   text.replace(text.find("[a, b]"), 6, "[a, zz]");
   std::string err = ErrorOf([&] { ParseTaskYaml(text, "t.yaml", Context()); });
-  EXPECT_NE(err.find("t.yaml:18:"), std::string::npos) << err;
+  EXPECT_NE(err.find("t.yaml, line 18:"), std::string::npos) << err;
   EXPECT_NE(err.find("unknown workpiece id 'zz'"), std::string::npos) << err;
   EXPECT_NE(err.find("| precedence[0]"), std::string::npos) << err;
 }
@@ -168,7 +168,7 @@ TEST(TaskText, ErrorsNameTheLine) {
   std::string text = kText;
   text.replace(text.find("0.45"), 4, "0.4x");
   std::string err = ErrorOf([&] { ParseTaskText(text, "task.txt", Context()); });
-  EXPECT_NE(err.find("task.txt:6:"), std::string::npos) << err;
+  EXPECT_NE(err.find("task.txt, line 6:"), std::string::npos) << err;
   EXPECT_NE(err.find("'0.4x' is not a number"), std::string::npos) << err;
   EXPECT_NE(err.find("| workpieces[1].grasp_poses[0]"), std::string::npos) << err;
 
@@ -178,13 +178,13 @@ TEST(TaskText, ErrorsNameTheLine) {
   EXPECT_NE(err.find("no put-down pose"), std::string::npos) << err;
 
   err = ErrorOf([&] { ParseTaskText("0 0 0 0 0 0\n0 0 0 0 0\n", "task.txt", Context()); });
-  EXPECT_NE(err.find("task.txt:2:"), std::string::npos) << err;
+  EXPECT_NE(err.find("task.txt, line 2:"), std::string::npos) << err;
   EXPECT_NE(err.find("expected 6 numbers, got 5"), std::string::npos) << err;
 
   text = kText;
   text.replace(text.find("1\t0\t0\t0.3\t"), 1, "0");  // rotation becomes singular
   err = ErrorOf([&] { ParseTaskText(text, "task.txt", Context()); });
-  EXPECT_NE(err.find("task.txt:4:"), std::string::npos) << err;
+  EXPECT_NE(err.find("task.txt, line 4:"), std::string::npos) << err;
   EXPECT_NE(err.find("| workpieces[0].putaway_poses[0]"), std::string::npos) << err;
 }
 
