@@ -1,5 +1,9 @@
 # A program printing a markdown table (not a ctest test): ./build-*/bin/path_bench
 add_executable(path_bench path_bench.cc)
 target_link_libraries(path_bench PRIVATE cellplan_path cellplan_collision cellplan_kinematics
-  cellplan_config cellplan_motion)
+  cellplan_config cellplan_motion spdlog::spdlog)
 target_compile_definitions(path_bench PRIVATE CELLPLAN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+# Free-space diagnostics of the demo cell (prints; not a test).
+add_executable(path_diag path_diag.cc)
+target_link_libraries(path_diag PRIVATE cellplan_collision cellplan_kinematics cellplan_config)
+target_compile_definitions(path_diag PRIVATE CELLPLAN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -2,13 +2,27 @@
 // task-like tray-grasp <-> fixture-put-down pairs by IK; half of each carrying the box), warm
 // roadmaps, one segment at a time (one core). Side by side: plain OMPL RRTConnect (default
 // settings: OMPL's 1% motion-check resolution, default range, no simplification) with the same
-// checker, timed by the same parameterisation. Prints a markdown table.
+// checker, timed by the same parameterisation. Prints a markdown table on stdout (progress on
+// stderr).   path_bench [--quick] [--cache DIR]
+//
+// Random pairs: each joint uniform in [-pi, pi] (every posture has its representative there; over
+// the full +-2pi box the free space falls apart into a dozen components, e.g. the upper arm
+// pointing up at q1 = -pi/2 and at q1 = 3pi/2 are separated by the table, so most pairs there have
+// no path at all). Even in [-pi, pi] the primitive model blocks wrist 1 in a band for every wrist 2
+// angle, so a pair is kept only when both ends join the same component of an independent reference
+// graph (1500 free nodes, 12 neighbours, 1 deg straight-line checks, own seed); the number of pairs
+// dropped that way is printed.
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
+#include <map>
+#include <numeric>
 #include <random>
 #include <span>
+
+#include <spdlog/spdlog.h>
 
 #include "common/collision/collision_model.h"
 #include "common/kinematics/forward_kinematics.h"
@@ -43,7 +57,80 @@ double Pct(std::vector<double> v, double p) {
   return v[std::min(v.size() - 1, static_cast<size_t>(p * (v.size() - 1) + 0.5))];
 }
 
+// Connected components of a k-NN graph over free configurations (straight edges checked at 1 deg),
+// used only to tell which random pairs have a path at all.
+class ReferenceGraph {
+ public:
+  ReferenceGraph(const collision::CollisionModel& model, const std::string& holding, double range,
+                 int n_nodes, uint64_t seed)
+      : model_(model), holding_(holding) {
+    const auto& robot = model.robot();
+    std::mt19937_64 rng(seed);
+    std::uniform_real_distribution<double> u(0, 1);
+    while (static_cast<int>(nodes_.size()) < n_nodes) {
+      Joints q;
+      for (int j = 0; j < 6; ++j) {
+        const double lo = std::max(robot.lower[j], -range), hi = std::min(robot.upper[j], range);
+        q[j] = lo + u(rng) * (hi - lo);
+      }
+      if (model.IsFree(q, holding)) nodes_.push_back(q);
+    }
+    parent_.resize(n_nodes);
+    std::iota(parent_.begin(), parent_.end(), 0);
+    for (int i = 0; i < n_nodes; ++i) {
+      for (int j : Nearest(nodes_[i], i)) {
+        if (Find(i) != Find(j) && Free(nodes_[i], nodes_[j])) parent_[Find(i)] = Find(j);
+      }
+    }
+  }
+  // The component q joins by a straight edge to one of its nearest nodes; -1 if none.
+  int ComponentOf(const Joints& q) {
+    for (int j : Nearest(q, -1)) {
+      if (Free(q, nodes_[j])) return Find(j);
+    }
+    return -1;
+  }
+
+ private:
+  std::vector<int> Nearest(const Joints& q, int self) const {
+    std::vector<std::pair<double, int>> d;
+    for (int j = 0; j < static_cast<int>(nodes_.size()); ++j) {
+      if (j != self) d.push_back({(nodes_[j] - q).norm(), j});
+    }
+    const size_t k = std::min<size_t>(12, d.size());
+    std::partial_sort(d.begin(), d.begin() + k, d.end());
+    std::vector<int> out;
+    for (size_t t = 0; t < k; ++t) out.push_back(d[t].second);
+    return out;
+  }
+  bool Free(const Joints& a, const Joints& b) const {
+    const int n = static_cast<int>(std::ceil((b - a).cwiseAbs().maxCoeff() / (M_PI / 180))) + 1;
+    for (int i = 1; i < n; ++i) {
+      if (!model_.IsFree(a + (b - a) * (static_cast<double>(i) / n), holding_)) return false;
+    }
+    return true;
+  }
+  int Find(int x) { return parent_[x] == x ? x : parent_[x] = Find(parent_[x]); }
+
+  const collision::CollisionModel& model_;
+  std::string holding_;
+  std::vector<Joints> nodes_;
+  std::vector<int> parent_;
+};
+
 int main(int argc, char** argv) {
+  bool quick = false;
+  std::string cache_dir = "/tmp/cellplan_path_bench_cache";
+  for (int i = 1; i < argc; ++i) {
+    if (!std::strcmp(argv[i], "--quick")) quick = true;
+    else if (!std::strcmp(argv[i], "--cache") && i + 1 < argc) cache_dir = argv[++i];
+    else {
+      std::fprintf(stderr, "usage: path_bench [--quick] [--cache DIR]\n");
+      return 2;
+    }
+  }
+  const int per_kind = quick ? 30 : 100;
+  spdlog::set_level(spdlog::level::warn);  // stdout carries only the table
   const config::CellFile file = testing::LoadDemoCell();
   const kinematics::RobotModel robot = kinematics::RobotFromProto(file.robot);
   const collision::CellModel cell = collision::CellFromProto(file.cell);
@@ -71,16 +158,28 @@ int main(int argc, char** argv) {
   auto random_free = [&](const std::string& holding) {
     while (true) {
       Joints q;
-      for (int j = 0; j < 6; ++j) q[j] = robot.lower[j] + unit(rng) * (robot.upper[j] - robot.lower[j]);
+      for (int j = 0; j < 6; ++j) {
+        const double lo = std::max(robot.lower[j], -M_PI), hi = std::min(robot.upper[j], M_PI);
+        q[j] = lo + unit(rng) * (hi - lo);
+      }
       if (model.IsFree(q, holding)) return q;
     }
   };
-  for (int i = 0; i < 100; ++i) {
+  std::fprintf(stderr, "[path_bench] reference graphs\n");
+  ReferenceGraph ref_empty(model, "", M_PI, 1500, 99), ref_box(model, "box", M_PI, 1500, 99);
+  int dropped = 0;
+  for (int i = 0; static_cast<int>(pairs.size()) < per_kind; ++i) {
     const std::string h = i % 2 ? "box" : "";
-    const Joints a = random_free(h);
-    pairs.push_back({a, random_free(h), h, false});
+    ReferenceGraph& ref = h.empty() ? ref_empty : ref_box;
+    const Joints a = random_free(h), b = random_free(h);
+    const int ca = ref.ComponentOf(a);
+    if (ca < 0 || ca != ref.ComponentOf(b)) {
+      ++dropped;
+      continue;
+    }
+    pairs.push_back({a, b, h, false});
   }
-  while (pairs.size() < 200) {
+  while (static_cast<int>(pairs.size()) < 2 * per_kind) {
     const int i = static_cast<int>(pairs.size());
     const double gx = 0.25 + 0.3 * unit(rng), gy = -0.40 + 0.2 * unit(rng), yaw = M_PI * unit(rng);
     const double px = 0.30 + 0.05 * std::floor(5 * unit(rng)), py = 0.175 + 0.05 * std::floor(8 * unit(rng));
@@ -94,7 +193,7 @@ int main(int argc, char** argv) {
   }
 
   PathServiceOptions opt;
-  opt.cache_dir = argc > 1 ? argv[1] : "/tmp/cellplan_path_bench_cache";
+  opt.cache_dir = cache_dir;
   PathService svc(opt);
   const Clock::time_point tb = Clock::now();
   for (const char* ctx : {"empty", "holding:box"}) {
@@ -106,6 +205,7 @@ int main(int argc, char** argv) {
   const double build_s = std::chrono::duration<double>(Clock::now() - tb).count();
 
   Stats ours[2], base[2];  // [0] random, [1] task-like
+  std::fprintf(stderr, "[path_bench] %zu pairs\n", pairs.size());
   for (size_t i = 0; i < pairs.size(); ++i) {
     const Pair& p = pairs[i];
     const PlanningSpace space = space_for(p.holding);
@@ -165,11 +265,14 @@ int main(int argc, char** argv) {
     }
   }
 
-  std::printf("Demo cell, %zu pairs, fixed seeds; warm roadmaps (build/load %.1f s); one segment at a time.\n\n",
-              pairs.size(), build_s);
+  std::printf("Demo cell, %zu pairs (half carrying), fixed seeds; warm roadmaps (build/load %.1f s); "
+              "one segment at a time; budget 1000 ms per segment. Random pairs: joints uniform in "
+              "[-pi, pi], %d sampled pairs dropped as not in one free-space component (see "
+              "path_bench.cc).\n\n",
+              pairs.size(), build_s, dropped);
   std::printf("| planner | pairs | success (dense re-check) | median ms | p95 ms | max ms | exec / straight (mean) | answered by |\n");
   std::printf("|---|---|---|---|---|---|---|---|\n");
-  const char* kinds[2] = {"random (uniform in limits)", "task-like (tray grasp <-> fixture put-down, IK)"};
+  const char* kinds[2] = {"random (joints in [-pi, pi], connected)", "task-like (tray grasp <-> fixture put-down, IK)"};
   for (int k = 0; k < 2; ++k) {
     for (int w = 0; w < 2; ++w) {
       const Stats& s = w == 0 ? ours[k] : base[k];
