@@ -28,7 +28,9 @@ class FakeBackends : public Backends {
     return false;
   };
   std::function<Status(const pb::WorkpieceRequest&)> ik_error;
-  int extra_candidates = 0;  // more grasp candidates per workpiece, on branches 1..
+  int extra_candidates = 0;
+  int hold_successes_until_failures = 0;
+  std::atomic<int> failures_returned{0};  // more grasp candidates per workpiece, on branches 1..
 
   Status SolveWorkpieces(const pb::SolveWorkpiecesRequest& req, pb::SolveWorkpiecesResponse* resp,
                          Clock::time_point deadline) override {
@@ -133,7 +135,15 @@ class FakeBackends : public Backends {
     }
     // Later dispatches answer first, so the gateway must re-order.
     std::this_thread::sleep_for(std::chrono::microseconds(300 * std::max(0, 12 - int(spec.index()))));
-    if (fail_segment(spec)) return {StatusCode::kDeadlineExceeded, "no path within 50 ms", ""};
+    if (fail_segment(spec)) {
+      failures_returned++;
+      return {StatusCode::kDeadlineExceeded, "no path within 50 ms", ""};
+    }
+    // Optionally, successes wait until so many failures have been answered (a fixed interleaving).
+    for (int i = 0; i < 2000 && failures_returned.load() < hold_successes_until_failures; ++i)
+      std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    // ... and a little longer, so the gateway has recorded those failures too.
+    if (hold_successes_until_failures > 0) std::this_thread::sleep_for(std::chrono::milliseconds(5));
     auto* seg = resp->mutable_segment();
     seg->set_planner("direct");
     for (int i = 0; i <= 2; ++i) {
@@ -333,6 +343,28 @@ TEST(Orchestrator, FailedApproachForbidsTheArcFromTheStreamedPrefix) {
   // The arc out of the prefix's last put-down becomes an arc out of the new START.
   EXPECT_EQ(fake.seq_requests[1].forbidden(0).from().kind(), pb::SeqNode::START);
   EXPECT_EQ(fake.seq_requests[1].forbidden(0).to().workpiece(), "b");
+}
+
+TEST(Orchestrator, EveryKnownFailureIsForbiddenWhenResequencing) {
+  FakeBackends fake;
+  auto req = Request({"a", "b", "c"});
+  // The carry moves of b and c (candidates 0 -> 0) both fail in the first round.
+  fake.fail_segment = [](const pb::SegmentSpec& spec) {
+    const double x = spec.start().q(0);
+    return (std::abs(x - 0.2) < 1e-9 || std::abs(x - 0.3) < 1e-9) && spec.start().q(2) == 0 &&
+           spec.goal().q(1) > 0 && spec.goal().q(2) == 0;
+  };
+  fake.hold_successes_until_failures = 2;
+  Status s;
+  Events ev = RunIt(req, fake, &s);
+  ASSERT_TRUE(s.ok()) << s.ToString();
+  EXPECT_EQ(ev.summary.status(), pb::PLAN_OK);
+  ExpectWellFormed(ev, req);
+  // Both failures are known before the second round (all segments were dispatched at once), so
+  // one re-sequencing round suffices.
+  ASSERT_EQ(fake.seq_requests.size(), 2u);
+  EXPECT_EQ(fake.seq_requests[1].forbidden_size(), 2);
+  EXPECT_EQ(ev.summary.resequence_rounds(), 1u);
 }
 
 TEST(Orchestrator, OutOfRoundsLeavesTheWorkpieceOutAsPartial) {
