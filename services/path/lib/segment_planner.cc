@@ -122,13 +122,14 @@ SegmentResult PlanOneSegment(const PlanningSpace& space, const Roadmap* roadmap,
                              request.field});
   }
 
-  // Smoothing: at most 25 ms, not counted against the planning budget's fallback share.
+  // Smoothing: at most 8 ms (the time-aware pass converges in a few), not counted against the
+  // planning budget's fallback share.
   Clock::time_point t = Clock::now();
   std::vector<Joints> smoothed = out.raw_path;
   if (!request.skip_smoothing && smoothed.size() > 2) {
     SmoothingOptions so;
     so.seed = request.seed;
-    so.budget_ms = 25;
+    so.budget_ms = 8;
     smoothed = SmoothPath(space, std::move(smoothed), so);
   }
   out.smooth_ms = MsSince(t);

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <random>
 
+#include "services/path/lib/time_parameterization.h"
+
 namespace cellplan::path {
 namespace {
 
@@ -44,6 +46,67 @@ void ReduceVertices(const PlanningSpace& space, std::vector<Joints>* path,
   *path = std::move(out);
 }
 
+// Time-aware pass. Moves that cost no collision check are tried first: the objective is
+// evaluated before the dense check, so only improving candidates are checked.
+void MinimiseDuration(const PlanningSpace& space, std::vector<Joints>* path_io,
+                      const SmoothingOptions& options, Clock::time_point deadline,
+                      std::mt19937_64* rng, SmoothingStats* stats) {
+  std::vector<Joints>& path = *path_io;
+  if (path.size() <= 2) return;
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  // The executed duration: blends whose curve collides become stops, so a corner cut into an
+  // obstacle is paid for here. BlendedDuration (no stops) screens candidates cheaply first.
+  TimingOptions timing;
+  timing.sample_period = 1e9;  // duration only
+  timing.dense = options.dense;
+  double best = TimeParameterize(space, path, timing).duration;
+  auto accept_if_better = [&](std::vector<Joints> cand, size_t first_seg, size_t last_seg) {
+    if (BlendedDuration(space, cand) >= best - 1e-4) return false;
+    for (size_t k = first_seg; k <= last_seg && k + 1 < cand.size(); ++k) {
+      if (!CheckMotion(space, cand[k], cand[k + 1], options.dense).valid) return false;
+    }
+    const double d = TimeParameterize(space, cand, timing).duration;
+    if (d >= best - 1e-4) return false;
+    path = std::move(cand);
+    best = d;
+    ++stats->shortcuts_kept;
+    return true;
+  };
+  for (int it = 0; it < 4 * options.max_shortcuts; ++it) {
+    if (Clock::now() >= deadline) {
+      stats->budget_hit = true;
+      return;
+    }
+    const size_t n = path.size();
+    if (n <= 2) return;
+    ++stats->shortcuts_tried;
+    const double r = unit(*rng);
+    if (r < 0.3) {
+      // Drop one interior vertex.
+      const size_t i = 1 + static_cast<size_t>(unit(*rng) * (n - 2));
+      std::vector<Joints> cand = path;
+      cand.erase(cand.begin() + i);
+      if (accept_if_better(std::move(cand), i - 1, i - 1)) ++stats->vertices_removed;
+    } else {
+      // Pull one interior vertex part of the way to the midpoint of its neighbours (or, at
+      // random, to the straight start-goal line), which shortens the corners the blends round.
+      const size_t i = 1 + static_cast<size_t>(unit(*rng) * (n - 2));
+      const double f = 0.1 + 0.5 * unit(*rng);
+      Joints target;
+      if (r < 0.65) {
+        target = 0.5 * (path[i - 1] + path[i + 1]);
+      } else {
+        const Joints ab = path.back() - path.front();
+        const double t = std::clamp(ab.dot(path[i] - path.front()) / std::max(1e-12, ab.squaredNorm()), 0.0, 1.0);
+        target = path.front() + t * ab;
+      }
+      std::vector<Joints> cand = path;
+      cand[i] = path[i] + f * (target - path[i]);
+      accept_if_better(std::move(cand), i - 1, i);
+    }
+  }
+}
+
 }  // namespace
 
 double PathCost(const PlanningSpace& space, const std::vector<Joints>& path) {
@@ -63,7 +126,9 @@ std::vector<Joints> SmoothPath(const PlanningSpace& space, std::vector<Joints> p
 
   std::mt19937_64 rng(options.seed ^ 0x5DEECE66Dull);
   std::uniform_real_distribution<double> unit(0.0, 1.0);
-  for (int it = 0; it < options.max_shortcuts && path.size() > 2; ++it) {
+  // Length shortcuts add two vertices each; the time-aware pass does better on its own.
+  const int length_shortcuts = options.minimise_duration ? 0 : options.max_shortcuts;
+  for (int it = 0; it < length_shortcuts && path.size() > 2; ++it) {
     if (Clock::now() >= deadline) {
       stats->budget_hit = true;
       break;
@@ -100,6 +165,7 @@ std::vector<Joints> SmoothPath(const PlanningSpace& space, std::vector<Joints> p
     ++stats->shortcuts_kept;
   }
   ReduceVertices(space, &path, options, deadline, stats);
+  if (options.minimise_duration) MinimiseDuration(space, &path, options, deadline, &rng, stats);
   return path;
 }
 

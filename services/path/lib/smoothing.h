@@ -1,7 +1,8 @@
 #pragma once
-// Path shortening within a time budget: greedy vertex reduction, then random partial shortcuts
+// Path shortening within a time budget: greedy vertex reduction, then (length mode only) random partial shortcuts
 // (straight joint-space segments between two points anywhere on the path), then vertex reduction
-// again. A step is kept only if its new segment passes the dense check, so a step that would break
+// again; then (minimise_duration) a pass on the timed duration: shortcuts and pulls of interior
+// vertices towards their neighbours' chord, kept when the blended duration drops. A step is kept only if its new segment passes the dense check, so a step that would break
 // validity is undone before it lands; the caller still re-validates the whole result.
 #include <chrono>
 #include <cstdint>
@@ -17,6 +18,9 @@ struct SmoothingOptions {
   int max_shortcuts = 60;  // bound on attempts, so that the result is reproducible on fast machines
   uint64_t seed = 1;
   DenseCheckOptions dense;
+  // After the length-based passes, shortcuts and vertex moves are kept only when they shorten the
+  // blended duration (BlendedDuration), which is what the arm executes.
+  bool minimise_duration = true;
 };
 
 struct SmoothingStats {

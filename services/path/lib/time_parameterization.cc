@@ -134,6 +134,48 @@ bool Blended(const PlanningSpace& space, const std::vector<Joints>& w, Chain* ou
   }
   if (!ok) return false;
 
+  // The growth above overshoots (growing a segment also shortens its blends). Shrink each segment
+  // time by bisection while the whole chain stays feasible: a few rounds of coordinate descent.
+  auto feasible = [&](const std::vector<double>& Tc, std::vector<Joints>* vc, std::vector<double>* tbc) {
+    std::vector<Joints>& vv = *vc;
+    std::vector<double>& bb = *tbc;
+    for (int side = 0; side < 2; ++side) {
+      const int k = side == 0 ? 0 : m - 1;
+      double& tbe = bb[side == 0 ? 0 : m];
+      if (!end_blend(d[k], Tc[k], &tbe)) return false;
+      vv[k] = d[k] / (Tc[k] - tbe / 2);
+    }
+    for (int k = 1; k < m - 1; ++k) vv[k] = d[k] / Tc[k];
+    for (int k = 0; k < m; ++k) {
+      if ((vv[k].cwiseAbs().array() / V.array()).maxCoeff() > 1 + 1e-9) return false;
+    }
+    for (int k = 1; k < m; ++k) bb[k] = ((vv[k] - vv[k - 1]).cwiseAbs().array() / A.array()).maxCoeff();
+    for (int k = 0; k < m; ++k) {
+      const double left = k == 0 ? bb[0] : bb[k] / 2;
+      const double right = k == m - 1 ? bb[m] : bb[k + 1] / 2;
+      if (left + right > Tc[k] * (1 + 1e-12)) return false;
+    }
+    return true;
+  };
+  {
+    std::vector<Joints> vc(m);
+    std::vector<double> tbc(m + 1, 0.0);
+    if (feasible(T, &vc, &tbc)) {
+      for (int round = 0; round < 4; ++round) {
+        for (int k = 0; k < m; ++k) {
+          double hi = T[k], lo = 0.5 * T[k];
+          for (int it = 0; it < 14; ++it) {
+            std::vector<double> Tc = T;
+            Tc[k] = 0.5 * (lo + hi);
+            if (feasible(Tc, &vc, &tbc)) hi = Tc[k]; else lo = Tc[k];
+          }
+          T[k] = hi;
+        }
+      }
+      feasible(T, &v, &tb);
+    }
+  }
+
   std::vector<double> tp(m + 1, 0.0);
   for (int k = 0; k < m; ++k) tp[k + 1] = tp[k] + T[k];
   Chain c;
@@ -189,6 +231,20 @@ int FirstBadBlend(const PlanningSpace& space, const Chain& c, const TimingOption
 }
 
 }  // namespace
+
+double BlendedDuration(const PlanningSpace& space, const std::vector<Joints>& input) {
+  std::vector<Joints> path;
+  for (const Joints& q : input) {
+    if (path.empty() || (q - path.back()).cwiseAbs().maxCoeff() > 1e-12) path.push_back(q);
+  }
+  if (path.size() < 2) return 0;
+  if (path.size() == 2) return Trapezoid(space, path[0], path[1]).duration;
+  Chain c;
+  if (Blended(space, path, &c)) return c.duration;
+  double t = 0;  // no blend found: rest at every waypoint
+  for (size_t i = 0; i + 1 < path.size(); ++i) t += Trapezoid(space, path[i], path[i + 1]).duration;
+  return t;
+}
 
 Trajectory TimeParameterize(const PlanningSpace& space, const std::vector<Joints>& input,
                             const TimingOptions& options) {

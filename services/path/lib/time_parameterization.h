@@ -41,6 +41,10 @@ struct Trajectory {
   int blend_states_checked = 0;
 };
 
+// The duration TimeParameterize gives the polyline when every blend is allowed (no checks, no
+// samples): the cheap objective of time-aware smoothing. Microseconds for a few waypoints.
+double BlendedDuration(const PlanningSpace& space, const std::vector<Joints>& path);
+
 Trajectory TimeParameterize(const PlanningSpace& space, const std::vector<Joints>& path,
                             const TimingOptions& options = {});
 

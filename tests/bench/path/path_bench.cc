@@ -120,6 +120,7 @@ class ReferenceGraph {
 
 int main(int argc, char** argv) {
   bool quick = false;
+  const bool verbose = std::getenv("PATH_BENCH_VERBOSE") != nullptr;
   std::string cache_dir = "/tmp/cellplan_path_bench_cache";
   for (int i = 1; i < argc; ++i) {
     if (!std::strcmp(argv[i], "--quick")) quick = true;
@@ -228,8 +229,22 @@ int main(int argc, char** argv) {
       try {
         const auto resp = svc.PlanSegment(req);
         s.ms.push_back(std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
+        if (verbose) {
+          const auto& st = resp.segment().stats();
+          std::fprintf(stderr, "%3zu %s %s plan %.1f smooth %.1f valid %.1f wp %u->%u ratio %.3f %s\n", i,
+                       p.task ? "task" : "rand", p.holding.c_str(), st.plan_ms(), st.smooth_ms(),
+                       st.validate_ms(), st.raw_waypoints(), st.waypoints(),
+                       resp.segment().duration_s() / straight, st.tried().c_str());
+        }
         std::vector<Joints> wp;
         for (const auto& w : resp.segment().waypoints()) wp.push_back(kinematics::JointsFromProto(w, "w"));
+        if (verbose) {
+          std::vector<Joints> raw_like = {p.a, p.b};
+          std::fprintf(stderr, "    blended-estimate %.3f, rest-to-rest %.3f\n",
+                       BlendedDuration(space, wp) / straight,
+                       [&] { TimingOptions o; o.blend = false; o.check_blends = false;
+                             return TimeParameterize(space, wp, o).duration / straight; }());
+        }
         if (CheckPath(space, wp).valid) {
           ++s.ok;
           s.planners[resp.segment().planner()]++;
@@ -239,6 +254,7 @@ int main(int argc, char** argv) {
           }
         }
       } catch (const std::exception& e) {
+        if (verbose) std::fprintf(stderr, "%3zu FAILED %s\n", i, e.what());
         s.ms.push_back(std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
       }
     }

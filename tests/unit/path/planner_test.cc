@@ -298,6 +298,31 @@ TEST(Smoothing, ShortensAndStaysValid) {
   EXPECT_TRUE(FineValid(s, out));
 }
 
+TEST(Smoothing, TimeAwarePassNeverLengthensTheTimedPath) {
+  PlanningSpace s = WallSpace();
+  const std::vector<Joints> zigzag = {J(-1.2, 0), J(-1, 1), J(-0.8, 2.2), J(-0.2, 1.6), J(0, 2.5),
+                                      J(0.5, 1.7), J(0.9, 2.4), J(1.2, 0)};
+  SmoothingOptions o;
+  o.budget_ms = 1000;
+  o.minimise_duration = false;
+  const auto by_length = SmoothPath(s, zigzag, o);
+  o.minimise_duration = true;
+  const auto by_time = SmoothPath(s, zigzag, o);
+  EXPECT_TRUE(FineValid(s, by_time));
+  EXPECT_LE(TimeParameterize(s, by_time).duration, TimeParameterize(s, by_length).duration + 1e-9);
+  EXPECT_LT(TimeParameterize(s, by_time).duration, TimeParameterize(s, zigzag).duration);
+}
+
+TEST(Timing, BlendedDurationMatchesTheUncheckedTrajectory) {
+  PlanningSpace s = WallSpace();
+  const std::vector<Joints> path = {J(-1.2, 0), J(-0.2, 1.6), J(0.9, 2.4), J(1.2, 0)};
+  TimingOptions o;
+  o.check_blends = false;
+  EXPECT_NEAR(BlendedDuration(s, path), TimeParameterize(s, path, o).duration, 1e-12);
+  o.blend = false;
+  EXPECT_LT(BlendedDuration(s, path), TimeParameterize(s, path, o).duration);
+}
+
 TEST(Timing, BlendingBeatsStoppingAndRespectsLimits) {
   PlanningSpace s = WallSpace();
   s.check = [](const Joints&) { return StateCheck{}; };
