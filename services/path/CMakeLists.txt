@@ -14,4 +14,5 @@ target_link_libraries(cellplan_path
   PRIVATE cellplan_kinematics cellplan_collision cellplan_config ompl_iface spdlog::spdlog)
 
 add_executable(cellplan-path main.cc)
-target_link_libraries(cellplan-path PRIVATE cellplan_path cellplan_rpc CLI11::CLI11)
+target_link_libraries(cellplan-path PRIVATE cellplan_path cellplan_rpc cellplan_config CLI11::CLI11
+  spdlog::spdlog)

@@ -2,7 +2,12 @@
 #include <CLI/CLI.hpp>
 
 #include <memory>
+#include <string>
+#include <thread>
 
+#include <spdlog/spdlog.h>
+
+#include "common/config/cell_file.h"
 #include "common/rpc/service_main.h"
 #include "services/path/lib/path_service.h"
 
@@ -10,7 +15,9 @@ int main(int argc, char** argv) {
   using namespace cellplan;
   path::PathServiceOptions options;
   options.cache_dir = path::DefaultCacheDir();
+  std::string warm_cell;
   std::unique_ptr<path::PathService> service;
+  std::jthread warmer;  // declared after `service`: joined before the service goes away
   const rpc::ServiceDescription description{"cellplan-path", "cellplan.v1.PathService",
                                             "tcp://127.0.0.1:5603", "CELLPLAN_PATH"};
   return rpc::RunService(
@@ -24,6 +31,10 @@ int main(int argc, char** argv) {
             ->envname("CELLPLAN_PATH_ROADMAP_NODES")
             ->check(CLI::Range(2, 1000000))
             ->capture_default_str();
+        app.add_option("--warm-cell", warm_cell,
+                       "cell file (YAML) whose roadmaps are loaded or built in the background at "
+                       "start-up, so that the first requests for that cell find them")
+            ->envname("CELLPLAN_PATH_WARM_CELL");
         app.add_option("--segment-workers", options.segment_workers,
                        "segments of one PlanSegments request planned at once")
             ->envname("CELLPLAN_PATH_SEGMENT_WORKERS")
@@ -33,6 +44,23 @@ int main(int argc, char** argv) {
       [&](rpc::Server& server) {
         service = std::make_unique<path::PathService>(options);
         path::PathService* svc = service.get();
+        if (!warm_cell.empty()) {
+          // Off the start-up path: parsing the cell and its IK seeds takes a moment; requests that
+          // arrive meanwhile are answered directly or by RRTConnect.
+          warmer = std::jthread([svc, file = warm_cell] {
+            try {
+              const config::CellFile cell = config::LoadCellFile(file);
+              v1::RoadmapStatusRequest req;
+              *req.mutable_robot() = cell.robot;
+              *req.mutable_cell() = cell.cell;
+              const v1::RoadmapStatusResponse st = svc->RoadmapStatus(req);
+              spdlog::info("warm cell {}: {} roadmaps started (cell hash {})", file,
+                           st.roadmaps_size(), st.cell_hash().substr(0, 12));
+            } catch (const std::exception& e) {
+              spdlog::warn("warm cell {}: not loaded: {}", file, e.what());
+            }
+          });
+        }
         server.AddUnary<v1::PlanSegmentRequest, v1::PlanSegmentResponse>(
             "cellplan.v1.PathService/PlanSegment",
             [svc](rpc::CallContext& ctx, const v1::PlanSegmentRequest& req,

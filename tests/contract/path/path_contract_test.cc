@@ -208,5 +208,40 @@ TEST_F(PathContract, RoadmapStatusReportsEveryContextAndTheCacheFile) {
   }
 }
 
+// --warm-cell: the demo cell's roadmaps are built and saved at start-up, before any request (the
+// process gets no RPC at all here, so only the flag can have started the builds).
+TEST(PathContractWarmCell, WarmCellBuildsAndPersistsEveryContextWithoutARequest) {
+  const fs::path cache =
+      fs::path(::testing::TempDir()) / ("path_contract_warm_" + std::to_string(::getpid()));
+  fs::remove_all(cache);
+  const std::string exe = std::string(CELLPLAN_BIN_DIR) + "/cellplan-path";
+  const std::string cell = std::string(CELLPLAN_SOURCE_DIR) + "/deploy/demo/cell.yaml";
+  std::vector<std::string> args = {exe, "--endpoint", "tcp://127.0.0.1:" + std::to_string(FreePort()),
+                                   "--cache-dir", cache.string(), "--roadmap-nodes", "120",
+                                   "--warm-cell", cell};
+  std::vector<char*> argv;
+  for (auto& a : args) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  pid_t pid = 0;
+  ASSERT_EQ(posix_spawn(&pid, exe.c_str(), nullptr, nullptr, argv.data(), environ), 0);
+  auto count_files = [&] {
+    int n = 0;
+    std::error_code ec;
+    for (const auto& f : fs::directory_iterator(cache, ec)) {
+      if (f.path().extension() == ".bin") ++n;
+    }
+    return n;
+  };
+  for (int i = 0; i < 300 && count_files() < 2; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  EXPECT_EQ(count_files(), 2) << "expected the empty and holding:box roadmaps in " << cache;
+  ::kill(pid, SIGTERM);
+  int status = 0;
+  ::waitpid(pid, &status, 0);
+  EXPECT_TRUE(WIFEXITED(status)) << "cellplan-path did not exit cleanly on SIGTERM";
+  fs::remove_all(cache);
+}
+
 }  // namespace
 }  // namespace cellplan::path
