@@ -25,7 +25,7 @@ void SetReplyStatus(const Status& status, cellplan::v1::ReplyEnvelope* reply) {
 
 int64_t MaxMessageSize(size_t max_payload_bytes) {
   // 1 MiB of slack covers the envelope's other fields many times over.
-  return static_cast<int64_t>(max_payload_bytes) + (int64_t{1} << 20);
+  return 2 * static_cast<int64_t>(max_payload_bytes) + (int64_t{1} << 20);
 }
 
 Status DecodeRequestFrames(const std::vector<std::string>& frames, size_t max_payload_bytes,

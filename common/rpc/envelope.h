@@ -25,9 +25,9 @@ StatusCode FromProtoCode(int code);
 Status StatusFromReply(const cellplan::v1::ReplyEnvelope& reply);
 void SetReplyStatus(const Status& status, cellplan::v1::ReplyEnvelope* reply);
 
-// ZMQ_MAXMSGSIZE for a payload limit: a little above it (envelope overhead plus slack), so a
-// payload just over the limit is still read and answered RESOURCE_EXHAUSTED, while a far larger
-// message makes libzmq drop the connection instead of buffering it.
+// ZMQ_MAXMSGSIZE for a payload limit: twice the limit plus slack, so a payload up to twice the limit
+// (e.g. 100 MiB against the default 64 MiB) is still read and answered RESOURCE_EXHAUSTED, while a
+// far larger message makes libzmq drop the connection instead of buffering it without bound.
 int64_t MaxMessageSize(size_t max_payload_bytes);
 
 // Server side: decodes the frames that follow the ROUTER identity frame. Returns OK and fills

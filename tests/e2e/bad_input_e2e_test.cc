@@ -5,6 +5,7 @@
 #include <cmath>
 #include <random>
 #include <zmq.hpp>
+#include <zmq_addon.hpp>
 
 #include "cellplan/v1/gateway.pb.h"
 #include "cellplan/v1/health.pb.h"

@@ -97,7 +97,9 @@ TEST(Envelope, DecodesReplyFrames) {
 
 TEST(Envelope, MaxMessageSizeIsAboveThePayloadLimit) {
   EXPECT_GT(MaxMessageSize(64u << 20), int64_t{64} << 20);
-  EXPECT_LT(MaxMessageSize(64u << 20), int64_t{100} << 20);
+  // A 100 MiB payload against the default limit is read and refused, not dropped unanswered.
+  EXPECT_GT(MaxMessageSize(64u << 20), int64_t{100} << 20);
+  EXPECT_LT(MaxMessageSize(64u << 20), int64_t{200} << 20);
 }
 
 TEST(Envelope, ServiceOfMethod) {
