@@ -1,7 +1,8 @@
-# cellplan_add_test(NAME LABEL <unit|contract|e2e> SOURCES ... LIBS ... [TIMEOUT s])
+# cellplan_add_test(NAME LABEL <unit|contract|e2e> SOURCES ... LIBS ... [TIMEOUT s] [LOCK name])
+# LOCK: tests sharing a lock never run at the same time under ctest -j.
 # gtest_discover_tests registers each case with its label.
 function(cellplan_add_test name)
-  cmake_parse_arguments(ARG "" "LABEL;TIMEOUT" "SOURCES;LIBS" ${ARGN})
+  cmake_parse_arguments(ARG "" "LABEL;TIMEOUT;LOCK" "SOURCES;LIBS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
   target_link_libraries(${name} PRIVATE ${ARG_LIBS} GTest::gtest GTest::gtest_main GTest::gmock)
   target_compile_definitions(${name} PRIVATE
@@ -10,9 +11,13 @@ function(cellplan_add_test name)
   if(NOT ARG_TIMEOUT)
     set(ARG_TIMEOUT 120)
   endif()
+  set(_props LABELS ${ARG_LABEL} TIMEOUT ${ARG_TIMEOUT})
+  if(ARG_LOCK)
+    list(APPEND _props RESOURCE_LOCK ${ARG_LOCK})
+  endif()
   gtest_discover_tests(${name}
     WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
-    PROPERTIES LABELS ${ARG_LABEL} TIMEOUT ${ARG_TIMEOUT}
+    PROPERTIES ${_props}
     DISCOVERY_TIMEOUT 60)
 endfunction()
 

@@ -1,4 +1,5 @@
-# End-to-end: the real launcher, all four processes, the real client. One port range per process.
+# End-to-end: the real launcher, all four processes, the real client. Each test process has its own
+# port range; the lock keeps clusters from competing for the two cores (timeouts, not correctness).
 add_library(cellplan_e2e_support STATIC process.cc cluster.cc plan_checks.cc)
 target_include_directories(cellplan_e2e_support PUBLIC ${PROJECT_SOURCE_DIR})
 target_compile_definitions(cellplan_e2e_support PRIVATE
@@ -6,12 +7,12 @@ target_compile_definitions(cellplan_e2e_support PRIVATE
   CELLPLAN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_link_libraries(cellplan_e2e_support PUBLIC nlohmann_json::nlohmann_json cellplan_kinematics)
 
-cellplan_add_test(plan_e2e_test LABEL e2e TIMEOUT 300 SOURCES plan_e2e_test.cc
+cellplan_add_test(plan_e2e_test LABEL e2e TIMEOUT 300 LOCK e2e_cluster SOURCES plan_e2e_test.cc
   LIBS cellplan_e2e_support yaml-cpp)
 
-cellplan_add_test(reliability_e2e_test LABEL e2e TIMEOUT 400 SOURCES reliability_e2e_test.cc
+cellplan_add_test(reliability_e2e_test LABEL e2e TIMEOUT 400 LOCK e2e_cluster SOURCES reliability_e2e_test.cc
   LIBS cellplan_e2e_support)
-cellplan_add_test(bad_input_e2e_test LABEL e2e TIMEOUT 300 SOURCES bad_input_e2e_test.cc
+cellplan_add_test(bad_input_e2e_test LABEL e2e TIMEOUT 300 LOCK e2e_cluster SOURCES bad_input_e2e_test.cc
   LIBS cellplan_e2e_support cellplan_rpc proto)
 # The e2e tests need every executable built.
 foreach(t plan_e2e_test reliability_e2e_test bad_input_e2e_test)
