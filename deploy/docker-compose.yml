@@ -45,6 +45,7 @@ services:
     environment:
       CELLPLAN_PATH_ENDPOINT: tcp://0.0.0.0:5603
       CELLPLAN_PATH_CACHE_DIR: /var/cache/cellplan/roadmaps
+      CELLPLAN_PATH_WARM_CELL: /opt/cellplan/demo/cell.yaml
     expose: ["5603"]
     volumes:
       - roadmaps:/var/cache/cellplan/roadmaps

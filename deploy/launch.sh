@@ -78,6 +78,8 @@ up() {
   # shellcheck source=cellplan.env
   set -a; source "$ROOT/deploy/cellplan.env"; set +a
   export CELLPLAN_PATH_CACHE_DIR="${CELLPLAN_PATH_CACHE_DIR_LOCAL:-$ROOT/.cache/roadmaps}"
+  # Roadmaps of the demo cell are built (or loaded from the cache) at start-up, in the background.
+  export CELLPLAN_PATH_WARM_CELL="${CELLPLAN_PATH_WARM_CELL:-$ROOT/deploy/demo/cell.yaml}"
 
   local ik_eps=() path_eps=() i
   for ((i = 0; i < ik_n; i++)); do

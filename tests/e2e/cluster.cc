@@ -33,13 +33,13 @@ Cluster::Cluster(const std::string& replicas) {
     argv.push_back("--replicas");
     argv.push_back(replicas);
   }
-  const RunResult r = Run(argv, std::chrono::seconds(120), LaunchEnv(run_dir_, port_base_));
+  const RunResult r = RunProcess(argv, std::chrono::seconds(120), LaunchEnv(run_dir_, port_base_));
   launch_log_ = r.out + r.err;
   started_ = r.exit_code == 0;
 }
 
 Cluster::~Cluster() {
-  Run({SourceDir() + "/deploy/launch.sh", "down"}, std::chrono::seconds(30),
+  RunProcess({SourceDir() + "/deploy/launch.sh", "down"}, std::chrono::seconds(30),
       LaunchEnv(run_dir_, port_base_));
 }
 
@@ -72,7 +72,7 @@ RunResult Cluster::Client(std::vector<std::string> args, std::chrono::millisecon
     argv.push_back("--gateway");
     argv.push_back(gateway());
   }
-  return Run(argv, timeout);
+  return RunProcess(argv, timeout);
 }
 
 bool Cluster::Restart(const std::string& name) {
@@ -89,12 +89,12 @@ bool Cluster::Restart(const std::string& name) {
                           "/../e2e-roadmap-cache nohup " + BinDir() + "/" + it->second.first +
                           " >>" + run_dir_ + "/" + name + ".log 2>&1 & echo $! >" + run_dir_ +
                           "/" + name + ".pid";
-  if (Run({"/bin/sh", "-c", cmd}, std::chrono::seconds(10)).exit_code != 0) return false;
+  if (RunProcess({"/bin/sh", "-c", cmd}, std::chrono::seconds(10)).exit_code != 0) return false;
   const std::string service = kind == "ik"    ? "cellplan.v1.IkService"
                               : kind == "seq" ? "cellplan.v1.SequencingService"
                                               : "cellplan.v1.PathService";
   for (int i = 0; i < 300; ++i) {
-    if (Run({BinDir() + "/cellplan", "health", ep, "--service", service}, std::chrono::seconds(5))
+    if (RunProcess({BinDir() + "/cellplan", "health", ep, "--service", service}, std::chrono::seconds(5))
             .exit_code == 0)
       return true;
     usleep(100 * 1000);

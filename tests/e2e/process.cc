@@ -97,7 +97,7 @@ std::string MakeTempDir(const std::string& prefix) {
   return tmpl;
 }
 
-RunResult Run(const std::vector<std::string>& argv, std::chrono::milliseconds timeout,
+RunResult RunProcess(const std::vector<std::string>& argv, std::chrono::milliseconds timeout,
               const std::map<std::string, std::string>& env, const std::string& stdin_text) {
   const std::string dir = MakeTempDir("cellplan-run");
   const std::string in_path = dir + "/stdin", out_path = dir + "/stdout", err_path = dir + "/stderr";

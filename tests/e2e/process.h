@@ -16,7 +16,7 @@ struct RunResult {
 };
 
 // Runs `argv` (argv[0] is a path) to completion, at most `timeout`. `env` adds to the environment.
-RunResult Run(const std::vector<std::string>& argv, std::chrono::milliseconds timeout,
+RunResult RunProcess(const std::vector<std::string>& argv, std::chrono::milliseconds timeout,
               const std::map<std::string, std::string>& env = {}, const std::string& stdin_text = "");
 
 // A process left running in the background (killed with SIGKILL on destruction if still alive).

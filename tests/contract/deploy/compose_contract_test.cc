@@ -94,7 +94,7 @@ TEST_F(Compose, EveryCommandVariableAndProbeExistsInTheBuild) {
     ASSERT_EQ(access(exe.c_str(), X_OK), 0) << exe << " is not built";
     EXPECT_NE(dockerfile.find("/build/bin/" + command[0]), std::string::npos)
         << "the Dockerfile does not ship " << command[0];
-    const RunResult help = Run({exe, "--help"}, 10s);
+    const RunResult help = RunProcess({exe, "--help"}, 10s);
     ASSERT_EQ(help.exit_code, 0) << help.err;
     std::map<std::string, std::string> env = env_file_;
     for (const auto& e : svc["environment"]) env[e.first.as<std::string>()] = e.second.as<std::string>();
@@ -150,7 +150,7 @@ TEST_F(Compose, EachBackendServicePassesItsOwnProbeWithTheComposeEnvironment) {
     probe[2] = std::regex_replace(probe[2], std::regex(":[0-9]+$"), ":" + port);
     bool healthy = false;
     for (int i = 0; i < 100 && !healthy; ++i) {
-      healthy = Run(probe, 5s).exit_code == 0;
+      healthy = RunProcess(probe, 5s).exit_code == 0;
       if (!healthy) usleep(100 * 1000);
     }
     EXPECT_TRUE(healthy) << "the probe never passed";
