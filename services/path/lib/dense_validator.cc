@@ -30,8 +30,11 @@ std::vector<double> DenseSamples(const PlanningSpace& space, const Joints& a, co
   return s;
 }
 
-MotionCheck CheckMotion(const PlanningSpace& space, const Joints& a, const Joints& b,
-                        const DenseCheckOptions& options) {
+namespace {
+
+// `check_a` false: the caller has checked a already (CheckPath: the previous segment's end).
+MotionCheck CheckMotionImpl(const PlanningSpace& space, const Joints& a, const Joints& b,
+                            const DenseCheckOptions& options, bool check_a) {
   MotionCheck result;
   auto check = [&](const Joints& q) {
     ++result.states_checked;
@@ -43,7 +46,7 @@ MotionCheck CheckMotion(const PlanningSpace& space, const Joints& a, const Joint
     }
     return result.valid;
   };
-  if (!check(a) || !check(b)) return result;
+  if ((check_a && !check(a)) || !check(b)) return result;
   const std::vector<double> s = DenseSamples(space, a, b, options);
   const int n = static_cast<int>(s.size());
   if (n == 0) return result;
@@ -61,6 +64,13 @@ MotionCheck CheckMotion(const PlanningSpace& space, const Joints& a, const Joint
   return result;
 }
 
+}  // namespace
+
+MotionCheck CheckMotion(const PlanningSpace& space, const Joints& a, const Joints& b,
+                        const DenseCheckOptions& options) {
+  return CheckMotionImpl(space, a, b, options, true);
+}
+
 MotionCheck CheckPath(const PlanningSpace& space, const std::vector<Joints>& path,
                       const DenseCheckOptions& options) {
   MotionCheck total;
@@ -75,7 +85,7 @@ MotionCheck CheckPath(const PlanningSpace& space, const std::vector<Joints>& pat
     return total;
   }
   for (size_t i = 0; i + 1 < path.size(); ++i) {
-    MotionCheck m = CheckMotion(space, path[i], path[i + 1], options);
+    MotionCheck m = CheckMotionImpl(space, path[i], path[i + 1], options, i == 0);
     total.states_checked += m.states_checked;
     if (!m.valid) {
       m.states_checked = total.states_checked;

@@ -129,7 +129,7 @@ SegmentResult PlanOneSegment(const PlanningSpace& space, const Roadmap* roadmap,
   if (!request.skip_smoothing && smoothed.size() > 2) {
     SmoothingOptions so;
     so.seed = request.seed;
-    so.budget_ms = 8;
+    so.budget_ms = 25;
     smoothed = SmoothPath(space, std::move(smoothed), so);
   }
   out.smooth_ms = MsSince(t);

@@ -56,12 +56,19 @@ void MinimiseDuration(const PlanningSpace& space, std::vector<Joints>* path_io,
   std::uniform_real_distribution<double> unit(0.0, 1.0);
   // The executed duration: blends whose curve collides become stops, so a corner cut into an
   // obstacle is paid for here. BlendedDuration (no stops) screens candidates cheaply first.
+  // Blends of candidates are checked at half the dense step: an optimiser pulling corners towards
+  // obstacles would otherwise find blend curves that only the discretisation of the check lets
+  // through.
+  DenseCheckOptions fine = options.dense;
+  fine.max_joint_step /= 2;
+  fine.max_tcp_step /= 2;
   TimingOptions timing;
   timing.sample_period = 1e9;  // duration only
-  timing.dense = options.dense;
+  timing.dense = fine;
   double best = TimeParameterize(space, path, timing).duration;
   auto accept_if_better = [&](std::vector<Joints> cand, size_t first_seg, size_t last_seg) {
-    if (BlendedDuration(space, cand) >= best - 1e-4) return false;
+    // Only gains worth a dense check (0.5 %): small ones cost as much to verify as big ones.
+    if (BlendedDuration(space, cand) >= best * (1 - 0.005)) return false;
     for (size_t k = first_seg; k <= last_seg && k + 1 < cand.size(); ++k) {
       if (!CheckMotion(space, cand[k], cand[k + 1], options.dense).valid) return false;
     }
@@ -72,7 +79,7 @@ void MinimiseDuration(const PlanningSpace& space, std::vector<Joints>* path_io,
     ++stats->shortcuts_kept;
     return true;
   };
-  for (int it = 0; it < 4 * options.max_shortcuts; ++it) {
+  for (int it = 0; it < options.max_time_moves; ++it) {
     if (Clock::now() >= deadline) {
       stats->budget_hit = true;
       return;
@@ -81,26 +88,33 @@ void MinimiseDuration(const PlanningSpace& space, std::vector<Joints>* path_io,
     if (n <= 2) return;
     ++stats->shortcuts_tried;
     const double r = unit(*rng);
-    if (r < 0.3) {
-      // Drop one interior vertex.
-      const size_t i = 1 + static_cast<size_t>(unit(*rng) * (n - 2));
-      std::vector<Joints> cand = path;
+    const size_t i = 1 + static_cast<size_t>(unit(*rng) * (n - 2));  // an interior vertex
+    std::vector<Joints> cand = path;
+    if (r < 0.2) {
+      // Drop it.
       cand.erase(cand.begin() + i);
       if (accept_if_better(std::move(cand), i - 1, i - 1)) ++stats->vertices_removed;
+    } else if (r < 0.35 && n < 10) {
+      // Cut its corner: two points on its two segments instead (only the new middle segment needs
+      // a check). Blends through two gentle corners are much faster than through one sharp one
+      // when the moves are acceleration-bound.
+      const double f = 0.2 + 0.3 * unit(*rng);
+      const Joints p = path[i] + f * (path[i - 1] - path[i]);
+      const Joints q = path[i] + f * (path[i + 1] - path[i]);
+      cand[i] = p;
+      cand.insert(cand.begin() + i + 1, q);
+      accept_if_better(std::move(cand), i, i);
     } else {
-      // Pull one interior vertex part of the way to the midpoint of its neighbours (or, at
-      // random, to the straight start-goal line), which shortens the corners the blends round.
-      const size_t i = 1 + static_cast<size_t>(unit(*rng) * (n - 2));
+      // Pull it part of the way to the midpoint of its neighbours or to the start-goal line.
       const double f = 0.1 + 0.5 * unit(*rng);
       Joints target;
-      if (r < 0.65) {
+      if (r < 0.7) {
         target = 0.5 * (path[i - 1] + path[i + 1]);
       } else {
         const Joints ab = path.back() - path.front();
         const double t = std::clamp(ab.dot(path[i] - path.front()) / std::max(1e-12, ab.squaredNorm()), 0.0, 1.0);
         target = path.front() + t * ab;
       }
-      std::vector<Joints> cand = path;
       cand[i] = path[i] + f * (target - path[i]);
       accept_if_better(std::move(cand), i - 1, i);
     }

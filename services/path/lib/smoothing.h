@@ -16,6 +16,7 @@ namespace cellplan::path {
 struct SmoothingOptions {
   double budget_ms = 20;
   int max_shortcuts = 60;  // bound on attempts, so that the result is reproducible on fast machines
+  int max_time_moves = 30;  // the same for the time-aware pass (each improving move is checked)
   uint64_t seed = 1;
   DenseCheckOptions dense;
   // After the length-based passes, shortcuts and vertex moves are kept only when they shorten the

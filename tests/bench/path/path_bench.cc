@@ -168,7 +168,7 @@ int main(int argc, char** argv) {
   };
   std::fprintf(stderr, "[path_bench] reference graphs\n");
   ReferenceGraph ref_empty(model, "", M_PI, 1500, 99), ref_box(model, "box", M_PI, 1500, 99);
-  int dropped = 0;
+  int dropped = 0, dropped_task = 0;
   for (int i = 0; static_cast<int>(pairs.size()) < per_kind; ++i) {
     const std::string h = i % 2 ? "box" : "";
     ReferenceGraph& ref = h.empty() ? ref_empty : ref_box;
@@ -188,6 +188,16 @@ int main(int argc, char** argv) {
     if (!g) continue;
     auto p = testing::TopDownConfig(robot, model, px, py, 0.06, 0, "box", *g);
     if (!p || !model.IsFree(*g, "")) continue;
+    {
+      // The same rule as for random pairs: both ends in one component of the reference graph.
+      ReferenceGraph& ref = i % 2 ? ref_box : ref_empty;
+      const int cg = ref.ComponentOf(*g);
+      if (cg < 0 || cg != ref.ComponentOf(*p)) {
+        ++dropped_task;
+        if (verbose) std::fprintf(stderr, "task pair dropped (component %d vs %d)\n", cg, ref.ComponentOf(*p));
+        continue;
+      }
+    }
     // Carrying: grasp -> put-down with the box; empty: put-down -> next grasp.
     if (i % 2) pairs.push_back({*g, *p, "box", true});
     else pairs.push_back({*p, *g, "", true});
@@ -283,15 +293,28 @@ int main(int argc, char** argv) {
 
   std::printf("Demo cell, %zu pairs (half carrying), fixed seeds; warm roadmaps (build/load %.1f s); "
               "one segment at a time; budget 1000 ms per segment. Random pairs: joints uniform in "
-              "[-pi, pi], %d sampled pairs dropped as not in one free-space component (see "
-              "path_bench.cc).\n\n",
-              pairs.size(), build_s, dropped);
+              "[-pi, pi]; sampled pairs dropped as not in one free-space component (see "
+              "path_bench.cc): %d random, %d task-like.\n\n",
+              pairs.size(), build_s, dropped, dropped_task);
   std::printf("| planner | pairs | success (dense re-check) | median ms | p95 ms | max ms | exec / straight (mean) | answered by |\n");
   std::printf("|---|---|---|---|---|---|---|---|\n");
-  const char* kinds[2] = {"random (joints in [-pi, pi], connected)", "task-like (tray grasp <-> fixture put-down, IK)"};
-  for (int k = 0; k < 2; ++k) {
+  // Row 0: all pairs (the issue-5 figures), then each kind.
+  auto merge = [](const Stats& x, const Stats& y) {
+    Stats m = x;
+    m.n += y.n;
+    m.ok += y.ok;
+    m.ms.insert(m.ms.end(), y.ms.begin(), y.ms.end());
+    m.ratio_sum += y.ratio_sum;
+    m.ratio_n += y.ratio_n;
+    for (const auto& [name, c] : y.planners) m.planners[name] += c;
+    return m;
+  };
+  const Stats all_ours = merge(ours[0], ours[1]), all_base = merge(base[0], base[1]);
+  const char* kinds[3] = {"**all pairs**", "random (joints in [-pi, pi], connected)",
+                          "task-like (tray grasp <-> fixture put-down, IK)"};
+  for (int k = 0; k < 3; ++k) {
     for (int w = 0; w < 2; ++w) {
-      const Stats& s = w == 0 ? ours[k] : base[k];
+      const Stats& s = k == 0 ? (w == 0 ? all_ours : all_base) : w == 0 ? ours[k - 1] : base[k - 1];
       std::string by;
       for (const auto& [name, c] : s.planners) by += name + ":" + std::to_string(c) + " ";
       std::printf("| %s, %s | %d | %.1f %% | %.2f | %.2f | %.2f | %.3f | %s |\n",
@@ -301,5 +324,9 @@ int main(int argc, char** argv) {
                   w == 0 ? by.c_str() : "-");
     }
   }
+  std::printf("\nTargets (issue 5, all pairs): success >= 99 %%, median <= 10 ms, p95 <= 50 ms, "
+              "exec / straight <= 1.15. Times include input checks, smoothing, the dense re-check "
+              "and timing; the baseline's include neither smoothing nor the re-check, and its "
+              "success counts only paths that pass our dense re-check.\n");
   return 0;
 }
