@@ -23,6 +23,7 @@ endfunction()
 
 # Each domain's tests live in their own folder (unit/<domain>, contract/<service>, e2e, bench/<domain>);
 # a folder is picked up once it has a CMakeLists.txt.
+add_subdirectory(support)
 set(_globs unit/* contract/* e2e fuzz)
 if(CELLPLAN_BUILD_BENCH)
   find_package(benchmark REQUIRED)

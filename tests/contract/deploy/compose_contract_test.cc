@@ -3,8 +3,6 @@
 // variable is one that executable reads, every health probe is a real command; and each service,
 // started with the compose environment (its bind address moved to loopback), passes its own probe.
 #include <gtest/gtest.h>
-#include <sys/socket.h>
-#include <netinet/in.h>
 #include <unistd.h>
 #include <yaml-cpp/yaml.h>
 
@@ -14,6 +12,7 @@
 #include <sstream>
 
 #include "tests/e2e/process.h"
+#include "tests/support/service_process.h"
 
 namespace cellplan::e2e {
 namespace {
@@ -45,18 +44,6 @@ std::map<std::string, std::string> EnvFile(const std::string& path) {
     if (eq != std::string::npos) env[line.substr(0, eq)] = line.substr(eq + 1);
   }
   return env;
-}
-
-int FreePort() {
-  const int fd = socket(AF_INET, SOCK_STREAM, 0);
-  sockaddr_in addr{};
-  addr.sin_family = AF_INET;
-  addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-  bind(fd, reinterpret_cast<sockaddr*>(&addr), sizeof addr);
-  socklen_t len = sizeof addr;
-  getsockname(fd, reinterpret_cast<sockaddr*>(&addr), &len);
-  close(fd);
-  return ntohs(addr.sin_port);
 }
 
 class Compose : public ::testing::Test {
@@ -135,7 +122,7 @@ TEST_F(Compose, EachBackendServicePassesItsOwnProbeWithTheComposeEnvironment) {
     const YAML::Node svc = Merged(root_["services"][name]);
     const auto command = svc["command"].as<std::vector<std::string>>();
     std::map<std::string, std::string> env = env_file_;
-    const std::string port = std::to_string(FreePort());
+    const std::string port = std::to_string(testing::FreePort());
     const std::string cache = MakeTempDir("cellplan-compose");
     for (const auto& e : svc["environment"]) {
       std::string value = e.second.as<std::string>();

@@ -1,4 +1,4 @@
 cellplan_add_test(ik_contract_test LABEL contract
   SOURCES ik_contract_test.cc
-  LIBS cellplan_rpc cellplan_config cellplan_kinematics)
+  LIBS cellplan_rpc cellplan_config cellplan_kinematics cellplan_test_support)
 add_dependencies(ik_contract_test cellplan-ik)

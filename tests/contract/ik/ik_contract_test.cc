@@ -1,13 +1,6 @@
 // Contract test: the real cellplan-ik process on a free port: Health, a demo-cell batch with an
 // unreachable workpiece, and a malformed pose (INVALID_ARGUMENT naming the field).
-#include <fcntl.h>
 #include <gtest/gtest.h>
-#include <netinet/in.h>
-#include <signal.h>
-#include <sys/prctl.h>
-#include <sys/socket.h>
-#include <sys/wait.h>
-#include <unistd.h>
 
 #include <chrono>
 #include <fstream>
@@ -19,6 +12,7 @@
 #include "cellplan/v1/ik.pb.h"
 #include "common/config/cell_file.h"
 #include "common/rpc/client.h"
+#include "tests/support/service_process.h"
 #include "tests/unit/ik/demo_workpieces.h"
 
 namespace cellplan {
@@ -30,21 +24,6 @@ using Clock = std::chrono::steady_clock;
 const std::string kBin = std::string(CELLPLAN_BIN_DIR) + "/cellplan-ik";
 constexpr char kHealth[] = "cellplan.v1.IkService/Health";
 constexpr char kSolve[] = "cellplan.v1.IkService/SolveWorkpieces";
-
-int FreePort() {
-  int fd = socket(AF_INET, SOCK_STREAM, 0);
-  sockaddr_in addr{};
-  addr.sin_family = AF_INET;
-  addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-  if (bind(fd, reinterpret_cast<sockaddr*>(&addr), sizeof addr) != 0) {
-    close(fd);
-    return -1;
-  }
-  socklen_t len = sizeof addr;
-  getsockname(fd, reinterpret_cast<sockaddr*>(&addr), &len);
-  close(fd);
-  return ntohs(addr.sin_port);
-}
 
 v1::SolveWorkpiecesRequest DemoBatch(int n) {
   static const config::CellFile cell =
@@ -59,55 +38,29 @@ v1::SolveWorkpiecesRequest DemoBatch(int n) {
 class IkProcess : public ::testing::Test {
  protected:
   void SetUp() override {
-    const int port = FreePort();
-    ASSERT_GT(port, 0);
-    endpoint_ = "tcp://127.0.0.1:" + std::to_string(port);
-    log_ = ::testing::TempDir() + "cellplan-ik-" + std::to_string(getpid()) + ".log";
-    pid_ = fork();
-    ASSERT_GE(pid_, 0);
-    if (pid_ == 0) {
-      prctl(PR_SET_PDEATHSIG, SIGKILL);
-      int fd = open(log_.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-      if (fd >= 0) dup2(fd, STDERR_FILENO);
-      execl(kBin.c_str(), kBin.c_str(), "--endpoint", endpoint_.c_str(), "--workers", "2",
-            static_cast<char*>(nullptr));
-      _exit(127);
-    }
+    proc_ = std::make_unique<testing::ServiceProcess>(
+        testing::ServiceProcess::OnFreePort(kBin, {"--workers", "2"}));
+    ASSERT_TRUE(proc_->started());
     rpc::ClientOptions o;
-    o.endpoints = {endpoint_};
+    o.endpoints = {proc_->endpoint()};
     o.unavailable_after = milliseconds(300);
     client_ = std::make_unique<rpc::Client>(o);
   }
 
   void TearDown() override {
     client_.reset();
-    if (pid_ > 0) {
-      kill(pid_, SIGKILL);
-      waitpid(pid_, nullptr, 0);
-      pid_ = -1;
-    }
+    proc_.reset();
   }
 
   Status WaitHealthy(v1::HealthResponse* h) {
-    const auto give_up = Clock::now() + std::chrono::seconds(10);
-    Status s;
-    while (Clock::now() < give_up) {
-      s = client_->Call(kHealth, v1::HealthRequest(), h, {milliseconds(500), true});
-      if (s.ok()) return s;
-      std::this_thread::sleep_for(milliseconds(50));
-    }
-    return s;
+    const Status s = proc_->WaitHealthy("cellplan.v1.IkService");
+    if (!s.ok()) return s;
+    return client_->Call(kHealth, v1::HealthRequest(), h, {milliseconds(500), true});
   }
 
-  std::string Log() const {
-    std::ifstream in(log_);
-    std::stringstream ss;
-    ss << in.rdbuf();
-    return ss.str();
-  }
+  std::string Log() const { return proc_->Log(); }
 
-  pid_t pid_ = -1;
-  std::string endpoint_, log_;
+  std::unique_ptr<testing::ServiceProcess> proc_;
   std::unique_ptr<rpc::Client> client_;
 };
 

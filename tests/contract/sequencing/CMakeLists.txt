@@ -1,4 +1,4 @@
 cellplan_add_test(sequencing_contract_test LABEL contract
   SOURCES sequencing_contract_test.cc
-  LIBS cellplan_rpc nlohmann_json::nlohmann_json)
+  LIBS cellplan_rpc nlohmann_json::nlohmann_json cellplan_test_support)
 add_dependencies(sequencing_contract_test cellplan-seq)

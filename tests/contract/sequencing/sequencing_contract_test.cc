@@ -20,6 +20,7 @@
 #include "cellplan/v1/health.pb.h"
 #include "cellplan/v1/sequencing.pb.h"
 #include "common/rpc/client.h"
+#include "tests/support/service_process.h"
 
 namespace cellplan {
 namespace {
@@ -30,21 +31,6 @@ using Clock = std::chrono::steady_clock;
 const std::string kBin = std::string(CELLPLAN_BIN_DIR) + "/cellplan-seq";
 constexpr char kHealth[] = "cellplan.v1.SequencingService/Health";
 constexpr char kSequence[] = "cellplan.v1.SequencingService/Sequence";
-
-int FreePort() {
-  int fd = socket(AF_INET, SOCK_STREAM, 0);
-  sockaddr_in addr{};
-  addr.sin_family = AF_INET;
-  addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-  if (bind(fd, reinterpret_cast<sockaddr*>(&addr), sizeof addr) != 0) {
-    close(fd);
-    return -1;
-  }
-  socklen_t len = sizeof addr;
-  getsockname(fd, reinterpret_cast<sockaddr*>(&addr), &len);
-  close(fd);
-  return ntohs(addr.sin_port);
-}
 
 void AddConfig(v1::JointConfig* c, std::initializer_list<double> q) {
   for (double x : q) c->add_q(x);
@@ -77,54 +63,29 @@ v1::SequenceRequest SmallRequest() {
 class SeqProcess : public ::testing::Test {
  protected:
   void TearDown() override {
-    if (pid_ > 0) {
-      kill(pid_, SIGKILL);
-      waitpid(pid_, nullptr, 0);
-      pid_ = -1;
-    }
+    client_.reset();
+    proc_.reset();
   }
 
   void Start() {
-    const int port = FreePort();
-    ASSERT_GT(port, 0);
-    endpoint_ = "tcp://127.0.0.1:" + std::to_string(port);
-    log_ = ::testing::TempDir() + "cellplan-seq-" + std::to_string(getpid()) + ".log";
-    pid_ = fork();
-    ASSERT_GE(pid_, 0);
-    if (pid_ == 0) {
-      prctl(PR_SET_PDEATHSIG, SIGKILL);
-      int fd = open(log_.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-      if (fd >= 0) dup2(fd, STDERR_FILENO);
-      execl(kBin.c_str(), kBin.c_str(), "--endpoint", endpoint_.c_str(), "--workers", "2",
-            static_cast<char*>(nullptr));
-      _exit(127);
-    }
+    proc_ = std::make_unique<testing::ServiceProcess>(
+        testing::ServiceProcess::OnFreePort(kBin, {"--workers", "2"}));
+    ASSERT_TRUE(proc_->started());
     rpc::ClientOptions o;
-    o.endpoints = {endpoint_};
+    o.endpoints = {proc_->endpoint()};
     o.unavailable_after = milliseconds(300);
     client_ = std::make_unique<rpc::Client>(o);
   }
 
   Status Health(v1::HealthResponse* h) {
-    const auto give_up = Clock::now() + std::chrono::seconds(10);
-    Status s;
-    while (Clock::now() < give_up) {
-      s = client_->Call(kHealth, v1::HealthRequest(), h, {milliseconds(500), true});
-      if (s.ok()) return s;
-      std::this_thread::sleep_for(milliseconds(50));
-    }
-    return s;
+    const Status s = proc_->WaitHealthy("cellplan.v1.SequencingService");
+    if (!s.ok()) return s;
+    return client_->Call(kHealth, v1::HealthRequest(), h, {milliseconds(500), true});
   }
 
-  std::string Log() const {
-    std::ifstream in(log_);
-    std::stringstream ss;
-    ss << in.rdbuf();
-    return ss.str();
-  }
+  std::string Log() const { return proc_->Log(); }
 
-  pid_t pid_ = -1;
-  std::string endpoint_, log_;
+  std::unique_ptr<testing::ServiceProcess> proc_;
   std::unique_ptr<rpc::Client> client_;
 };
 
