@@ -7,6 +7,7 @@
 #include <map>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <set>
 #include <thread>
 #include <vector>
@@ -19,6 +20,9 @@ namespace cellplan::gateway {
 namespace {
 
 namespace pb = cellplan::v1;
+
+// A put-back with no dwell still takes this long, so that t increases within the segment.
+constexpr double kMinPutBackS = 1e-3;
 
 double MsBetween(Clock::time_point a, Clock::time_point b) {
   return std::chrono::duration<double, std::milli>(b - a).count();
@@ -384,6 +388,22 @@ class PlanRun {
       if (in.count(index_.at(p.before())) && in.count(index_.at(p.after())))
         *call.add_precedence() = p;
     }
+    // A held workpiece comes first, by the grasp that holds it (a zero move from the start).
+    const bool holding = holding_wp_ >= 0 && at.kind == pb::SeqNode::GRASP && at.wp == holding_wp_;
+    if (holding) {
+      for (int i : remaining) {
+        if (i == at.wp) continue;
+        auto* p = call.add_precedence();
+        p->set_before(task_.workpieces(at.wp).id());
+        p->set_after(task_.workpieces(i).id());
+      }
+      for (uint32_t c = 0; c < static_cast<uint32_t>(solutions_[at.wp].grasp_size()); ++c) {
+        if (c == at.cand) continue;
+        auto* f = call.add_forbidden();
+        f->mutable_from()->set_kind(pb::SeqNode::START);
+        ToSeqNode(Node{pb::SeqNode::GRASP, at.wp, c}, f->mutable_to());
+      }
+    }
     const auto& o = req_.options();
     call.set_solver(pb::SOLVER_AUTO);
     call.set_time_budget_ms(o.sequencing_budget_ms() > 0 ? o.sequencing_budget_ms()
@@ -391,7 +411,7 @@ class PlanRun {
     call.set_seed(o.seed());
     for (const Arc& a : forbidden_) {
       Node from = a.from;
-      if (from == at) from = Node{};  // START
+      if (from == at && !holding) from = Node{};  // START
       else if (from.kind == pb::SeqNode::START || !in.count(from.wp)) continue;
       if (a.to.kind != pb::SeqNode::END && !in.count(a.to.wp)) continue;
       auto* f = call.add_forbidden();
@@ -480,22 +500,30 @@ class PlanRun {
     return result;
   }
 
-  void Emit(const Node& from, const Node& to, const pb::Segment& planned, uint32_t count) {
+  // `hold` < 0: the dwell of the node the move leaves (a grasp's or a put-down's).
+  void Emit(const Node& from, const Node& to, const pb::Segment& planned, uint32_t count,
+            double hold_s = -1) {
+    const bool put_back = from == to;
     pb::PlanEvent event;
     auto* out = event.mutable_segment();
     out->set_index(emitted_);
     out->set_count(count);
     out->set_from(Label(from));
     out->set_to(Label(to));
-    if (to.kind == pb::SeqNode::PUTAWAY) out->set_holding(task_.workpieces(to.wp).id());
+    if (to.kind == pb::SeqNode::PUTAWAY || put_back) out->set_holding(task_.workpieces(to.wp).id());
     pb::Segment* seg = out->mutable_segment();
     *seg = planned;
     seg->set_index(emitted_);
     // The dwell at a grasp or put-down is a hold at the start of the next move, so that t runs
     // on without gaps and motion_time_s covers it.
-    const double hold = from.kind == pb::SeqNode::GRASP     ? task_.grasp_dwell_s()
+    const bool after_put_back = put_back_at_ && *put_back_at_ == from;
+    const double hold = hold_s >= 0                         ? hold_s
+                        : after_put_back                    ? 0.0  // held during the put-back
+                        : from.kind == pb::SeqNode::GRASP   ? task_.grasp_dwell_s()
                         : from.kind == pb::SeqNode::PUTAWAY ? task_.putaway_dwell_s()
                                                             : 0.0;
+    put_back_at_.reset();
+    if (put_back) put_back_at_ = from;
     seg->clear_points();
     if (hold > 0 && planned.points_size() > 0) {
       auto* p = seg->add_points();
@@ -513,14 +541,22 @@ class PlanRun {
     }
     seg->set_duration_s(hold + last);
     t_ += hold + last;
-    if (to.kind == pb::SeqNode::PUTAWAY) RecordPick(from, to);
+    if (to.kind == pb::SeqNode::PUTAWAY) {
+      RecordPick(from, to);
+      done_.insert(to.wp);
+      holding_wp_ = -1;
+    } else if (to.kind == pb::SeqNode::GRASP && !put_back) {
+      holding_wp_ = to.wp;
+    }
     if (emitted_ == 0) timing_.set_first_segment_ms(MsBetween(t_begin_, Clock::now()));
     ++emitted_;
     sink_(event);
   }
 
-  // Picks in emission units (grasp move + carry move; the last one with the move to the end), so
-  // the streamed prefix always ends with the gripper empty at a put-down (or at the start).
+  // Segments are streamed one by one, each as soon as it and all before it are planned, so the
+  // robot can start on segment 0 while the rest are still being planned. The streamed prefix
+  // therefore may end at a grasp with the workpiece in the gripper (holding_wp_ >= 0); a carry
+  // move that then fails is recovered from there (see RecoverCarry).
   Status PlanPicks() {
     std::vector<int> remaining;
     for (int i = 0; i < task_.workpieces_size(); ++i)
@@ -534,89 +570,181 @@ class PlanRun {
     t_paths_begin_ = Clock::now();
     for (;;) {
       std::vector<Node> path;
+      if (holding_wp_ >= 0) {
+        bool any = false;
+        Status s = RecoverCarry(at, pool, &any);
+        if (!s.ok()) return s;
+        if (!any) {
+          const int k = holding_wp_;
+          PutBack(at, "no collision-free path from " + Label(at) + " to any put-down of " +
+                          task_.workpieces(k).id() + "; put back at its grasp pose");
+          remaining.erase(std::remove(remaining.begin(), remaining.end(), k), remaining.end());
+        }
+      }
       if (remaining.empty()) {
         path = {at, Node{pb::SeqNode::END}};
       } else {
         Status s = Sequence(at, remaining, round, &path);
         if (!s.ok()) {
-          if (round == 0 || IsFatal(s, deadline_) || s.code == StatusCode::kInternal) return s;
+          if (IsFatal(s, deadline_) || s.code == StatusCode::kInternal) return s;
+          if (holding_wp_ >= 0) {
+            // No order lets the held workpiece be put down: it goes back where it was picked.
+            const int k = holding_wp_;
+            PutBack(at, "no put-down of " + task_.workpieces(k).id() + " has a path (" +
+                            s.message + "); put back at its grasp pose");
+            remaining.erase(std::remove(remaining.begin(), remaining.end(), k), remaining.end());
+            continue;
+          }
+          if (round == 0) return s;
           // The forbidden moves left no order: give up on the rest, but still reach the end.
           for (int i : remaining) Drop(i, "no order avoids the moves the path planner failed on (" + s.message + ")");
           remaining.clear();
           continue;
         }
+        if (holding_wp_ >= 0) {
+          // The held workpiece comes first with the grasp it is held by: drop the zero move.
+          if (path.size() < 3 || !(path[1] == at))
+            return {StatusCode::kInternal, "sequencing did not start with the held workpiece", ""};
+          path.erase(path.begin() + 1);
+        }
       }
-      // Everything at once, in execution order so the first segment is first in every queue.
+      // Segment 0 of the plan is dispatched first and alone, so it does not share the path
+      // service's cores with the rest; then everything else at once, in execution order.
       std::vector<std::shared_ptr<SegmentResult>> results;
+      if (emitted_ == 0 && options_.first_segment_alone && path.size() > 2) {
+        auto first = Dispatch(path[0], path[1], pool);
+        std::unique_lock<std::mutex> lock(mu_);
+        cv_.wait_until(lock, deadline_, [&] { return first->done; });
+      }
       for (size_t k = 0; k + 1 < path.size(); ++k) results.push_back(Dispatch(path[k], path[k + 1], pool));
       const size_t segs = results.size();
       const uint32_t count = static_cast<uint32_t>(emitted_ + segs);
       size_t next = 0;
-      int failed = -1;
       Status failure;
+      bool failed = false;
       while (next < segs) {
-        const size_t unit_end = (next + 3 >= segs) ? segs : next + 2;
         std::unique_lock<std::mutex> lock(mu_);
-        bool in_time = cv_.wait_until(lock, deadline_, [&] {
-          for (size_t k = next; k < unit_end; ++k)
-            if (!results[k]->done) return false;
-          return true;
-        });
+        bool in_time = cv_.wait_until(lock, deadline_, [&] { return results[next]->done; });
         if (!in_time)
           return {StatusCode::kDeadlineExceeded, "the plan's deadline passed while planning segments", ""};
-        for (size_t k = next; k < unit_end && failed < 0; ++k) {
-          if (!results[k]->status.ok()) {
-            failed = static_cast<int>(k);
-            failure = results[k]->status;
-          }
+        if (!results[next]->status.ok()) {
+          failure = results[next]->status;
+          failed = true;
+          break;
         }
+        // Everything already planned in a row goes out together.
+        size_t until = next + 1;
+        while (until < segs && results[until]->done && results[until]->status.ok()) ++until;
         lock.unlock();
-        if (failed >= 0) break;
-        for (size_t k = next; k < unit_end; ++k) Emit(path[k], path[k + 1], results[k]->segment, count);
-        next = unit_end;
+        for (size_t k = next; k < until; ++k) Emit(path[k], path[k + 1], results[k]->segment, count);
+        next = until;
         at = path[next];
       }
-      if (failed < 0) break;  // all streamed
+      if (!failed) break;  // all streamed
       if (IsFatal(failure, deadline_)) {
         failure.message = "path: " + failure.message;
         return failure;
       }
-      const Node& from = path[failed];
-      const Node& to = path[failed + 1];
+      const Node from = path[next];
+      const Node to = path[next + 1];
       const std::string why = "no collision-free path " + Label(from) + " -> " + Label(to) + " (" +
                               failure.message + ")";
-      // Finished work is fixed; the rest is re-sequenced from `at`.
+      // What is not yet put down is re-sequenced from `at` (incl. a held workpiece).
       std::vector<int> rest;
-      for (size_t k = next + 1; k < path.size(); k += 2)
-        if (path[k].kind == pb::SeqNode::GRASP) rest.push_back(path[k].wp);
+      for (int i : remaining)
+        if (!done_.count(i) && !dropped_.count(i)) rest.push_back(i);
       if (from.kind == pb::SeqNode::START && to.kind == pb::SeqNode::END)
         return {StatusCode::kAborted, why, ""};
       if (rest.empty() && to.kind == pb::SeqNode::END)
         return {StatusCode::kAborted, why, ""};
-      // Every move known to have no path is forbidden, not only this one: segments of the old
-      // order that failed meanwhile would otherwise cost a round each.
-      {
-        std::lock_guard<std::mutex> lock(mu_);
-        for (const auto& [key, r] : cache_) {
-          if (!r->done || r->status.ok() || IsFatal(r->status, deadline_)) continue;
-          bool known = false;
-          for (const Arc& a : forbidden_) known |= a.from == r->from && a.to == r->to;
-          if (!known) forbidden_.push_back({r->from, r->to});
-        }
-      }
+      ForbidKnownFailures();
       ++round;
       if (round > max_rounds) {
         // Out of rounds: the workpiece this move serves is left out, so each further failure
-        // still shrinks the problem.
+        // still shrinks the problem. A held one is always recovered (one round, bounded by
+        // its put-down candidates) or put back, never left in the gripper.
         const int victim = to.kind == pb::SeqNode::END ? from.wp : to.wp;
-        Drop(victim, why);
-        rest.erase(std::remove(rest.begin(), rest.end(), victim), rest.end());
+        if (victim != holding_wp_) {
+          Drop(victim, why);
+          rest.erase(std::remove(rest.begin(), rest.end(), victim), rest.end());
+        }
       }
       remaining = rest;
       resequence_rounds_ = round;
     }
     timing_.set_path_planning_ms(MsBetween(t_paths_begin_, Clock::now()));
     return Status::Ok();
+  }
+
+  // Every move known to have no path is forbidden, not only the last one: segments of the old
+  // order that failed meanwhile would otherwise cost a round each.
+  void ForbidKnownFailures() {
+    std::lock_guard<std::mutex> lock(mu_);
+    for (const auto& [key, r] : cache_) {
+      if (!r->done || r->status.ok() || IsFatal(r->status, deadline_)) continue;
+      Forbid(r->from, r->to);
+    }
+  }
+  void Forbid(const Node& from, const Node& to) {
+    for (const Arc& a : forbidden_)
+      if (a.from == from && a.to == to) return;
+    forbidden_.push_back({from, to});
+  }
+
+  // The robot holds workpiece k at grasp `at` and its carry move failed. Every put-down of k is
+  // tried from there at once; as soon as one has a path (or all have answered), the ones without
+  // a known path are forbidden, so the re-sequencing that follows can only choose a carry move
+  // that is already planned: recovery costs one round, not one per put-down candidate.
+  Status RecoverCarry(const Node& at, Pool& pool, bool* any_path) {
+    const int k = holding_wp_;
+    std::vector<std::shared_ptr<SegmentResult>> tries;
+    for (uint32_t p = 0; p < static_cast<uint32_t>(solutions_[k].putaway_size()); ++p)
+      tries.push_back(Dispatch(at, Node{pb::SeqNode::PUTAWAY, k, p}, pool));
+    std::unique_lock<std::mutex> lock(mu_);
+    bool in_time = cv_.wait_until(lock, deadline_, [&] {
+      bool all = true;
+      for (const auto& r : tries) {
+        if (r->done && r->status.ok()) return true;
+        all &= r->done;
+      }
+      return all;
+    });
+    if (!in_time)
+      return {StatusCode::kDeadlineExceeded, "the plan's deadline passed while planning segments", ""};
+    bool any = false;
+    Status fatal;
+    for (const auto& r : tries) {
+      if (r->done && r->status.ok()) any = true;
+      else if (r->done && IsFatal(r->status, deadline_)) fatal = r->status;
+    }
+    if (!any && !fatal.ok()) {
+      fatal.message = "path: " + fatal.message;
+      return fatal;
+    }
+    for (const auto& r : tries)
+      if (!(r->done && r->status.ok())) Forbid(r->from, r->to);
+    *any_path = any;
+    return Status::Ok();
+  }
+
+  // The held workpiece goes back where it was picked: a move that stays at the grasp
+  // configuration (its put-down pose is its grasp pose, always reachable and collision-free),
+  // held for the grasp and release dwell. The workpiece is reported unreachable with `why`.
+  void PutBack(const Node& at, const std::string& why) {
+    const int k = holding_wp_;
+    pb::Segment planned;
+    planned.set_planner("put-back");
+    const double hold = task_.grasp_dwell_s() + task_.putaway_dwell_s();
+    for (double t : {0.0, std::max(hold, kMinPutBackS)}) {
+      auto* p = planned.add_points();
+      p->set_t(t);
+      *p->mutable_q() = Config(at).q();
+      p->mutable_qd()->Resize(Config(at).q_size(), 0.0);
+      p->mutable_qdd()->Resize(Config(at).q_size(), 0.0);
+    }
+    Emit(at, at, planned, emitted_ + 1, /*hold=*/0.0);
+    holding_wp_ = -1;
+    Drop(k, why);
   }
 
   // Straight joint-space time of the executed sequence plus dwell: the sequencing objective.
@@ -696,6 +824,9 @@ class PlanRun {
   std::vector<pb::WorkpieceSolution> solutions_;
   std::vector<bool> feasible_;
   std::set<int> dropped_;
+  std::set<int> done_;        // put down (streamed)
+  int holding_wp_ = -1;       // the workpiece in the gripper at the end of the streamed prefix
+  std::optional<Node> put_back_at_;  // the last streamed segment was a put-back there
   google::protobuf::RepeatedPtrField<pb::Unreachable> unreachable_;
   std::vector<Arc> forbidden_;
   std::vector<pb::PlanPick> picks_;

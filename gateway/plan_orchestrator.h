@@ -1,9 +1,12 @@
 #pragma once
 // The gateway's job: one PlanRequest in, a stream of PlanEvents out. IK fans out per workpiece over
 // the IK replicas, the sequencer picks the order and the configurations, every segment goes to the
-// path replicas at once, and the segments are streamed back in execution order as soon as each
-// pick (grasp move + carry move) is planned. A segment that cannot be planned forbids that move and
-// re-sequences the rest from where the streamed prefix ends.
+// path replicas at once (segment 0 first and alone), and each segment is streamed in execution
+// order as soon as it and all before it are planned. A segment that cannot be planned forbids that
+// move and re-sequences the rest from where the streamed prefix ends; if that is a grasp (the
+// carry move failed with the workpiece in the gripper), the held workpiece comes first with that
+// grasp and another put-down, or, if none has a path, is put back at its grasp pose (a segment
+// "grasp:ID" -> "grasp:ID" holding ID, planner "put-back") and reported unreachable: PARTIAL.
 #include <chrono>
 #include <cstdint>
 #include <functional>
@@ -42,6 +45,9 @@ struct OrchestratorOptions {
   double default_sequencing_budget_ms = 25;
   double default_segment_budget_ms = 0;  // 0: the path service's default
   uint32_t default_resequence_rounds = 3;
+  // Dispatch the plan's segment 0 alone and the rest once it is planned, so that it does not
+  // share the path service's cores with them (time to first segment).
+  bool first_segment_alone = true;
   int max_workpieces = 200;         // larger tasks are INVALID_ARGUMENT
   // Candidates per workpiece and stage handed to the sequencer (0 = all). IK returns every 2pi
   // variant of every branch, often hundreds, and the sequencer's cost matrix grows with the

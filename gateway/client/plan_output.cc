@@ -187,9 +187,14 @@ std::string PlanToUrScript(const CollectedPlan& plan, const UrScriptOptions& o) 
     const double t0 = seg.points(0).t(), t1 = seg.points(seg.points_size() - 1).t();
     if (k > 0) {
       // Dwell between segments: the gripper acts, then waits out what the plan left for it.
-      const std::string& prev_to = plan.segments[k - 1].to();
-      if (prev_to.rfind("grasp:", 0) == 0) out += "  cellplan_gripper_close()\n";
-      if (prev_to.rfind("putaway:", 0) == 0) out += "  cellplan_gripper_open()\n";
+      // A put-back (grasp:ID -> grasp:ID, holding ID: its carry move had no path) ends with the
+      // workpiece released where it was picked.
+      const auto& prev = plan.segments[k - 1];
+      const std::string& prev_to = prev.to();
+      const bool put_back = !prev.holding().empty() && prev.from() == prev.to();
+      if (put_back) out += "  cellplan_gripper_open()\n";
+      else if (prev_to.rfind("grasp:", 0) == 0) out += "  cellplan_gripper_close()\n";
+      else if (prev_to.rfind("putaway:", 0) == 0) out += "  cellplan_gripper_open()\n";
       if (t0 - last_end_t > 1e-6) {
         out += "  sleep(";
         AppendNumber(&out, t0 - last_end_t);

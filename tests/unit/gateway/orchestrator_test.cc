@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <condition_variable>
 #include <map>
 #include <mutex>
 #include <thread>
@@ -202,7 +203,8 @@ struct Events {
 };
 
 Events RunIt(const pb::PlanRequest& req, FakeBackends& fake, Status* status,
-           Clock::time_point deadline = Clock::time_point::max()) {
+           Clock::time_point deadline = Clock::time_point::max(),
+           const OrchestratorOptions& options = {}) {
   Events ev;
   *status = RunPlan(req, deadline, fake, [&](const pb::PlanEvent& e) {
     ev.all.push_back(e);
@@ -210,26 +212,54 @@ Events RunIt(const pb::PlanRequest& req, FakeBackends& fake, Status* status,
     if (e.has_ik_done()) ev.ik_done++;
     if (e.has_sequence()) ev.sequences++;
     if (e.has_summary()) ev.summary = e.summary();
-  });
+  }, options);
   return ev;
 }
 
+bool IsPutBack(const pb::SegmentPlanned& s) {
+  return s.from() == s.to() && !s.holding().empty();
+}
+
 // Chained, in execution order, t running on, holding right.
+// A put-back (grasp:X -> grasp:X holding X, right after the move to grasp:X, X unreachable)
+// is allowed anywhere; it and the move to grasp:X are not counted in the 2N+1.
 void ExpectWellFormed(const Events& ev, const pb::PlanRequest& req) {
   const auto& order = ev.summary.order();
-  ASSERT_EQ(ev.segments.size(), 2u * order.size() + 1);
+  // Each put-back adds itself and the move to that grasp.
+  size_t put_backs = 0;
+  for (const auto& s : ev.segments) put_backs += IsPutBack(s);
+  ASSERT_EQ(ev.segments.size() - 2 * put_backs, 2u * order.size() + 1);
   std::string prev_to = "start";
   double t = 0;
   std::vector<double> q = {req.task().start().q().begin(), req.task().start().q().end()};
+  size_t m = 0;  // index among the segments that are not put-backs
+  const size_t moves = ev.segments.size() - 2 * put_backs;
   for (size_t k = 0; k < ev.segments.size(); ++k) {
     const auto& s = ev.segments[k];
     EXPECT_EQ(s.index(), k);
     EXPECT_EQ(s.from(), prev_to);
-    const std::string want_to = k + 1 == ev.segments.size() ? "end"
-                                : k % 2 == 0               ? "grasp:" + order[k / 2]
-                                                           : "putaway:" + order[k / 2];
-    EXPECT_EQ(s.to(), want_to);
-    EXPECT_EQ(s.holding(), k % 2 == 1 && k + 1 < ev.segments.size() ? order[k / 2] : "");
+    if (k + 1 < ev.segments.size() && IsPutBack(ev.segments[k + 1])) {
+      EXPECT_EQ(s.to(), "grasp:" + ev.segments[k + 1].holding());
+      EXPECT_EQ(s.holding(), "");
+    } else if (IsPutBack(s)) {
+      EXPECT_EQ(s.to(), "grasp:" + s.holding());
+      EXPECT_EQ(s.segment().planner(), "put-back");
+      bool reported = false;
+      for (const auto& u : ev.summary.unreachable()) reported |= u.workpiece() == s.holding();
+      EXPECT_TRUE(reported) << s.holding() << " was put back but is not reported unreachable";
+      for (const auto& id : order) EXPECT_NE(id, s.holding());
+    } else {
+      const std::string want_to = m + 1 == moves ? "end"
+                                  : m % 2 == 0   ? "grasp:" + order[m / 2]
+                                                 : "putaway:" + order[m / 2];
+      if (k > 0 && IsPutBack(ev.segments[k - 1])) {
+        // After a put-back the next move leaves that grasp, with the gripper empty.
+        EXPECT_EQ(m % 2, 0u);
+      }
+      EXPECT_EQ(s.to(), want_to);
+      EXPECT_EQ(s.holding(), m % 2 == 1 && m + 1 < moves ? order[m / 2] : "");
+      ++m;
+    }
     ASSERT_GE(s.segment().points_size(), 2);
     EXPECT_DOUBLE_EQ(s.segment().points(0).t(), t);
     for (int j = 0; j < 6; ++j) EXPECT_DOUBLE_EQ(s.segment().points(0).q(j), q[j]);
@@ -310,20 +340,37 @@ TEST(Orchestrator, FailedCarryMoveIsForbiddenAndTheRestResequenced) {
   ExpectWellFormed(ev, req);
   ASSERT_EQ(fake.seq_requests.size(), 2u);
   const auto& second = fake.seq_requests[1];
-  // Re-sequenced from where the streamed prefix ends (a's put-down), without a.
-  EXPECT_DOUBLE_EQ(second.start().q(0), -0.1);
-  EXPECT_DOUBLE_EQ(second.start().q(1), 0.5);
+  // The move to b's grasp was streamed before its carry move failed: the robot holds b there,
+  // so the rest is re-sequenced from that grasp, b first with that same grasp.
+  EXPECT_DOUBLE_EQ(second.start().q(0), 0.2);
+  EXPECT_DOUBLE_EQ(second.start().q(1), -0.5);
+  EXPECT_DOUBLE_EQ(second.start().q(2), 0.0);
   ASSERT_EQ(second.workpieces_size(), 2);
   EXPECT_EQ(second.workpieces(0).id(), "b");
-  ASSERT_EQ(second.forbidden_size(), 1);
-  EXPECT_EQ(second.forbidden(0).from().kind(), pb::SeqNode::GRASP);
-  EXPECT_EQ(second.forbidden(0).from().workpiece(), "b");
-  EXPECT_EQ(second.forbidden(0).to().kind(), pb::SeqNode::PUTAWAY);
+  ASSERT_EQ(second.precedence_size(), 1);
+  EXPECT_EQ(second.precedence(0).before(), "b");
+  EXPECT_EQ(second.precedence(0).after(), "c");
+  int failed_carry = 0, other_grasp = 0;
+  for (const auto& f : second.forbidden()) {
+    if (f.from().kind() == pb::SeqNode::GRASP && f.from().workpiece() == "b" &&
+        f.from().candidate() == 0 && f.to().kind() == pb::SeqNode::PUTAWAY &&
+        f.to().candidate() == 0)
+      failed_carry++;
+    if (f.from().kind() == pb::SeqNode::START && f.to().kind() == pb::SeqNode::GRASP &&
+        f.to().workpiece() == "b" && f.to().candidate() == 1)
+      other_grasp++;
+  }
+  EXPECT_EQ(failed_carry, 1);
+  EXPECT_EQ(other_grasp, 1);
+  EXPECT_EQ(second.forbidden_size(), 2);
   EXPECT_EQ(ev.sequences, 2);
-  // b now uses another candidate pair.
+  // b keeps its grasp and gets the other put-down; no zero-length move is streamed.
   const auto& pick_b = ev.summary.picks(1);
   EXPECT_EQ(pick_b.workpiece(), "b");
+  EXPECT_EQ(pick_b.grasp_config().q(2), 0.0);
   EXPECT_NE(pick_b.putaway_config().q(2), 0.0);
+  EXPECT_EQ(ev.segments[3].from(), "grasp:b");
+  EXPECT_EQ(ev.segments[3].to(), "putaway:b");
 }
 
 TEST(Orchestrator, FailedApproachForbidsTheArcFromTheStreamedPrefix) {
@@ -355,15 +402,17 @@ TEST(Orchestrator, EveryKnownFailureIsForbiddenWhenResequencing) {
            spec.goal().q(1) > 0 && spec.goal().q(2) == 0;
   };
   fake.hold_successes_until_failures = 2;
+  OrchestratorOptions options;
+  options.first_segment_alone = false;  // the fixed interleaving needs all segments in flight
   Status s;
-  Events ev = RunIt(req, fake, &s);
+  Events ev = RunIt(req, fake, &s, Clock::time_point::max(), options);
   ASSERT_TRUE(s.ok()) << s.ToString();
   EXPECT_EQ(ev.summary.status(), pb::PLAN_OK);
   ExpectWellFormed(ev, req);
   // Both failures are known before the second round (all segments were dispatched at once), so
-  // one re-sequencing round suffices.
+  // one re-sequencing round suffices: b's and c's carry moves, and b's other grasp (b is held).
   ASSERT_EQ(fake.seq_requests.size(), 2u);
-  EXPECT_EQ(fake.seq_requests[1].forbidden_size(), 2);
+  EXPECT_EQ(fake.seq_requests[1].forbidden_size(), 3);
   EXPECT_EQ(ev.summary.resequence_rounds(), 1u);
 }
 
@@ -382,8 +431,14 @@ TEST(Orchestrator, OutOfRoundsLeavesTheWorkpieceOutAsPartial) {
   ASSERT_EQ(ev.summary.unreachable_size(), 1);
   EXPECT_EQ(ev.summary.unreachable(0).workpiece(), "b");
   EXPECT_NE(ev.summary.unreachable(0).reason().find("no collision-free path"), std::string::npos);
+  EXPECT_NE(ev.summary.unreachable(0).reason().find("put back"), std::string::npos);
   EXPECT_EQ(ev.summary.order_size(), 2);
   ExpectWellFormed(ev, req);
+  // b was held when its carry moves failed: it is put back, then c is picked from there.
+  ASSERT_EQ(ev.segments.size(), 7u);
+  EXPECT_TRUE(IsPutBack(ev.segments[3]));
+  EXPECT_EQ(ev.segments[4].from(), "grasp:b");
+  EXPECT_EQ(ev.segments[4].to(), "grasp:c");
 }
 
 TEST(Orchestrator, DwellIsAHoldAndTimeRunsOn) {
@@ -398,6 +453,113 @@ TEST(Orchestrator, DwellIsAHoldAndTimeRunsOn) {
   EXPECT_DOUBLE_EQ(ev.summary.motion_time_s(), 5 + 2 * 0.25 + 2 * 0.5);
   EXPECT_DOUBLE_EQ(ev.segments[1].segment().points(1).t() - ev.segments[1].segment().points(0).t(), 0.25);
   EXPECT_GE(ev.summary.motion_time_s(), ev.summary.sequence_motion_time_s());
+}
+
+TEST(Orchestrator, SegmentZeroIsStreamedBeforeTheFirstCarryMoveIsPlanned) {
+  FakeBackends fake;
+  auto req = Request({"a", "b"});
+  std::mutex mu;
+  std::condition_variable cv;
+  bool segment0_seen = false, seen_before_carry_answered = false;
+  // a's carry move answers only once segment 0 was streamed (or after 2 s, failing the test).
+  fake.fail_segment = [&](const pb::SegmentSpec& spec) {
+    if (std::abs(spec.goal().q(0) + 0.1) < 1e-9) {
+      std::unique_lock<std::mutex> lock(mu);
+      seen_before_carry_answered =
+          cv.wait_for(lock, std::chrono::seconds(2), [&] { return segment0_seen; });
+    }
+    return false;
+  };
+  Events ev;
+  Status s = RunPlan(req, Clock::time_point::max(), fake, [&](const pb::PlanEvent& e) {
+    if (e.has_segment()) ev.segments.push_back(e.segment());
+    if (e.has_summary()) ev.summary = e.summary();
+    if (e.has_segment() && e.segment().index() == 0) {
+      std::lock_guard<std::mutex> lock(mu);
+      segment0_seen = true;
+      cv.notify_all();
+    }
+  });
+  ASSERT_TRUE(s.ok()) << s.ToString();
+  EXPECT_TRUE(seen_before_carry_answered);
+  ExpectWellFormed(ev, req);
+}
+
+TEST(Orchestrator, SegmentZeroIsDispatchedAlone) {
+  FakeBackends fake;
+  auto req = Request({"a", "b", "c"});
+  std::atomic<int> in_flight{0}, max_with_first{0};
+  std::atomic<bool> first_running{false};
+  fake.fail_segment = [&](const pb::SegmentSpec& spec) {
+    const bool first = spec.index() == 0;
+    if (first) first_running = true;
+    const int now = ++in_flight;
+    if (first_running) max_with_first = std::max(max_with_first.load(), now);
+    std::this_thread::sleep_for(std::chrono::milliseconds(first ? 20 : 1));
+    --in_flight;
+    if (first) first_running = false;
+    return false;
+  };
+  Status s;
+  Events ev = RunIt(req, fake, &s);
+  ASSERT_TRUE(s.ok()) << s.ToString();
+  ExpectWellFormed(ev, req);
+  EXPECT_EQ(max_with_first.load(), 1);
+  ASSERT_GE(fake.path_requests.size(), 1u);
+  EXPECT_EQ(fake.path_requests[0].index(), 0u);
+  EXPECT_DOUBLE_EQ(fake.path_requests[0].start().q(0), 0.0);  // start -> a's grasp
+  EXPECT_DOUBLE_EQ(fake.path_requests[0].goal().q(0), 0.1);
+}
+
+TEST(Orchestrator, HeldWorkpieceTriesEveryPutDownAtOnce) {
+  FakeBackends fake;
+  auto req = Request({"a", "b"});
+  // a's carry move fails from grasp 0 to put-down 0 only; the sequencer (first candidates not
+  // forbidden) would then need one round per put-down if they were not all tried at once.
+  fake.fail_segment = [](const pb::SegmentSpec& spec) {
+    return std::abs(spec.start().q(0) - 0.1) < 1e-9 && spec.start().q(1) < 0 &&
+           std::abs(spec.goal().q(0) + 0.1) < 1e-9 && spec.goal().q(2) == 0;
+  };
+  Status s;
+  Events ev = RunIt(req, fake, &s);
+  ASSERT_TRUE(s.ok()) << s.ToString();
+  EXPECT_EQ(ev.summary.status(), pb::PLAN_OK);
+  ExpectWellFormed(ev, req);
+  int carries_of_a = 0;
+  for (const auto& spec : fake.path_requests)
+    carries_of_a += std::abs(spec.start().q(0) - 0.1) < 1e-9 && spec.start().q(1) < 0 &&
+                    std::abs(spec.goal().q(0) + 0.1) < 1e-9;
+  EXPECT_EQ(carries_of_a, 2);  // the failed one, then the other put-down; nothing twice
+  EXPECT_EQ(ev.summary.resequence_rounds(), 1u);
+  EXPECT_EQ(ev.summary.picks(0).grasp_config().q(2), 0.0);
+  EXPECT_NE(ev.summary.picks(0).putaway_config().q(2), 0.0);
+}
+
+TEST(Orchestrator, PutBackHoldsForTheGripperAndTimeRunsOn) {
+  FakeBackends fake;
+  auto req = Request({"a", "b", "c"});
+  req.mutable_task()->set_grasp_dwell_s(0.25);
+  req.mutable_task()->set_putaway_dwell_s(0.5);
+  fake.fail_segment = [](const pb::SegmentSpec& spec) {
+    return std::abs(spec.goal().q(0) + 0.2) < 1e-9;  // no put-down of b has a path
+  };
+  Status s;
+  Events ev = RunIt(req, fake, &s);
+  ASSERT_TRUE(s.ok()) << s.ToString();
+  EXPECT_EQ(ev.summary.status(), pb::PLAN_PARTIAL);
+  ExpectWellFormed(ev, req);
+  ASSERT_EQ(ev.segments.size(), 7u);
+  const auto& back = ev.segments[3];
+  ASSERT_TRUE(IsPutBack(back));
+  EXPECT_EQ(back.holding(), "b");
+  EXPECT_DOUBLE_EQ(back.segment().duration_s(), 0.75);  // close, then open again
+  for (const auto& p : back.segment().points())
+    for (int j = 0; j < 6; ++j) EXPECT_DOUBLE_EQ(p.q(j), back.segment().points(0).q(j));
+  // The next move leaves b's grasp at once: the dwell was spent in the put-back.
+  EXPECT_EQ(ev.segments[4].segment().points_size(), 3);
+  EXPECT_DOUBLE_EQ(ev.segments[4].segment().duration_s(), 1.0);
+  // 6 moves of 1 s, 2 picks' dwell, the put-back.
+  EXPECT_DOUBLE_EQ(ev.summary.motion_time_s(), 6 + 2 * 0.75 + 0.75);
 }
 
 TEST(Orchestrator, DeadlineIsPassedToEveryCall) {
