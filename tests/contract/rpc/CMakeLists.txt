@@ -12,5 +12,5 @@ target_link_libraries(cellplan-echo-server PRIVATE cellplan_rpc cellplan_echo_pr
 
 cellplan_add_test(rpc_contract_test LABEL contract
   SOURCES rpc_contract_test.cc
-  LIBS cellplan_rpc cellplan_echo_proto)
+  LIBS cellplan_rpc cellplan_echo_proto cellplan_test_support)
 add_dependencies(rpc_contract_test cellplan-echo-server)

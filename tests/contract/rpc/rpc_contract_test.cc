@@ -21,6 +21,7 @@
 #include "cellplan/v1/rpc.pb.h"
 #include "common/rpc/client.h"
 #include "echo.pb.h"
+#include "tests/support/service_process.h"
 
 namespace cellplan::rpc {
 namespace {
@@ -35,22 +36,6 @@ constexpr char kHealth[] = "cellplan.test.EchoService/Health";
 constexpr char kEcho[] = "cellplan.test.EchoService/Echo";
 constexpr char kEchoStream[] = "cellplan.test.EchoService/EchoStream";
 
-int FreePort() {
-  int fd = socket(AF_INET, SOCK_STREAM, 0);
-  sockaddr_in addr{};
-  addr.sin_family = AF_INET;
-  addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-  addr.sin_port = 0;
-  if (bind(fd, reinterpret_cast<sockaddr*>(&addr), sizeof addr) != 0) {
-    close(fd);
-    return -1;
-  }
-  socklen_t len = sizeof addr;
-  getsockname(fd, reinterpret_cast<sockaddr*>(&addr), &len);
-  close(fd);
-  return ntohs(addr.sin_port);
-}
-
 EchoRequest Echo(const std::string& text, uint32_t sleep_ms = 0) {
   EchoRequest r;
   r.set_text(text);
@@ -58,46 +43,29 @@ EchoRequest Echo(const std::string& text, uint32_t sleep_ms = 0) {
   return r;
 }
 
+const std::string kBin = std::string(CELLPLAN_BIN_DIR) + "/cellplan-echo-server";
+
 class EchoServerProcess : public ::testing::Test {
  protected:
   void TearDown() override {
-    Kill();
-    for (pid_t p : others_) {
-      kill(p, SIGKILL);
-      waitpid(p, nullptr, 0);
-    }
+    proc_.reset();
+    others_.clear();
   }
 
   // Starts the server; `env` entries are NAME=VALUE added to the child's environment.
   void Start(std::vector<std::string> args, const std::vector<std::string>& env = {}) {
-    log_path_ = ::testing::TempDir() + "echo-server-" + std::to_string(getpid()) + "-" +
-                std::to_string(counter_++) + ".log";
-    const std::string bin = std::string(CELLPLAN_BIN_DIR) + "/cellplan-echo-server";
-    args.insert(args.begin(), bin);
-    pid_ = fork();
-    ASSERT_GE(pid_, 0);
-    if (pid_ == 0) {
-      prctl(PR_SET_PDEATHSIG, SIGKILL);  // never outlive the test, even if it crashes
-      int fd = open(log_path_.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-      if (fd >= 0) dup2(fd, STDERR_FILENO);
-      for (const auto& e : env) putenv(const_cast<char*>(e.c_str()));
-      std::vector<char*> argv;
-      for (auto& a : args) argv.push_back(a.data());
-      argv.push_back(nullptr);
-      execv(bin.c_str(), argv.data());
-      _exit(127);
-    }
+    proc_ = std::make_unique<testing::ServiceProcess>(kBin, args, env);
+    ASSERT_TRUE(proc_->started());
   }
 
   void StartOnFreePort(std::vector<std::string> extra = {}) {
-    const int port = FreePort();
-    ASSERT_GT(port, 0);
-    endpoint_ = "tcp://127.0.0.1:" + std::to_string(port);
-    extra.insert(extra.begin(), {"--endpoint", endpoint_});
-    Start(extra);
+    proc_ = std::make_unique<testing::ServiceProcess>(testing::ServiceProcess::OnFreePort(kBin, extra));
+    ASSERT_TRUE(proc_->started());
+    endpoint_ = proc_->endpoint();
     WaitHealthy(endpoint_);
   }
 
+  // The endpoint may come from the environment, so it is passed in rather than taken from proc_.
   void WaitHealthy(const std::string& endpoint) {
     ClientOptions o;
     o.endpoints = {endpoint};
@@ -116,44 +84,11 @@ class EchoServerProcess : public ::testing::Test {
            << "\nlog:\n" << Log();
   }
 
-  // Waits up to `timeout` for the child to exit; its exit status, or nullopt if still running.
-  std::optional<int> WaitExit(milliseconds timeout) {
-    const auto give_up = Clock::now() + timeout;
-    while (Clock::now() < give_up) {
-      int status = 0;
-      pid_t r = waitpid(pid_, &status, WNOHANG);
-      if (r == pid_) {
-        pid_ = -1;
-        return status;
-      }
-      std::this_thread::sleep_for(milliseconds(10));
-    }
-    return std::nullopt;
-  }
-
-  bool Exited() {
-    int status;
-    if (pid_ > 0 && waitpid(pid_, &status, WNOHANG) == pid_) {
-      pid_ = -1;
-      return true;
-    }
-    return pid_ <= 0;
-  }
-
-  void Kill() {
-    if (pid_ > 0) {
-      kill(pid_, SIGKILL);
-      waitpid(pid_, nullptr, 0);
-      pid_ = -1;
-    }
-  }
-
-  std::string Log() const {
-    std::ifstream in(log_path_);
-    std::stringstream ss;
-    ss << in.rdbuf();
-    return ss.str();
-  }
+  std::optional<int> WaitExit(milliseconds timeout) { return proc_->WaitExit(timeout); }
+  bool Exited() { return proc_->Exited(); }
+  void Kill() { proc_->Kill(); }
+  std::string Log() const { return proc_->Log(); }
+  pid_t pid() const { return proc_->pid(); }
 
   std::unique_ptr<Client> MakeClient() {
     ClientOptions o;
@@ -161,20 +96,17 @@ class EchoServerProcess : public ::testing::Test {
     return std::make_unique<Client>(o);
   }
 
-  // Starts the current server as an extra replica and keeps it apart from pid_ (still killed in
+  // Starts the current server as an extra replica, kept apart from proc_ (still killed in
   // TearDown); returns its pid and endpoint.
   std::pair<pid_t, std::string> StartReplica(std::vector<std::string> extra = {}) {
     StartOnFreePort(extra);
-    others_.push_back(pid_);
-    pid_ = -1;
-    return {others_.back(), endpoint_};
+    others_.push_back(std::move(proc_));
+    return {others_.back()->pid(), endpoint_};
   }
 
-  pid_t pid_ = -1;
-  std::vector<pid_t> others_;
+  std::unique_ptr<testing::ServiceProcess> proc_;
+  std::vector<std::unique_ptr<testing::ServiceProcess>> others_;
   std::string endpoint_;
-  std::string log_path_;
-  static inline int counter_ = 0;
 };
 
 TEST_F(EchoServerProcess, HealthReportsServing) {
@@ -280,7 +212,7 @@ TEST_F(EchoServerProcess, SigtermDrainsInFlightAndExitsZero) {
   EchoResponse out;
   std::thread caller([&] { s = client->Call(kEcho, Echo("drained", 400), &out, {milliseconds(5000)}); });
   std::this_thread::sleep_for(milliseconds(150));
-  ASSERT_EQ(kill(pid_, SIGTERM), 0);
+  ASSERT_EQ(kill(pid(), SIGTERM), 0);
   caller.join();
   EXPECT_TRUE(s.ok()) << s.ToString();
   EXPECT_EQ(out.text(), "drained");
@@ -346,7 +278,7 @@ TEST_F(EchoServerProcess, HungReplicaIsAbandonedAfterUnavailableAfter) {
 
 TEST_F(EchoServerProcess, SigintExitsZero) {
   StartOnFreePort();
-  ASSERT_EQ(kill(pid_, SIGINT), 0);
+  ASSERT_EQ(kill(pid(), SIGINT), 0);
   auto status = WaitExit(milliseconds(5000));
   ASSERT_TRUE(status.has_value());
   EXPECT_TRUE(WIFEXITED(*status));
@@ -354,7 +286,7 @@ TEST_F(EchoServerProcess, SigintExitsZero) {
 }
 
 TEST_F(EchoServerProcess, EndpointFromEnvironmentAndFlagWins) {
-  const int env_port = FreePort();
+  const int env_port = testing::FreePort();
   endpoint_ = "tcp://127.0.0.1:" + std::to_string(env_port);
   Start({}, {"CELLPLAN_ECHO_ENDPOINT=" + endpoint_, "CELLPLAN_ECHO_WORKERS=2"});
   WaitHealthy(endpoint_);
@@ -364,7 +296,7 @@ TEST_F(EchoServerProcess, EndpointFromEnvironmentAndFlagWins) {
   EXPECT_EQ(h.workers(), 2u);
   Kill();
 
-  const int flag_port = FreePort();
+  const int flag_port = testing::FreePort();
   endpoint_ = "tcp://127.0.0.1:" + std::to_string(flag_port);
   Start({"--endpoint", endpoint_, "--workers", "5"},
         {"CELLPLAN_ECHO_ENDPOINT=tcp://127.0.0.1:" + std::to_string(env_port), "CELLPLAN_ECHO_WORKERS=2"});
