@@ -10,6 +10,9 @@
 #include <map>
 #include <mutex>
 #include <random>
+
+#include <sys/resource.h>
+#include <unistd.h>
 #include <thread>
 
 #include "common/collision/collision_model.h"
@@ -82,6 +85,10 @@ struct RoadmapEntry {
   std::string cache_file;
   PlanningSpace space;
   RoadmapOptions options;
+  // When set, Build fills options.seeds with TopDownSeeds first (owned by the CellEntry).
+  const kinematics::RobotModel* seed_robot = nullptr;
+  const collision::CellModel* seed_cell = nullptr;
+  int max_task_seeds = 0;
   std::atomic<bool> stop{false};
   std::thread builder;
   std::mutex mu;
@@ -104,7 +111,6 @@ struct CellEntry {
   kinematics::RobotModel robot;
   collision::CellModel cell;
   std::unique_ptr<collision::CollisionModel> model;
-  std::vector<Joints> seeds;
   std::mutex mu;
   std::map<std::string, std::unique_ptr<RoadmapEntry>> roadmaps;
 };
@@ -128,7 +134,13 @@ PlanningSpace SpaceFor(const CellEntry& c, const std::string& holding) {
 }
 
 void Build(RoadmapEntry* e, std::string hash) {
+  // Background work: requests (answered directly or by RRTConnect meanwhile) get the CPU first.
+  // Linux: the nice value of this thread only.
+  ::setpriority(PRIO_PROCESS, static_cast<id_t>(::gettid()), 10);
   const Clock::time_point t0 = Clock::now();
+  if (e->seed_robot) {
+    e->options.seeds = TopDownSeeds(*e->seed_robot, *e->seed_cell, e->max_task_seeds, e->options.seed);
+  }
   const RoadmapKey key{hash, e->context, e->options.Fingerprint()};
   std::string why;
   std::unique_ptr<Roadmap> rm;
@@ -198,9 +210,8 @@ struct PathService::Impl {
     c->robot = kinematics::RobotFromProto(robot_msg, "robot");
     c->cell = collision::CellFromProto(cell_msg, "cell");
     c->model = std::make_unique<collision::CollisionModel>(c->robot, c->cell);
-    if (options.task_seeds) {
-      c->seeds = TopDownSeeds(c->robot, c->cell, options.max_task_seeds, options.roadmap.seed);
-    }
+    // Task seeds (IK over a grid) are computed by the background builds, not here: the first
+    // request for a cell should not wait for them.
     std::lock_guard lock(mu);
     auto [it, inserted] = cells.emplace(hash, std::move(c));
     return it->second.get();
@@ -215,7 +226,11 @@ struct PathService::Impl {
       e->context = context;
       e->space = SpaceFor(*c, holding);
       e->options = options.roadmap;
-      e->options.seeds = c->seeds;
+      if (options.task_seeds) {
+        e->seed_robot = &c->robot;
+        e->seed_cell = &c->cell;
+        e->max_task_seeds = options.max_task_seeds;
+      }
       if (!options.cache_dir.empty()) {
         e->cache_file = options.cache_dir + "/roadmap-" + c->hash.substr(0, 32) + "-" +
                         FileSafe(context) + ".bin";

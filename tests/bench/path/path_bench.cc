@@ -203,6 +203,34 @@ int main(int argc, char** argv) {
     else pairs.push_back({*p, *g, "", true});
   }
 
+  // Cold start: a fresh service without a cache gets the first task-like segments while its
+  // roadmaps are still being built (answered directly or by RRTConnect).
+  std::vector<double> cold_ms;
+  std::map<std::string, int> cold_by;
+  int cold_ok = 0;
+  {
+    PathServiceOptions cold_opt;
+    cold_opt.cache_dir = "";
+    PathService cold(cold_opt);
+    for (size_t i = per_kind; i < std::min<size_t>(pairs.size(), per_kind + 10); ++i) {
+      v1::PlanSegmentRequest req;
+      *req.mutable_robot() = file.robot;
+      *req.mutable_cell() = file.cell;
+      kinematics::JointsToProto(pairs[i].a, req.mutable_segment()->mutable_start());
+      kinematics::JointsToProto(pairs[i].b, req.mutable_segment()->mutable_goal());
+      req.mutable_segment()->set_holding(pairs[i].holding);
+      req.mutable_options()->set_time_budget_ms(1000);
+      const Clock::time_point t0 = Clock::now();
+      try {
+        const auto resp = cold.PlanSegment(req);
+        ++cold_ok;
+        cold_by[resp.segment().planner()]++;
+      } catch (const std::exception&) {
+      }
+      cold_ms.push_back(std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
+    }
+  }
+
   PathServiceOptions opt;
   opt.cache_dir = cache_dir;
   PathService svc(opt);
@@ -324,6 +352,13 @@ int main(int argc, char** argv) {
                   w == 0 ? by.c_str() : "-");
     }
   }
+  std::string cold_by_str;
+  for (const auto& [name, c] : cold_by) cold_by_str += name + ":" + std::to_string(c) + " ";
+  std::printf("\nCold start (fresh service, no cache, roadmaps building in the background): the "
+              "first %zu task-like segments: %d ok, first %.1f ms, median %.1f ms, max %.1f ms; "
+              "answered by %s.\n",
+              cold_ms.size(), cold_ok, cold_ms.empty() ? 0.0 : cold_ms[0], Pct(cold_ms, 0.5),
+              Pct(cold_ms, 1.0), cold_by_str.c_str());
   std::printf("\nTargets (issue 5, all pairs): success >= 99 %%, median <= 10 ms, p95 <= 50 ms, "
               "exec / straight <= 1.15. Times include input checks, smoothing, the dense re-check "
               "and timing; the baseline's include neither smoothing nor the re-check, and its "
