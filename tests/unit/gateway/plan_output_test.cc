@@ -103,6 +103,47 @@ TEST(PlanCollect, RejectsOutOfOrderSegments) {
   EXPECT_THROW(plan.Add(e), StatusError);
 }
 
+// start -> grasp:a, then a put-back (grasp:a -> grasp:a holding a), then grasp:a -> end: the
+// gripper closes on arrival at a's grasp and opens again after the put-back.
+TEST(UrScript, PutBackOpensTheGripper) {
+  CollectedPlan plan;
+  PlanEvent e;
+  e.mutable_accepted()->set_workpieces(1);
+  plan.Add(e);
+  const char* from[3] = {"start", "grasp:a", "grasp:a"};
+  const char* to[3] = {"grasp:a", "grasp:a", "end"};
+  for (int k = 0; k < 3; ++k) {
+    PlanEvent ev;
+    auto* s = ev.mutable_segment();
+    s->set_index(k);
+    s->set_count(3);
+    s->set_from(from[k]);
+    s->set_to(to[k]);
+    if (k == 1) s->set_holding("a");
+    s->mutable_segment()->set_planner(k == 1 ? "put-back" : "direct");
+    s->mutable_segment()->set_duration_s(1.0);
+    for (int i = 0; i <= 1; ++i) {
+      auto* p = s->mutable_segment()->add_points();
+      p->set_t(k + i);
+      for (int j = 0; j < 6; ++j) {
+        p->add_q(k == 0 && i == 0 ? 0.0 : (k == 2 && i == 1 ? 0.0 : 0.5 * (j == 0)));
+        p->add_qd(0);
+      }
+    }
+    plan.Add(ev);
+  }
+  std::string s = PlanToUrScript(plan);
+  const auto seg1 = s.find("# segment 1: grasp:a -> grasp:a holding a (put-back");
+  const auto seg2 = s.find("# segment 2:");
+  ASSERT_NE(seg1, std::string::npos);
+  ASSERT_NE(seg2, std::string::npos);
+  const auto close = s.find("  cellplan_gripper_close()\n");
+  EXPECT_LT(close, seg1);
+  const auto open = s.find("  cellplan_gripper_open()\n", seg1);
+  EXPECT_LT(open, seg2);
+  EXPECT_EQ(s.find("  cellplan_gripper_close()\n", seg1), std::string::npos);
+}
+
 TEST(UrScript, HooksDwellAndTiming) {
   std::string s = PlanToUrScript(SamplePlan());
   EXPECT_NE(s.find("def cellplan_gripper_close():"), std::string::npos);
