@@ -100,7 +100,11 @@ std::vector<std::string> CheckPlan(const json& plan, const PlanExpectations& exp
 
     // Segments: chained, timed, within speed limits.
     const auto& segments = plan.at("segments");
-    if (segments.size() != 2 * order.size() + 1) fail("expected 2N+1 segments");
+    // A piece whose every put-down failed is put back where it was picked: two extra segments
+    // (the move to its grasp, then "grasp:X -> grasp:X" holding X), and it is reported unreachable.
+    size_t put_backs = 0;
+    for (const auto& seg : segments) put_backs += seg.value("planner", "") == "put-back";
+    if (segments.size() != 2 * order.size() + 1 + 2 * put_backs) fail("expected 2N+1 segments");
     std::vector<double> expected_from = expect.start;
     double t_prev = 0.0;
     std::string prev_to = "start";
@@ -112,11 +116,18 @@ std::vector<std::string> CheckPlan(const json& plan, const PlanExpectations& exp
       prev_to = to;
       std::vector<double> goal;
       if (to == "end") goal = expect.end;
-      else if (to.rfind("grasp:", 0) == 0) goal = configs[to.substr(6)].first;
+      else if (to.rfind("grasp:", 0) == 0 && configs.count(to.substr(6))) goal = configs[to.substr(6)].first;
       else if (to.rfind("putaway:", 0) == 0) goal = configs[to.substr(8)].second;
-      const bool carrying = to.rfind("putaway:", 0) == 0;
+      const bool put_back = seg.value("planner", "") == "put-back";
+      if (put_back) {
+        if (from != to || seg.at("holding") != to.substr(6) || !unreachable.count(to.substr(6)))
+          fail(tag + " is a put-back that does not return an unreachable piece to its grasp");
+        goal = expected_from;  // it ends where it starts
+      }
+      const bool carrying = to.rfind("putaway:", 0) == 0 || put_back;
       if (carrying != !seg.at("holding").is_null()) fail(tag + " holding is wrong");
-      if (carrying && seg.at("holding") != to.substr(8)) fail(tag + " holds the wrong workpiece");
+      if (carrying && !put_back && seg.at("holding") != to.substr(8))
+        fail(tag + " holds the wrong workpiece");
       const auto& pts = seg.at("points");
       if (pts.size() < 2) { fail(tag + " has fewer than 2 points"); continue; }
       auto near = [](const std::vector<double>& a, const std::vector<double>& b) {
