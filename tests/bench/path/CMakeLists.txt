@@ -5,5 +5,5 @@ target_link_libraries(path_bench PRIVATE cellplan_path cellplan_collision cellpl
 target_compile_definitions(path_bench PRIVATE CELLPLAN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 # Free-space diagnostics of the demo cell (prints; not a test).
 add_executable(path_diag path_diag.cc)
-target_link_libraries(path_diag PRIVATE cellplan_collision cellplan_kinematics cellplan_config)
+target_link_libraries(path_diag PRIVATE cellplan_path cellplan_collision cellplan_kinematics cellplan_config)
 target_compile_definitions(path_diag PRIVATE CELLPLAN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
