@@ -39,6 +39,10 @@ int main(int argc, char** argv) {
     app.add_option("--max-candidates", options.max_candidates,
                    "IK candidates per workpiece and stage given to the sequencer (0 = all)")
         ->envname("CELLPLAN_GATEWAY_MAX_CANDIDATES")->check(CLI::Range(0, 100000));
+    app.add_flag("!--any-turn", options.same_turn_as_start,
+                 "hand the sequencer every 2pi copy of shoulder/elbow/wrist 1/wrist 2, not only "
+                 "those within half a turn of the start")
+        ->envname("CELLPLAN_GATEWAY_ANY_TURN");
     app.add_option("--sequencing-budget-ms", options.default_sequencing_budget_ms,
                    "sequencer time budget when the request gives none")
         ->envname("CELLPLAN_GATEWAY_SEQUENCING_BUDGET_MS")->check(CLI::Range(1.0, 60000.0));

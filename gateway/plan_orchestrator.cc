@@ -307,7 +307,26 @@ class PlanRun {
                             std::span<const double>(robot_.a_max.data(), kinematics::kDof));
   }
 
+  // See OrchestratorOptions::same_turn_as_start.
+  bool SameTurnAsStart(const pb::JointConfig& c) const {
+    for (int j = 1; j <= 4; ++j) {
+      const double q = c.q_size() > j ? c.q(j) : 0.0;
+      const double d = std::abs(q - start_[j]);
+      if (d > M_PI + 1e-9) return false;
+      if (d > M_PI - 1e-9 && !(q > -M_PI && q <= M_PI + 1e-12)) return false;
+    }
+    return true;
+  }
+
+  void KeepSameTurn(google::protobuf::RepeatedPtrField<pb::IkCandidate>* cands) const {
+    google::protobuf::RepeatedPtrField<pb::IkCandidate> kept;
+    for (const auto& c : *cands)
+      if (SameTurnAsStart(c.config())) *kept.Add() = c;
+    if (!kept.empty()) cands->Swap(&kept);
+  }
+
   void Prune(google::protobuf::RepeatedPtrField<pb::IkCandidate>* cands) const {
+    if (options_.same_turn_as_start) KeepSameTurn(cands);
     const int limit = options_.max_candidates;
     if (limit <= 0 || cands->size() <= limit) return;
     std::vector<std::pair<double, int>> scored;

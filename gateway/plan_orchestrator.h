@@ -53,6 +53,12 @@ struct OrchestratorOptions {
   // variant of every branch, often hundreds, and the sequencer's cost matrix grows with the
   // square: the best of each branch is kept, then the ones nearest the start in motion time.
   int max_candidates = 16;
+  // Keep only candidates whose shoulder, elbow, wrist 1 and wrist 2 lie within half a turn of the
+  // start configuration (ties at exactly half a turn go to the principal value in (-pi, pi]). A full
+  // turn of these joints swings the arm through the table or through itself, so the 2pi copies of
+  // one IK solution lie in separate parts of the free space and no path joins them; base and wrist 3
+  // turn freely and keep every copy. If no candidate of a stage passes, all are kept.
+  bool same_turn_as_start = true;
 };
 
 using EventSink = std::function<void(const cellplan::v1::PlanEvent&)>;

@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include <algorithm>
 #include <atomic>
 #include <condition_variable>
@@ -30,6 +32,7 @@ class FakeBackends : public Backends {
   };
   std::function<Status(const pb::WorkpieceRequest&)> ik_error;
   int extra_candidates = 0;
+  std::vector<std::vector<double>> extra_grasp_configs;  // added as-is to every workpiece
   int hold_successes_until_failures = 0;
   std::atomic<int> failures_returned{0};  // more grasp candidates per workpiece, on branches 1..
 
@@ -58,6 +61,11 @@ class FakeBackends : public Backends {
         auto* p = s->add_putaway();
         *p->mutable_config() = Q(px, 0.5, 0.1 * c);
         p->set_symmetry_step(c);
+      }
+      for (const auto& q : extra_grasp_configs) {
+        auto* g = s->add_grasp();
+        for (double v : q) g->mutable_config()->add_q(v);
+        g->set_branch(7);
       }
       for (int k = 0; k < extra_candidates; ++k) {  // farther from the start as k grows
         auto* g = s->add_grasp();
@@ -638,6 +646,39 @@ TEST(Orchestrator, SequencerGetsTheBestCandidatesOfEveryBranch) {
   const double x = 0.1;
   const double want[5] = {x, x, x + 1.0, x + 1.1, x + 1.2};
   for (int k = 0; k < 5; ++k) EXPECT_NEAR(w.grasp(k).q(0), want[k], 1e-12) << k;
+}
+
+TEST(Orchestrator, OnlyCandidatesWithinHalfATurnOfTheStartReachTheSequencer) {
+  FakeBackends fake;
+  // The start is all zeros. Full-turn copies of shoulder..wrist 2 are unreachable from it; base and
+  // wrist 3 copies are fine; exactly half a turn keeps only the principal value.
+  fake.extra_grasp_configs = {
+      {2 * M_PI, 0, 0, 0, 0, 2 * M_PI},  // base and wrist 3 turned: kept
+      {0, 0, 0, 0, M_PI, 0},             // wrist 2 at +pi: kept (principal)
+      {0, 0, 0, 0, -M_PI, 0},            // wrist 2 at -pi: the other copy, dropped
+      {0, 0, 0, 2 * M_PI - 0.1, 0, 0},   // wrist 1 nearly a full turn: dropped
+      {0, -2 * M_PI + 0.2, 0, 0, 0, 0},  // shoulder: dropped
+  };
+  auto req = Request({"a"});
+  Events ev;
+  Status s = RunPlan(req, Clock::time_point::max(), fake, [&](const pb::PlanEvent& e) {
+    if (e.has_summary()) ev.summary = e.summary();
+  });
+  ASSERT_TRUE(s.ok()) << s.ToString();
+  ASSERT_EQ(fake.seq_requests.size(), 1u);
+  const auto& w = fake.seq_requests[0].workpieces(0);
+  ASSERT_EQ(w.grasp_size(), 4);  // the two near ones and the two kept copies
+  EXPECT_NEAR(w.grasp(2).q(0), 2 * M_PI, 1e-12);
+  EXPECT_NEAR(w.grasp(3).q(4), M_PI, 1e-12);
+
+  // --any-turn hands over every copy.
+  FakeBackends all;
+  all.extra_grasp_configs = fake.extra_grasp_configs;
+  OrchestratorOptions options;
+  options.same_turn_as_start = false;
+  s = RunPlan(req, Clock::time_point::max(), all, [](const pb::PlanEvent&) {}, options);
+  ASSERT_TRUE(s.ok()) << s.ToString();
+  EXPECT_EQ(all.seq_requests[0].workpieces(0).grasp_size(), 7);
 }
 
 TEST(Orchestrator, EmptyTaskIsOneMoveToTheEnd) {
