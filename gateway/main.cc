@@ -39,6 +39,10 @@ int main(int argc, char** argv) {
     app.add_option("--max-candidates", options.max_candidates,
                    "IK candidates per workpiece and stage given to the sequencer (0 = all)")
         ->envname("CELLPLAN_GATEWAY_MAX_CANDIDATES")->check(CLI::Range(0, 100000));
+    app.add_option("--segment-budget-ms", options.default_segment_budget_ms,
+                   "path planning budget per segment when the request gives none (0 = the path "
+                   "service's default)")
+        ->envname("CELLPLAN_GATEWAY_SEGMENT_BUDGET_MS")->check(CLI::Range(0.0, 60000.0));
     app.add_flag("!--any-turn", options.same_turn_as_start,
                  "hand the sequencer every 2pi copy of shoulder/elbow/wrist 1/wrist 2, not only "
                  "those within half a turn of the start")

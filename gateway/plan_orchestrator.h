@@ -43,7 +43,9 @@ struct OrchestratorOptions {
   int max_parallel_calls = 24;      // per plan, all services together
   // Used when PlanOptions leave them 0. A small sequencing budget keeps the first segment early.
   double default_sequencing_budget_ms = 25;
-  double default_segment_budget_ms = 0;  // 0: the path service's default
+  // A segment that has a path is planned in tens of ms; one that has none costs its whole budget
+  // before the gateway can re-sequence around it, so the default is well below the path service's.
+  double default_segment_budget_ms = 500;
   uint32_t default_resequence_rounds = 3;
   // Dispatch the plan's segment 0 alone and the rest once it is planned, so that it does not
   // share the path service's cores with them (time to first segment).
