@@ -12,6 +12,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <fstream>
+#include <map>
 #include <sstream>
 #include <string>
 #include <thread>
@@ -85,6 +86,12 @@ void SequencingTable(bool quick, int only) {
   std::printf("| workpieces x configs | ours: motion s | proven optimal | optimum s | gap to optimum %% "
               "| ref s | gap to ref %% | ours: mean ms | ours: max ms | ours: mean CPU ms | NN motion s | NN gap %% | NN ms |\n");
   std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+  struct Summary {
+    double gap_pct, ms;
+    int proven;
+  };
+  std::map<int, Summary> by_workpieces_x5;  // for the thesis comparison (its sizes: 3..6 x 5)
+  double ms_40 = NAN, gap_40 = NAN;
   for (const Size& sz : sizes) {
     if (only > 0 && sz.workpieces != only) continue;
     std::vector<double> ours, opt, ref, ms, cpu, nn, nn_ms, gap_opt, gap_ref, gap_nn;
@@ -127,6 +134,44 @@ void SequencingTable(bool quick, int only) {
                 Fmt(Mean(gap_ref), "%.3f").c_str(), Mean(ms), *std::max_element(ms.begin(), ms.end()),
                 Mean(cpu), Mean(nn), Mean(gap_nn), Mean(nn_ms));
     std::fflush(stdout);
+    if (sz.configs == 5) by_workpieces_x5[sz.workpieces] = {Mean(gap_opt), Mean(ms), proven};
+    if (sz.workpieces == 40) {
+      ms_40 = Mean(ms);
+      gap_40 = Mean(gap_ref);
+    }
+  }
+  std::printf("\n");
+
+  // The thesis's own table (../shared/SEED.md): XPress optimum, OR-Tools greedy and tabu (20 ms).
+  // Its instances were its own, so motion times are not comparable; gaps and times are.
+  struct Thesis {
+    int n;
+    double opt, greedy, tabu, xpress_s, greedy_ms, tabu_ms;
+  };
+  const Thesis thesis[] = {{3, 9.734, 9.741, 9.741, 2.0, 6.1, 23.1},
+                           {4, 12.325, 12.335, 12.335, 56, 8.8, 23.3},
+                           {5, 15.594, 15.669, 15.669, 18.5 * 60, 8.6, 24.7},
+                           {6, 15.175, 15.41, 15.371, 47 * 60, 12, 24.9}};
+  std::printf("### Sequencing beside the thesis\n\n"
+              "Gap = motion time above the proven optimum. Thesis: OR-Tools greedy descent and tabu "
+              "search (20 ms limit) against the XPress MIP optimum, C#, its hardware (2019). "
+              "x = thesis time / ours.\n\n");
+  std::printf("| workpieces x 5 | thesis greedy gap %% | thesis tabu gap %% | ours gap %% | ours proven "
+              "| thesis XPress (proof) | thesis greedy ms | thesis tabu ms | ours ms | x vs XPress "
+              "| x vs greedy |\n|---|---|---|---|---|---|---|---|---|---|---|\n");
+  for (const Thesis& t : thesis) {
+    const auto it = by_workpieces_x5.find(t.n);
+    if (it == by_workpieces_x5.end()) continue;
+    const Summary& o = it->second;
+    std::printf("| %d | %.2f | %.2f | %.3f | %d/%d | %.0f s | %.1f | %.1f | %.3f | %.0f | %.0f |\n", t.n,
+                100 * (t.greedy / t.opt - 1), 100 * (t.tabu / t.opt - 1), o.gap_pct, o.proven,
+                instances, t.xpress_s, t.greedy_ms, t.tabu_ms, o.ms, t.xpress_s * 1000 / o.ms,
+                t.greedy_ms / o.ms);
+  }
+  if (!std::isnan(ms_40)) {
+    std::printf("\nAt 40 workpieces x 10 the thesis's sequencing took 91.8 ms (its workflow table, no "
+                "optimum known); ours %.2f ms (x %.1f), %.3f %% above the best %.0f s run.\n",
+                ms_40, 91.8 / ms_40, gap_40, ref_ms_40 / 1000);
   }
   std::printf("\n");
 }
