@@ -363,5 +363,13 @@ int main(int argc, char** argv) {
               "exec / straight <= 1.15. Times include input checks, smoothing, the dense re-check "
               "and timing; the baseline's include neither smoothing nor the re-check, and its "
               "success counts only paths that pass our dense re-check.\n");
+  // The thesis (../shared/SEED.md): a segment took about 1-1.5 s to plan (PRM query + smoothing),
+  // and its collision-free paths executed 1.23-1.28 x the straight joint-space sequence.
+  const double median = Pct(all_ours.ms, 0.5);
+  std::printf("\nBeside the thesis: it planned a segment in about 1000-1500 ms, ours median %.2f ms "
+              "(x %.0f-%.0f faster); its paths took 1.23-1.28 x the straight sequence to execute, "
+              "ours %.3f x.\n",
+              median, 1000 / median, 1500 / median,
+              all_ours.ratio_n ? all_ours.ratio_sum / all_ours.ratio_n : 0.0);
   return 0;
 }
