@@ -50,6 +50,8 @@ for b in ik_bench collision_bench; do
 done
 [ -x "$BIN/sequencing_bench" ] && section "Sequencing" "build/bin/sequencing_bench $QUICK" table sequencing_bench $QUICK
 [ -x "$BIN/path_bench" ] && section "Path planning" "build/bin/path_bench $QUICK" table path_bench $QUICK
+# The roadmap planner choice (issue 5): always the quick size, the full one takes far longer.
+[ -x "$BIN/roadmap_choice_bench" ] && section "Roadmap planner choice" "build/bin/roadmap_choice_bench --quick" table roadmap_choice_bench --quick
 [ -x "$BIN/workflow_bench" ] && section "Whole workflow" "build/bin/workflow_bench $QUICK" table workflow_bench $QUICK
 
 {

@@ -7,3 +7,8 @@ target_compile_definitions(path_bench PRIVATE CELLPLAN_SOURCE_DIR="${PROJECT_SOU
 add_executable(path_diag path_diag.cc)
 target_link_libraries(path_diag PRIVATE cellplan_path cellplan_collision cellplan_kinematics cellplan_config)
 target_compile_definitions(path_diag PRIVATE CELLPLAN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+# The measured choice of roadmap planner: OMPL's PRM family against cellplan's own (prints a table).
+add_executable(roadmap_choice_bench roadmap_choice_bench.cc)
+target_link_libraries(roadmap_choice_bench PRIVATE cellplan_path cellplan_collision
+  cellplan_kinematics cellplan_config ompl_iface)
+target_compile_definitions(roadmap_choice_bench PRIVATE CELLPLAN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
