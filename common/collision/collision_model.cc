@@ -13,6 +13,7 @@
 #include <random>
 #include <set>
 
+#include "common/collision/mesh_bvh.h"
 #include "common/kinematics/forward_kinematics.h"
 #include "common/status/status.h"
 
@@ -27,6 +28,13 @@ struct BodyGeometry {
   Geometry half;  // inflated by margin/2 (primitives); the raw mesh otherwise
   Geometry full;  // inflated by the whole margin (primitives); the raw mesh otherwise
   bool is_mesh = false;
+  // Against a mesh, capsules, boxes and spheres skip FCL: an own AABB tree over the triangles and
+  // exact segment-triangle / box-triangle tests (same inflation by the whole margin).
+  enum class Prim { kOther, kCapsule, kBox, kSphere } prim = Prim::kOther;
+  Eigen::Vector3d prim_half = Eigen::Vector3d::Zero();  // box half extents, raw
+  double prim_radius = 0;                               // capsule / sphere radius, raw
+  double prim_half_length = 0;                          // capsule half length along local z
+  std::shared_ptr<const MeshBvh> bvh;                   // meshes only
   // Raw shape's bounding box in its own frame.
   Eigen::Vector3d aabb_center = Eigen::Vector3d::Zero();
   Eigen::Vector3d aabb_half = Eigen::Vector3d::Zero();
@@ -69,6 +77,7 @@ BodyGeometry MakeGeometry(const Shape& s, double margin) {
   if (s.kind == Shape::Kind::kMesh) {
     g.is_mesh = true;
     g.half = g.full = MakeMeshGeometry(s.mesh);
+    g.bvh = std::make_shared<const MeshBvh>(s.mesh.vertices, s.mesh.triangles);
     Eigen::Vector3d lo = Eigen::Vector3d::Constant(INFINITY), hi = -lo;
     for (const auto& v : s.mesh.vertices) {
       lo = lo.cwiseMin(v);
@@ -81,9 +90,17 @@ BodyGeometry MakeGeometry(const Shape& s, double margin) {
   g.half = MakePrimitive(s, margin / 2);
   g.full = MakePrimitive(s, margin);
   switch (s.kind) {
-    case Shape::Kind::kBox: g.aabb_half = s.box_size / 2; break;
+    case Shape::Kind::kBox:
+      g.aabb_half = s.box_size / 2;
+      g.prim = BodyGeometry::Prim::kBox;
+      g.prim_half = s.box_size / 2;
+      break;
     case Shape::Kind::kCylinder: g.aabb_half = {s.radius, s.radius, s.length / 2}; break;
-    case Shape::Kind::kSphere: g.aabb_half = Eigen::Vector3d::Constant(s.radius); break;
+    case Shape::Kind::kSphere:
+      g.aabb_half = Eigen::Vector3d::Constant(s.radius);
+      g.prim = BodyGeometry::Prim::kSphere;
+      g.prim_radius = s.radius;
+      break;
     case Shape::Kind::kMesh: break;
   }
   return g;
@@ -96,6 +113,9 @@ BodyGeometry MakeCapsule(double radius, double length, double margin) {
   g.half = std::make_shared<fcl::Capsuled>(radius + margin / 2, length);
   g.full = std::make_shared<fcl::Capsuled>(radius + margin, length);
   g.aabb_half = {radius, radius, length / 2 + radius};
+  g.prim = BodyGeometry::Prim::kCapsule;
+  g.prim_radius = radius;
+  g.prim_half_length = length / 2;
   return g;
 }
 
@@ -122,9 +142,36 @@ bool Overlap(const Aabb& a, const Aabb& b, double margin) {
          (b.lo.array() <= a.hi.array() + margin).all();
 }
 
+// A primitive (capsule, box, sphere) inflated by `margin` against a mesh with its own BVH.
+bool PrimitiveVsMesh(const BodyGeometry& p, const Eigen::Isometry3d& tp, const BodyGeometry& mesh,
+                     const Eigen::Isometry3d& tm, double margin) {
+  const Eigen::Isometry3d rel = tm.inverse() * tp;  // primitive frame -> mesh frame
+  switch (p.prim) {
+    case BodyGeometry::Prim::kCapsule: {
+      const Eigen::Vector3d axis = rel.linear().col(2) * p.prim_half_length;
+      return mesh.bvh->CapsuleHits(rel.translation() - axis, rel.translation() + axis,
+                                   p.prim_radius + margin);
+    }
+    case BodyGeometry::Prim::kSphere:
+      return mesh.bvh->SphereHits(rel.translation(), p.prim_radius + margin);
+    case BodyGeometry::Prim::kBox:
+      return mesh.bvh->BoxHits(rel.linear(), rel.translation(),
+                               p.prim_half + Eigen::Vector3d::Constant(margin));
+    case BodyGeometry::Prim::kOther:
+      break;
+  }
+  return false;
+}
+
 // True when the two bodies are closer than the margin (or intersect).
 bool NarrowPhase(const BodyGeometry& a, const Eigen::Isometry3d& ta, const BodyGeometry& b,
                  const Eigen::Isometry3d& tb, double margin) {
+  if (a.is_mesh && a.bvh && !b.is_mesh && b.prim != BodyGeometry::Prim::kOther) {
+    return PrimitiveVsMesh(b, tb, a, ta, margin);
+  }
+  if (b.is_mesh && b.bvh && !a.is_mesh && a.prim != BodyGeometry::Prim::kOther) {
+    return PrimitiveVsMesh(a, ta, b, tb, margin);
+  }
   fcl::CollisionRequestd request;  // one contact, no contact points: a yes/no answer
   fcl::CollisionResultd result;
   fcl::detail::GJKSolver_libccd<double> solver;
