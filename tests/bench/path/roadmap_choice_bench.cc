@@ -72,7 +72,6 @@ void Record(Row* row, const PlanningSpace& space, const Pair& q, const std::vect
 template <class Planner>
 Row RunOmpl(const std::string& name, const PlanningSpace& space, const std::vector<Pair>& pairs,
             double build_s, bool grow_first) {
-  ompl::RNG::setSeed(7);  // once per process is all OMPL allows; later calls only warn
   auto ss_space = std::make_shared<ob::RealVectorStateSpace>(path::kDof);
   ob::RealVectorBounds bounds(path::kDof);
   for (int j = 0; j < path::kDof; ++j) {
@@ -155,6 +154,7 @@ Row RunOwn(const PlanningSpace& space, const std::vector<Pair>& pairs, int nodes
 int main(int argc, char** argv) {
   const bool quick = argc > 1 && !std::strcmp(argv[1], "--quick");
   ompl::msg::setLogLevel(ompl::msg::LOG_ERROR);
+  ompl::RNG::setSeed(7);  // OMPL takes one global seed per process, before any sampling
   const config::CellFile file = path::testing::LoadDemoCell();
   const kinematics::RobotModel robot = kinematics::RobotFromProto(file.robot);
   const collision::CollisionModel model(robot, collision::CellFromProto(file.cell));
