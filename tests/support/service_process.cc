@@ -110,6 +110,20 @@ Status ServiceProcess::WaitHealthy(const std::string& service, milliseconds time
   return s;
 }
 
+Status ServiceProcess::Health(const std::string& service, v1::HealthResponse* health) {
+  const Status s = WaitHealthy(service);
+  if (!s.ok()) return s;
+  return MakeClient()->Call(service + "/Health", v1::HealthRequest(), health,
+                            {milliseconds(500), true});
+}
+
+std::unique_ptr<rpc::Client> ServiceProcess::MakeClient() const {
+  rpc::ClientOptions o;
+  o.endpoints = {endpoint_};
+  o.unavailable_after = milliseconds(300);
+  return std::make_unique<rpc::Client>(o);
+}
+
 std::optional<int> ServiceProcess::WaitExit(milliseconds timeout) {
   const auto give_up = Clock::now() + timeout;
   while (!Exited()) {

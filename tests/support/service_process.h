@@ -4,10 +4,13 @@
 #include <sys/types.h>
 
 #include <chrono>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
 
+#include "cellplan/v1/health.pb.h"
+#include "common/rpc/client.h"
 #include "common/status/status.h"
 
 namespace cellplan::testing {
@@ -37,6 +40,10 @@ class ServiceProcess {
   // Polls "<service>/Health" until it answers OK, the process exits, or `timeout` passes.
   Status WaitHealthy(const std::string& service,
                      std::chrono::milliseconds timeout = std::chrono::seconds(10));
+  // WaitHealthy, then the Health answer itself.
+  Status Health(const std::string& service, cellplan::v1::HealthResponse* health);
+  // A client of this process that gives up on it quickly (300 ms without a connection).
+  std::unique_ptr<rpc::Client> MakeClient() const;
   // The raw wait status once the process has exited within `timeout`; nullopt while it runs.
   std::optional<int> WaitExit(std::chrono::milliseconds timeout);
   bool Exited();

@@ -22,7 +22,6 @@ using std::chrono::milliseconds;
 using Clock = std::chrono::steady_clock;
 
 const std::string kBin = std::string(CELLPLAN_BIN_DIR) + "/cellplan-ik";
-constexpr char kHealth[] = "cellplan.v1.IkService/Health";
 constexpr char kSolve[] = "cellplan.v1.IkService/SolveWorkpieces";
 
 v1::SolveWorkpiecesRequest DemoBatch(int n) {
@@ -41,10 +40,7 @@ class IkProcess : public ::testing::Test {
     proc_ = std::make_unique<testing::ServiceProcess>(
         testing::ServiceProcess::OnFreePort(kBin, {"--workers", "2"}));
     ASSERT_TRUE(proc_->started());
-    rpc::ClientOptions o;
-    o.endpoints = {proc_->endpoint()};
-    o.unavailable_after = milliseconds(300);
-    client_ = std::make_unique<rpc::Client>(o);
+    client_ = proc_->MakeClient();
   }
 
   void TearDown() override {
@@ -52,11 +48,7 @@ class IkProcess : public ::testing::Test {
     proc_.reset();
   }
 
-  Status WaitHealthy(v1::HealthResponse* h) {
-    const Status s = proc_->WaitHealthy("cellplan.v1.IkService");
-    if (!s.ok()) return s;
-    return client_->Call(kHealth, v1::HealthRequest(), h, {milliseconds(500), true});
-  }
+  Status WaitHealthy(v1::HealthResponse* h) { return proc_->Health("cellplan.v1.IkService", h); }
 
   std::string Log() const { return proc_->Log(); }
 

@@ -29,7 +29,6 @@ using std::chrono::milliseconds;
 using Clock = std::chrono::steady_clock;
 
 const std::string kBin = std::string(CELLPLAN_BIN_DIR) + "/cellplan-seq";
-constexpr char kHealth[] = "cellplan.v1.SequencingService/Health";
 constexpr char kSequence[] = "cellplan.v1.SequencingService/Sequence";
 
 void AddConfig(v1::JointConfig* c, std::initializer_list<double> q) {
@@ -71,16 +70,11 @@ class SeqProcess : public ::testing::Test {
     proc_ = std::make_unique<testing::ServiceProcess>(
         testing::ServiceProcess::OnFreePort(kBin, {"--workers", "2"}));
     ASSERT_TRUE(proc_->started());
-    rpc::ClientOptions o;
-    o.endpoints = {proc_->endpoint()};
-    o.unavailable_after = milliseconds(300);
-    client_ = std::make_unique<rpc::Client>(o);
+    client_ = proc_->MakeClient();
   }
 
   Status Health(v1::HealthResponse* h) {
-    const Status s = proc_->WaitHealthy("cellplan.v1.SequencingService");
-    if (!s.ok()) return s;
-    return client_->Call(kHealth, v1::HealthRequest(), h, {milliseconds(500), true});
+    return proc_->Health("cellplan.v1.SequencingService", h);
   }
 
   std::string Log() const { return proc_->Log(); }
