@@ -374,19 +374,21 @@ class PlanRun {
   std::string Key(const Node& n) const {
     return Label(n) + (n.wp >= 0 ? "#" + std::to_string(n.cand) : "");
   }
-  void ToSeqNode(const Node& n, pb::SeqNode* out) const {
-    out->set_kind(n.kind);
-    if (n.wp >= 0) {
-      out->set_workpiece(task_.workpieces(n.wp).id());
-      out->set_candidate(n.cand);
-    }
-  }
+  // Candidate indices of one workpiece as sent to the sequencer.
+  struct Sent {
+    std::vector<uint32_t> grasp, putaway;
+  };
 
   // ---- sequencing ----
   // Orders `remaining` starting from `at` (the start, or the put-down where the streamed prefix
   // ends). Arcs out of `at` become arcs out of START; arcs touching finished work are left out.
+  // The chosen order goes to `event` (a SequenceChosen), for the caller to stream once settled.
+  // Candidates left out (Exclude) are not sent; `sent` maps the request's candidate indices back.
+  // `held`: the workpiece in the gripper at `at` (-1: none). `first`: a grasp the order must begin
+  // with (the first pick, committed early), or null.
   Status Sequence(const Node& at, const std::vector<int>& remaining, uint32_t round,
-                  std::vector<Node>* path) {
+                  std::vector<Node>* path, pb::PlanEvent* event, int held,
+                  const Node* first = nullptr) {
     pb::SequenceRequest call;
     *call.mutable_start() = Config(at);
     *call.mutable_end() = task_.end();
@@ -397,30 +399,56 @@ class PlanRun {
     call.set_grasp_dwell_s(task_.grasp_dwell_s());
     call.set_putaway_dwell_s(task_.putaway_dwell_s());
     std::set<int> in(remaining.begin(), remaining.end());
+    std::map<int, Sent> sent;
     for (int i : remaining) {
       auto* w = call.add_workpieces();
       w->set_id(task_.workpieces(i).id());
-      for (const auto& c : solutions_[i].grasp()) *w->add_grasp() = c.config();
-      for (const auto& c : solutions_[i].putaway()) *w->add_putaway() = c.config();
+      Sent& m = sent[i];
+      for (uint32_t c = 0; c < static_cast<uint32_t>(solutions_[i].grasp_size()); ++c) {
+        const Node n{pb::SeqNode::GRASP, i, c};
+        if (excluded_.count(Key(n)) && !(n == at) && !(first && n == *first)) continue;
+        m.grasp.push_back(c);
+        *w->add_grasp() = solutions_[i].grasp(c).config();
+      }
+      for (uint32_t c = 0; c < static_cast<uint32_t>(solutions_[i].putaway_size()); ++c) {
+        if (excluded_.count(Key(Node{pb::SeqNode::PUTAWAY, i, c}))) continue;
+        m.putaway.push_back(c);
+        *w->add_putaway() = solutions_[i].putaway(c).config();
+      }
     }
+    // Our node as the request's; false when it was not sent.
+    auto to_sent = [&](const Node& n, pb::SeqNode* out) {
+      out->set_kind(n.kind);
+      if (n.wp < 0) return true;
+      const auto it = sent.find(n.wp);
+      if (it == sent.end()) return false;
+      const auto& list = n.kind == pb::SeqNode::GRASP ? it->second.grasp : it->second.putaway;
+      const auto pos = std::find(list.begin(), list.end(), n.cand);
+      if (pos == list.end()) return false;
+      out->set_workpiece(task_.workpieces(n.wp).id());
+      out->set_candidate(static_cast<uint32_t>(pos - list.begin()));
+      return true;
+    };
     for (const auto& p : task_.precedence()) {
       if (in.count(index_.at(p.before())) && in.count(index_.at(p.after())))
         *call.add_precedence() = p;
     }
-    // A held workpiece comes first, by the grasp that holds it (a zero move from the start).
-    const bool holding = holding_wp_ >= 0 && at.kind == pb::SeqNode::GRASP && at.wp == holding_wp_;
-    if (holding) {
+    // A held workpiece comes first, by the grasp that holds it (a zero move from the start); so
+    // does a committed first pick.
+    const bool holding = held >= 0 && at.kind == pb::SeqNode::GRASP && at.wp == held;
+    if (holding) first = &at;
+    if (first) {
       for (int i : remaining) {
-        if (i == at.wp) continue;
+        if (i == first->wp) continue;
         auto* p = call.add_precedence();
-        p->set_before(task_.workpieces(at.wp).id());
+        p->set_before(task_.workpieces(first->wp).id());
         p->set_after(task_.workpieces(i).id());
       }
-      for (uint32_t c = 0; c < static_cast<uint32_t>(solutions_[at.wp].grasp_size()); ++c) {
-        if (c == at.cand) continue;
+      for (uint32_t c : sent[first->wp].grasp) {
+        if (c == first->cand) continue;
         auto* f = call.add_forbidden();
         f->mutable_from()->set_kind(pb::SeqNode::START);
-        ToSeqNode(Node{pb::SeqNode::GRASP, at.wp, c}, f->mutable_to());
+        to_sent(Node{pb::SeqNode::GRASP, first->wp, c}, f->mutable_to());
       }
     }
     const auto& o = req_.options();
@@ -433,9 +461,9 @@ class PlanRun {
       if (from == at && !holding) from = Node{};  // START
       else if (from.kind == pb::SeqNode::START || !in.count(from.wp)) continue;
       if (a.to.kind != pb::SeqNode::END && !in.count(a.to.wp)) continue;
-      auto* f = call.add_forbidden();
-      ToSeqNode(from, f->mutable_from());
-      ToSeqNode(a.to, f->mutable_to());
+      pb::ForbiddenArc f;
+      if (!to_sent(from, f.mutable_from()) || !to_sent(a.to, f.mutable_to())) continue;
+      *call.add_forbidden() = std::move(f);
     }
 
     const Clock::time_point t0 = Clock::now();
@@ -452,8 +480,8 @@ class PlanRun {
       return {StatusCode::kInternal, "sequencing answered an order of " + std::to_string(n) +
                                          " for " + std::to_string(remaining.size()) +
                                          " workpieces", ""};
-    pb::PlanEvent event;
-    auto* chosen = event.mutable_sequence();
+    event->Clear();
+    auto* chosen = event->mutable_sequence();
     path->clear();
     path->push_back(at);
     std::set<int> seen;
@@ -464,10 +492,10 @@ class PlanRun {
                 "sequencing answered an unknown or repeated workpiece '" + response.order(k) + "'",
                 ""};
       const int i = it->second;
-      const uint32_t g = response.grasp_index(k), p = response.putaway_index(k);
-      if (g >= static_cast<uint32_t>(solutions_[i].grasp_size()) ||
-          p >= static_cast<uint32_t>(solutions_[i].putaway_size()))
+      const Sent& m = sent[i];
+      if (response.grasp_index(k) >= m.grasp.size() || response.putaway_index(k) >= m.putaway.size())
         return {StatusCode::kInternal, "sequencing chose a candidate index out of range", ""};
+      const uint32_t g = m.grasp[response.grasp_index(k)], p = m.putaway[response.putaway_index(k)];
       path->push_back(Node{pb::SeqNode::GRASP, i, g});
       path->push_back(Node{pb::SeqNode::PUTAWAY, i, p});
       chosen->add_order(response.order(k));
@@ -481,8 +509,142 @@ class PlanRun {
     chosen->set_round(round);
     solver_ = response.stats().solver();
     proven_optimal_ = response.proven_optimal() && forbidden_.empty();
-    sink_(event);
     return Status::Ok();
+  }
+
+  // ---- connectivity (the path service's roadmap components) ----
+  // What is held on the move from -> to: the workpiece's type on a carry move, else "".
+  std::string Holding(const Node& from, const Node& to) const {
+    return to.kind == pb::SeqNode::PUTAWAY ? types_[to.wp] : std::string();
+  }
+  static std::string LocKey(const std::string& node_key, const std::string& holding) {
+    return node_key + "|" + holding;
+  }
+  // The component of `n` in context `holding`, if located in a trusted one (0: nothing known).
+  uint32_t ComponentOf(const Node& n, const std::string& holding) const {
+    const auto it = located_.find(LocKey(Key(n), holding));
+    return it == located_.end() ? 0 : it->second;
+  }
+
+  // Asks the path service where the given configurations join its roadmaps, each (node,
+  // context) once per plan. A failed call or an incomplete roadmap leaves them unknown: the check
+  // is an optimisation, the path planner stays the judge.
+  void Locate(const std::vector<std::pair<Node, std::string>>& wanted) {
+    std::map<std::string, std::vector<Node>> by_holding;
+    for (const auto& [n, h] : wanted) {
+      if (located_.emplace(LocKey(Key(n), h), 0).second) by_holding[h].push_back(n);
+    }
+    struct Call {
+      std::string holding;
+      std::vector<Node> nodes;
+      pb::LocateConfigsResponse response;
+      Status status;
+    };
+    std::vector<std::unique_ptr<Call>> calls;
+    const size_t parts = static_cast<size_t>(std::max(1, options_.locate_parallel_calls));
+    for (auto& [h, nodes] : by_holding) {
+      const size_t per = (nodes.size() + parts - 1) / parts;
+      for (size_t b = 0; b < nodes.size(); b += per) {
+        auto c = std::make_unique<Call>();
+        c->holding = h;
+        c->nodes.assign(nodes.begin() + b, nodes.begin() + std::min(nodes.size(), b + per));
+        calls.push_back(std::move(c));
+      }
+    }
+    if (calls.empty()) return;
+    std::mutex mu;
+    std::condition_variable cv;
+    size_t left = calls.size();
+    {
+      Pool pool(static_cast<int>(calls.size()));
+      for (auto& c : calls) {
+        pool.Submit([&, call = c.get()] {
+          pb::LocateConfigsRequest request;
+          *request.mutable_robot() = req_.robot();
+          *request.mutable_cell() = req_.cell();
+          request.set_holding(call->holding);
+          for (const Node& n : call->nodes) *request.add_configs() = Config(n);
+          call->status = backends_.LocateConfigs(request, &call->response, deadline_);
+          std::lock_guard<std::mutex> lock(mu);
+          --left;
+          cv.notify_all();
+        });
+      }
+      std::unique_lock<std::mutex> lock(mu);
+      cv.wait(lock, [&] { return left == 0; });
+    }
+    for (const auto& c : calls) {
+      if (!c->status.ok() || c->response.locations_size() != static_cast<int>(c->nodes.size()))
+        continue;
+      for (size_t k = 0; k < c->nodes.size(); ++k) {
+        const auto& loc = c->response.locations(static_cast<int>(k));
+        if (loc.status() == pb::LOCATION_LOCATED && loc.component_size() >= options_.min_component_nodes)
+          located_[LocKey(Key(c->nodes[k]), c->holding)] = loc.component();
+      }
+    }
+  }
+
+  // Leaves a candidate out of later orders, unless it is the last of its workpiece's stage.
+  bool Exclude(const Node& n) {
+    if (n.wp < 0) return false;
+    const int size = n.kind == pb::SeqNode::GRASP ? solutions_[n.wp].grasp_size()
+                                                  : solutions_[n.wp].putaway_size();
+    int usable = 0;
+    for (uint32_t c = 0; c < static_cast<uint32_t>(size); ++c)
+      usable += excluded_.count(Key(Node{n.kind, n.wp, c})) ? 0 : 1;
+    if (usable <= 1) return false;
+    return excluded_.insert(Key(n)).second;
+  }
+
+  // Locates the configurations of `path` and acts on every move (not yet planned) between two
+  // components: a candidate outside the start's empty-handed component is excluded, a carry move
+  // between components is forbidden. `*changed`: the order must be chosen again.
+  void CheckConnectivity(const std::vector<Node>& path, const Node* pin, bool* changed) {
+    *changed = false;
+    std::vector<std::pair<Node, std::string>> wanted{{Node{}, ""}};
+    std::vector<size_t> moves;
+    {
+      std::lock_guard<std::mutex> lock(mu_);
+      for (size_t k = 0; k + 1 < path.size(); ++k) {
+        if (path[k] == path[k + 1]) continue;
+        const auto it = cache_.find(Key(path[k]) + ">" + Key(path[k + 1]));
+        if (it != cache_.end() && !(it->second->done && !it->second->status.ok())) continue;
+        moves.push_back(k);
+      }
+    }
+    for (size_t k : moves) {
+      const std::string h = Holding(path[k], path[k + 1]);
+      wanted.push_back({path[k], h});
+      wanted.push_back({path[k + 1], h});
+    }
+    Locate(wanted);
+    const uint32_t main = ComponentOf(Node{}, "");
+    for (size_t k : moves) {
+      const Node& from = path[k];
+      const Node& to = path[k + 1];
+      const std::string h = Holding(from, to);
+      const uint32_t a = ComponentOf(from, h), b = ComponentOf(to, h);
+      if (a == 0 || b == 0 || a == b) continue;
+      bool acted = false;
+      if (h.empty() && main != 0) {
+        // Every empty-handed move stays in the start's component.
+        for (const Node* n : {&from, &to}) {
+          if (ComponentOf(*n, "") == main) continue;
+          const bool fixed = *n == path.front() || (pin && *n == *pin);
+          if (!fixed && Exclude(*n)) acted = true;
+        }
+      }
+      if (!acted && from.wp >= 0 && to.wp >= 0 && !IsForbidden(from, to)) {
+        Forbid(from, to);
+        acted = true;
+      }
+      *changed |= acted;
+    }
+  }
+  bool IsForbidden(const Node& from, const Node& to) const {
+    for (const Arc& a : forbidden_)
+      if (a.from == from && a.to == to) return true;
+    return false;
   }
 
   // ---- path planning ----
@@ -572,6 +734,67 @@ class PlanRun {
     sink_(event);
   }
 
+  // Re-chooses the order while its moves cross roadmap components (see
+  // OrchestratorOptions::connectivity_rounds). If an order cannot be chosen any more, the last
+  // one stands and the path planner decides.
+  // `held` and `pin` as for Sequence; may run beside the streaming of the pinned first segment,
+  // so it reads no streaming state (holding_wp_, emitted_, ...). Returns whether it changed `path`.
+  bool ChooseConnected(const Node& at, const std::vector<int>& remaining, uint32_t round,
+                       std::vector<Node>* path, pb::PlanEvent* chosen, int held,
+                       const Node* pin = nullptr) {
+    bool any = false;
+    for (int c = 0; c < options_.connectivity_rounds; ++c) {
+      bool changed = false;
+      CheckConnectivity(*path, pin, &changed);
+      if (!changed || Clock::now() >= deadline_) return any;
+      std::vector<Node> again;
+      pb::PlanEvent event;
+      if (!Sequence(at, remaining, round, &again, &event, held, pin).ok()) return any;
+      if (held >= 0) {
+        if (again.size() < 3 || !(again[1] == at)) return any;
+        again.erase(again.begin() + 1);
+      }
+      *path = std::move(again);
+      *chosen = std::move(event);
+      ++connectivity_rounds_;
+      any = true;
+    }
+    return any;
+  }
+
+  // Plan start: segment 0 (path[0] -> path[1]) goes to the path service alone, so it does not
+  // share the path service's cores with the rest (time to first segment), and is streamed as soon
+  // as it is planned; meanwhile ChooseConnected runs with path[1] pinned as the first pick. On
+  // return `path` begins at `*at`: the pinned grasp if segment 0 was streamed, else the start.
+  Status StreamFirstWhileChoosing(const std::vector<int>& remaining, uint32_t round,
+                                  std::vector<Node>* path, Node* at, Pool& pool) {
+    const Node pin = (*path)[1];
+    auto first = Dispatch((*path)[0], pin, pool);
+    std::vector<Node> settled = *path;
+    pb::PlanEvent revised;
+    bool changed = false;
+    std::thread chooser([&] {
+      changed = ChooseConnected((*path)[0], remaining, round, &settled, &revised, -1, &pin);
+    });
+    bool in_time;
+    {
+      std::unique_lock<std::mutex> lock(mu_);
+      in_time = cv_.wait_until(lock, deadline_, [&] { return first->done; });
+    }
+    const uint32_t count = static_cast<uint32_t>(path->size() - 1);
+    if (in_time && first->status.ok()) Emit((*path)[0], pin, first->segment, count);
+    chooser.join();
+    if (!in_time)
+      return {StatusCode::kDeadlineExceeded, "the plan's deadline passed while planning segments", ""};
+    *path = std::move(settled);
+    if (changed) sink_(revised);
+    if (emitted_ == 1) {
+      path->erase(path->begin());
+      *at = pin;
+    }
+    return Status::Ok();
+  }
+
   // Segments are streamed one by one, each as soon as it and all before it are planned, so the
   // robot can start on segment 0 while the rest are still being planned. The streamed prefix
   // therefore may end at a grasp with the workpiece in the gripper (holding_wp_ >= 0); a carry
@@ -603,7 +826,8 @@ class PlanRun {
       if (remaining.empty()) {
         path = {at, Node{pb::SeqNode::END}};
       } else {
-        Status s = Sequence(at, remaining, round, &path);
+        pb::PlanEvent chosen;
+        Status s = Sequence(at, remaining, round, &path, &chosen, holding_wp_);
         if (!s.ok()) {
           if (IsFatal(s, deadline_) || s.code == StatusCode::kInternal) return s;
           if (holding_wp_ >= 0) {
@@ -626,15 +850,18 @@ class PlanRun {
             return {StatusCode::kInternal, "sequencing did not start with the held workpiece", ""};
           path.erase(path.begin() + 1);
         }
+        sink_(chosen);
+        if (emitted_ == 0 && options_.first_segment_alone && path.size() > 2) {
+          // The first pick is committed now: segment 0 is planned and streamed while the rest
+          // of the order is checked against the roadmap and chosen again (with that pick first).
+          Status f = StreamFirstWhileChoosing(remaining, round, &path, &at, pool);
+          if (!f.ok()) return f;
+        } else if (ChooseConnected(at, remaining, round, &path, &chosen, holding_wp_)) {
+          sink_(chosen);
+        }
       }
-      // Segment 0 of the plan is dispatched first and alone, so it does not share the path
-      // service's cores with the rest; then everything else at once, in execution order.
+      // Everything not yet streamed at once, in execution order.
       std::vector<std::shared_ptr<SegmentResult>> results;
-      if (emitted_ == 0 && options_.first_segment_alone && path.size() > 2) {
-        auto first = Dispatch(path[0], path[1], pool);
-        std::unique_lock<std::mutex> lock(mu_);
-        cv_.wait_until(lock, deadline_, [&] { return first->done; });
-      }
       for (size_t k = 0; k + 1 < path.size(); ++k) results.push_back(Dispatch(path[k], path[k + 1], pool));
       const size_t segs = results.size();
       const uint32_t count = static_cast<uint32_t>(emitted_ + segs);
@@ -823,6 +1050,7 @@ class PlanRun {
     s->set_solver(solver_);
     s->set_proven_optimal(proven_optimal_);
     s->set_resequence_rounds(resequence_rounds_);
+    s->set_connectivity_rounds(connectivity_rounds_);
     for (const auto& p : picks_) *s->add_picks() = p;
     sink_(event);
   }
@@ -848,6 +1076,9 @@ class PlanRun {
   std::optional<Node> put_back_at_;  // the last streamed segment was a put-back there
   google::protobuf::RepeatedPtrField<pb::Unreachable> unreachable_;
   std::vector<Arc> forbidden_;
+  std::set<std::string> excluded_;           // candidate keys left out of orders
+  std::map<std::string, uint32_t> located_;  // LocKey -> trusted component (0: unknown)
+  uint32_t connectivity_rounds_ = 0;
   std::vector<pb::PlanPick> picks_;
   pb::Timing timing_;
   double sequencing_ms_ = 0;

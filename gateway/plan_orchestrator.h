@@ -36,6 +36,9 @@ class Backends {
   virtual Status PlanSegment(const cellplan::v1::PlanSegmentRequest& request,
                              cellplan::v1::PlanSegmentResponse* response,
                              Clock::time_point deadline) = 0;
+  virtual Status LocateConfigs(const cellplan::v1::LocateConfigsRequest& request,
+                               cellplan::v1::LocateConfigsResponse* response,
+                               Clock::time_point deadline) = 0;
 };
 
 struct OrchestratorOptions {
@@ -61,6 +64,17 @@ struct OrchestratorOptions {
   // one IK solution lie in separate parts of the free space and no path joins them; base and wrist 3
   // turn freely and keep every copy. If no candidate of a stage passes, all are kept.
   bool same_turn_as_start = true;
+  // Before a chosen order's segments are dispatched, its configurations are located in the path
+  // service's roadmaps (empty-handed, and holding the workpiece for carry moves). A move between
+  // two different components has no path: it would cost its whole segment budget and a
+  // re-sequencing round, so it is forbidden (a candidate outside the start's component is left
+  // out altogether) and the order chosen again, at most this many times (0 = off).
+  int connectivity_rounds = 6;
+  // Components with fewer roadmap nodes are not trusted to be separate: such a location says
+  // nothing.
+  uint32_t min_component_nodes = 10;
+  // LocateConfigs calls in flight at once per check (the configurations are split between them).
+  int locate_parallel_calls = 2;
 };
 
 using EventSink = std::function<void(const cellplan::v1::PlanEvent&)>;

@@ -44,4 +44,10 @@ Status RpcBackends::PlanSegment(const cellplan::v1::PlanSegmentRequest& request,
   return path_->Call("cellplan.v1.PathService/PlanSegment", request, response, Options(deadline));
 }
 
+Status RpcBackends::LocateConfigs(const cellplan::v1::LocateConfigsRequest& request,
+                                  cellplan::v1::LocateConfigsResponse* response,
+                                  Clock::time_point deadline) {
+  return path_->Call("cellplan.v1.PathService/LocateConfigs", request, response, Options(deadline));
+}
+
 }  // namespace cellplan::gateway

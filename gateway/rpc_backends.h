@@ -25,6 +25,9 @@ class RpcBackends : public Backends {
   Status PlanSegment(const cellplan::v1::PlanSegmentRequest& request,
                      cellplan::v1::PlanSegmentResponse* response,
                      Clock::time_point deadline) override;
+  Status LocateConfigs(const cellplan::v1::LocateConfigsRequest& request,
+                       cellplan::v1::LocateConfigsResponse* response,
+                       Clock::time_point deadline) override;
 
  private:
   std::unique_ptr<rpc::Client> ik_, seq_, path_;

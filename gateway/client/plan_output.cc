@@ -127,7 +127,8 @@ json PlanToJson(const CollectedPlan& plan, const RobotInfo& robot) {
                     {"first_segment", s.timing().first_segment_ms()},
                     {"total", s.timing().total_ms()}};
   j["sequencing"] = {{"solver", s.solver()}, {"proven_optimal", s.proven_optimal()},
-                     {"resequence_rounds", s.resequence_rounds()}};
+                     {"resequence_rounds", s.resequence_rounds()},
+                     {"connectivity_rounds", s.connectivity_rounds()}};
   return j;
 }
 

@@ -75,6 +75,13 @@ int main(int argc, char** argv) {
                                 ctx.deadline());
               return Status::Ok();
             });
+        server.AddUnary<v1::LocateConfigsRequest, v1::LocateConfigsResponse>(
+            "cellplan.v1.PathService/LocateConfigs",
+            [svc](rpc::CallContext&, const v1::LocateConfigsRequest& req,
+                  v1::LocateConfigsResponse* resp) {
+              *resp = svc->LocateConfigs(req);
+              return Status::Ok();
+            });
         server.AddUnary<v1::RoadmapStatusRequest, v1::RoadmapStatusResponse>(
             "cellplan.v1.PathService/RoadmapStatus",
             [svc](rpc::CallContext&, const v1::RoadmapStatusRequest& req,

@@ -100,6 +100,10 @@ class AbsentBackends : public gateway::Backends {
                      gateway::Clock::time_point) override {
     return {StatusCode::kUnavailable, "fuzz: no path service", ""};
   }
+  Status LocateConfigs(const v1::LocateConfigsRequest&, v1::LocateConfigsResponse*,
+                       gateway::Clock::time_point) override {
+    return {StatusCode::kUnavailable, "fuzz: no path service", ""};
+  }
 };
 
 void DecodePlanRequest(const uint8_t* data, size_t size) {

@@ -293,7 +293,11 @@ struct PathService::Impl {
     }
     req.time_budget_ms = budget;
     RoadmapEntry* e = Roadmap(c, spec.holding());
-    return PlanOneSegment(e->space, e->ready.load(), req);
+    SegmentResult r = PlanOneSegment(e->space, e->ready.load(), req);
+    spdlog::debug("segment {} {}: plan {:.1f} ms, smooth {:.1f} ms, validate {:.1f} ms, {} -> {} waypoints; {}",
+                  spec.index(), r.planner, r.plan_ms, r.smooth_ms, r.validate_ms, r.raw_path.size(),
+                  r.waypoints.size(), r.tried);
+    return r;
   }
 };
 
@@ -348,6 +352,55 @@ void PathService::PlanSegments(const v1::PlanSegmentsRequest& request,
   for (int w = 1; w < workers; ++w) pool.emplace_back(work);
   work();
   for (auto& t : pool) t.join();
+}
+
+v1::LocateConfigsResponse PathService::LocateConfigs(const v1::LocateConfigsRequest& request) {
+  CellEntry* c = impl_->Cell(request.robot(), request.cell());
+  impl_->CheckHolding(*c, request.holding(), "holding");
+  if (request.configs_size() > kMaxLocateConfigs) {
+    ThrowInvalidArgument("configs", std::to_string(request.configs_size()) +
+                                        " configurations; at most " +
+                                        std::to_string(kMaxLocateConfigs) + " per call");
+  }
+  std::vector<Joints> qs;
+  qs.reserve(request.configs_size());
+  for (int i = 0; i < request.configs_size(); ++i) {
+    qs.push_back(kinematics::JointsFromProto(request.configs(i), "configs[" + std::to_string(i) + "]"));
+  }
+  RoadmapEntry* e = impl_->Roadmap(c, request.holding());
+  const Roadmap* rm = e->ready.load();
+  v1::LocateConfigsResponse resp;
+  const bool complete = rm && rm->Complete();
+  resp.set_roadmap_complete(complete);
+  if (rm) {
+    const RoadmapStats st = rm->Stats();
+    resp.set_roadmap_nodes(st.nodes);
+    resp.set_roadmap_components(st.components);
+  }
+  for (const Joints& q : qs) {
+    v1::ConfigLocation* out = resp.add_locations();
+    if (!complete) continue;  // LOCATION_UNKNOWN
+    if (!e->space.WithinLimits(q)) {
+      out->set_status(v1::LOCATION_INVALID);
+      out->set_reason("outside the joint limits");
+      continue;
+    }
+    const StateCheck sc = e->space.check(q);
+    if (!sc.valid) {
+      out->set_status(v1::LOCATION_INVALID);
+      out->set_reason("in collision: " + sc.body_a + " touches " + sc.body_b);
+      continue;
+    }
+    const RoadmapLocation loc = rm->Locate(e->space, q);
+    if (loc.status == LocateStatus::kLocated) {
+      out->set_status(v1::LOCATION_LOCATED);
+      out->set_component(loc.component);
+      out->set_component_size(loc.component_size);
+    } else {
+      out->set_status(v1::LOCATION_NOT_REACHABLE);
+    }
+  }
+  return resp;
 }
 
 v1::RoadmapStatusResponse PathService::RoadmapStatus(const v1::RoadmapStatusRequest& request) {

@@ -25,6 +25,8 @@ struct PathServiceOptions {
 // ./.cache/roadmaps.
 std::string DefaultCacheDir();
 
+inline constexpr int kMaxLocateConfigs = 100000;
+
 class PathService {
  public:
   explicit PathService(PathServiceOptions options);
@@ -43,6 +45,12 @@ class PathService {
                     const std::function<void(const v1::PlanSegmentsItem&)>& emit,
                     std::chrono::steady_clock::time_point deadline =
                         std::chrono::steady_clock::time_point::max());
+
+  // Where each configuration joins the context's roadmap (see LocateConfigsRequest). Starts the
+  // build if need be and answers LOCATION_UNKNOWN until it is complete. Throws StatusError:
+  // INVALID_ARGUMENT naming the field (a config of the wrong size or not finite, an unknown
+  // workpiece type, more than kMaxLocateConfigs configs).
+  v1::LocateConfigsResponse LocateConfigs(const v1::LocateConfigsRequest& request);
 
   // Starts the builds of every context of the cell (empty and each workpiece type) and reports.
   v1::RoadmapStatusResponse RoadmapStatus(const v1::RoadmapStatusRequest& request);

@@ -185,7 +185,61 @@ bool Roadmap::ValidateAllEdges(const PlanningSpace& space, const std::atomic<boo
     const bool ok = CheckMotion(space, nodes_[edges_[e].u], nodes_[edges_[e].v], options_.dense).valid;
     state_[e].store(ok ? kValid : kInvalid, std::memory_order_relaxed);
   }
+  LabelComponents();
   return true;
+}
+
+void Roadmap::LabelComponents() {
+  if (labelled_.load(std::memory_order_acquire)) return;
+  const uint32_t n = static_cast<uint32_t>(nodes_.size());
+  UnionFind uf(n);
+  for (size_t e = 0; e < edges_.size(); ++e) {
+    const uint8_t st = state_[e].load(std::memory_order_relaxed);
+    if (st == kUnknown) return;  // not complete
+    if (st == kValid) uf.Join(edges_[e].u, edges_[e].v);
+  }
+  std::vector<uint32_t> root_size(n, 0), first(n, n);
+  for (uint32_t i = 0; i < n; ++i) {
+    const uint32_t r = uf.Find(i);
+    ++root_size[r];
+    first[r] = std::min(first[r], i);
+  }
+  std::vector<uint32_t> roots;
+  for (uint32_t r = 0; r < n; ++r)
+    if (root_size[r] > 0) roots.push_back(r);
+  std::sort(roots.begin(), roots.end(), [&](uint32_t a, uint32_t b) {
+    return root_size[a] != root_size[b] ? root_size[a] > root_size[b] : first[a] < first[b];
+  });
+  std::vector<uint32_t> id_of_root(n, 0);
+  component_size_.assign(roots.size() + 1, 0);
+  for (size_t k = 0; k < roots.size(); ++k) {
+    id_of_root[roots[k]] = static_cast<uint32_t>(k + 1);
+    component_size_[k + 1] = root_size[roots[k]];
+  }
+  component_.resize(n);
+  for (uint32_t i = 0; i < n; ++i) component_[i] = id_of_root[uf.Find(i)];
+  labelled_.store(true, std::memory_order_release);
+}
+
+RoadmapLocation Roadmap::Locate(const PlanningSpace& space, const Joints& q) const {
+  RoadmapLocation out;
+  if (!Complete()) return out;
+  out.status = LocateStatus::kNotReachable;
+  const uint32_t n = static_cast<uint32_t>(nodes_.size());
+  const int k = std::min<int>(options_.query_neighbors, static_cast<int>(n));
+  std::vector<std::pair<double, uint32_t>> d(n);
+  for (uint32_t j = 0; j < n; ++j) d[j] = {MotionCost(space, q, nodes_[j]), j};
+  std::partial_sort(d.begin(), d.begin() + k, d.end());
+  for (int t = 0; t < k; ++t) {
+    const uint32_t j = d[t].second;
+    ++out.edges_checked;
+    if (!CheckMotion(space, q, nodes_[j], options_.dense).valid) continue;
+    out.status = LocateStatus::kLocated;
+    out.component = component_[j];
+    out.component_size = component_size_[out.component];
+    return out;
+  }
+  return out;
 }
 
 RoadmapQueryResult Roadmap::Query(const PlanningSpace& space, const Joints& start, const Joints& goal,
@@ -435,6 +489,7 @@ std::unique_ptr<Roadmap> Roadmap::Load(const std::string& file, const RoadmapKey
     rm->state_[e].store(st);
   }
   rm->BuildAdjacency();
+  rm->LabelComponents();  // complete when it was saved after phase 2
   return rm;
 }
 

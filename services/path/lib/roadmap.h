@@ -48,6 +48,20 @@ struct RoadmapQueryResult {
   int searches = 0;
 };
 
+// Where a configuration joins the roadmap (Roadmap::Locate).
+enum class LocateStatus {
+  kLocated,       // a free straight move reaches a node of `component`
+  kNotReachable,  // no free straight move to any of the query_neighbors nearest nodes
+  kNotComplete,   // some edge is still unchecked, so components are not known yet
+};
+
+struct RoadmapLocation {
+  LocateStatus status = LocateStatus::kNotComplete;
+  uint32_t component = 0;       // 1 = the largest component, 2 the next, ...; 0 unless located
+  uint32_t component_size = 0;  // its nodes
+  int edges_checked = 0;
+};
+
 struct RoadmapStats {
   uint32_t nodes = 0;
   uint32_t edges = 0;  // not known invalid
@@ -76,6 +90,13 @@ class Roadmap {
   RoadmapQueryResult Query(const PlanningSpace& space, const Joints& start, const Joints& goal,
                            std::chrono::steady_clock::time_point deadline) const;
 
+  // The component of the nearest node (of the query_neighbors nearest) that a free straight move
+  // from `q` reaches. Once every edge is checked, two configurations located in different
+  // components have no roadmap path between them; callers use this to avoid asking for moves the
+  // planner would spend its whole budget on. `q` must be collision-free and within limits.
+  RoadmapLocation Locate(const PlanningSpace& space, const Joints& q) const;
+  bool Complete() const { return labelled_.load(std::memory_order_acquire); }
+
   RoadmapStats Stats() const;
   const std::vector<Joints>& nodes() const { return nodes_; }
 
@@ -94,12 +115,18 @@ class Roadmap {
   enum EdgeState : uint8_t { kUnknown = 0, kValid = 1, kInvalid = 2 };
   Roadmap() = default;
   void BuildAdjacency();
+  // Union-find over the valid edges; ids by decreasing size (ties: lowest node first). Called
+  // once every edge state is known, before Complete() turns true.
+  void LabelComponents();
 
   RoadmapOptions options_;
   std::vector<Joints> nodes_;
   std::vector<Edge> edges_;
   std::unique_ptr<std::atomic<uint8_t>[]> state_;
   std::vector<std::vector<uint32_t>> adjacency_;  // edge ids per node
+  std::vector<uint32_t> component_;       // per node, 1-based; written before labelled_
+  std::vector<uint32_t> component_size_;  // per component id (index 0 unused)
+  std::atomic<bool> labelled_{false};
 };
 
 }  // namespace cellplan::path

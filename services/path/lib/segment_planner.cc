@@ -57,7 +57,7 @@ SegmentResult PlanOneSegment(const PlanningSpace& space, const Roadmap* roadmap,
                              const SegmentRequest& request) {
   const Clock::time_point t_begin = Clock::now();
   const double budget = request.time_budget_ms > 0 ? request.time_budget_ms : kDefaultBudgetMs;
-  const Clock::time_point deadline =
+  Clock::time_point deadline =
       t_begin + std::chrono::microseconds(static_cast<int64_t>(budget * 1000));
   CheckEnd(space, request.start, request.field + ".start", "start");
   CheckEnd(space, request.goal, request.field + ".goal", "goal");
@@ -67,6 +67,7 @@ SegmentResult PlanOneSegment(const PlanningSpace& space, const Roadmap* roadmap,
   SegmentResult out;
   const DenseCheckOptions dense;
   std::vector<std::string> tried;
+  bool cut_short = false;  // see SegmentRequest::disconnected_fallback_ms
 
   // 1. The straight joint-space segment: the fastest move whenever it is free.
   const MotionCheck direct = CheckMotion(space, request.start, request.goal, dense);
@@ -88,6 +89,11 @@ SegmentResult PlanOneSegment(const PlanningSpace& space, const Roadmap* roadmap,
     } else {
       tried.push_back(q.status == RoadmapQueryStatus::kTimeout ? "roadmap:timeout"
                                                                : "roadmap:disconnected");
+      if (q.status == RoadmapQueryStatus::kDisconnected && roadmap->Complete()) {
+        cut_short = true;
+        deadline = std::min(deadline, Clock::now() + std::chrono::microseconds(static_cast<int64_t>(
+                                                         request.disconnected_fallback_ms * 1000)));
+      }
     }
   } else if (out.planner.empty()) {
     tried.push_back("roadmap:not-ready");
@@ -117,8 +123,14 @@ SegmentResult PlanOneSegment(const PlanningSpace& space, const Roadmap* roadmap,
   out.plan_ms = MsSince(t_begin);
   if (out.planner.empty()) {
     throw StatusError(Status{StatusCode::kDeadlineExceeded,
-                             "no path within " + std::to_string(static_cast<int>(budget)) +
-                                 " ms; tried " + tried_str,
+                             (cut_short ? "no path: the complete roadmap has none and "
+                                          "RRTConnect found none in " +
+                                              std::to_string(static_cast<int>(
+                                                  request.disconnected_fallback_ms)) +
+                                              " ms"
+                                        : "no path within " +
+                                              std::to_string(static_cast<int>(budget)) + " ms") +
+                                 "; tried " + tried_str,
                              request.field});
   }
 

@@ -210,6 +210,37 @@ TEST_F(PathContract, RoadmapStatusReportsEveryContextAndTheCacheFile) {
 
 // --warm-cell: the demo cell's roadmaps are built and saved at start-up, before any request (the
 // process gets no RPC at all here, so only the flag can have started the builds).
+TEST_F(PathContract, LocateConfigsOverTheWire) {
+  v1::LocateConfigsRequest req;
+  *req.mutable_robot() = file_.robot;
+  *req.mutable_cell() = file_.cell;
+  req.set_holding("box");
+  kinematics::JointsToProto(grasp_, req.add_configs());
+  kinematics::JointsToProto(put_, req.add_configs());
+  v1::LocateConfigsResponse resp;
+  bool complete = false;
+  for (int i = 0; i < 300 && !complete; ++i) {
+    const Status s = client_->Call("cellplan.v1.PathService/LocateConfigs", req, &resp, Opts());
+    ASSERT_TRUE(s.ok()) << s.ToString();
+    ASSERT_EQ(resp.locations_size(), 2);
+    complete = resp.roadmap_complete();
+    if (!complete) {
+      EXPECT_EQ(resp.locations(0).status(), v1::LOCATION_UNKNOWN);
+      std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    }
+  }
+  ASSERT_TRUE(complete);
+  for (const auto& l : resp.locations()) {
+    EXPECT_EQ(l.status(), v1::LOCATION_LOCATED);
+    EXPECT_GE(l.component(), 1u);
+    EXPECT_LE(l.component(), resp.roadmap_components());
+  }
+  req.mutable_configs(1)->clear_q();
+  const Status bad = client_->Call("cellplan.v1.PathService/LocateConfigs", req, &resp, Opts());
+  EXPECT_EQ(bad.code, StatusCode::kInvalidArgument);
+  EXPECT_EQ(bad.field.rfind("configs[1]", 0), 0u) << bad.ToString();
+}
+
 TEST(PathContractWarmCell, WarmCellBuildsAndPersistsEveryContextWithoutARequest) {
   const fs::path cache =
       fs::path(::testing::TempDir()) / ("path_contract_warm_" + std::to_string(::getpid()));

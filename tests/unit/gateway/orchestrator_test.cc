@@ -167,6 +167,24 @@ class FakeBackends : public Backends {
     return Status::Ok();
   }
 
+  // Roadmap components: by default nothing is known (LOCATION_UNKNOWN), as with a roadmap still
+  // being built.
+  std::function<uint32_t(const pb::JointConfig&, const std::string& holding)> component_of;
+  Status LocateConfigs(const pb::LocateConfigsRequest& req, pb::LocateConfigsResponse* resp,
+                       Clock::time_point deadline) override {
+    Record(deadline);
+    locate_calls++;
+    resp->set_roadmap_complete(static_cast<bool>(component_of));
+    for (const auto& q : req.configs()) {
+      auto* loc = resp->add_locations();
+      if (!component_of) continue;
+      loc->set_status(pb::LOCATION_LOCATED);
+      loc->set_component(component_of(q, req.holding()));
+      loc->set_component_size(100);
+    }
+    return Status::Ok();
+  }
+
   void Record(Clock::time_point d) {
     std::lock_guard<std::mutex> lock(mu);
     deadlines.push_back(d);
@@ -177,6 +195,7 @@ class FakeBackends : public Backends {
   std::vector<pb::SegmentSpec> path_requests;
   std::vector<Clock::time_point> deadlines;
   std::atomic<int> ik_calls{0};
+  std::atomic<int> locate_calls{0};
 };
 
 pb::Pose At(double x) {
@@ -381,6 +400,60 @@ TEST(Orchestrator, FailedCarryMoveIsForbiddenAndTheRestResequenced) {
   EXPECT_EQ(ev.segments[3].to(), "putaway:b");
 }
 
+bool Is(const pb::JointConfig& q, double q0, double q1, double q2) {
+  return std::abs(q.q(0) - q0) < 1e-9 && std::abs(q.q(1) - q1) < 1e-9 && std::abs(q.q(2) - q2) < 1e-9;
+}
+
+TEST(Orchestrator, CandidateOutsideTheStartsComponentIsLeftOutBeforeAnyPathIsAsked) {
+  FakeBackends fake;
+  auto req = Request({"a", "b", "c"});
+  // Empty-handed, b's grasp candidate 0 lies in another part of the free space.
+  fake.component_of = [](const pb::JointConfig& q, const std::string& holding) -> uint32_t {
+    return holding.empty() && Is(q, 0.2, -0.5, 0.0) ? 2 : 1;
+  };
+  Status s;
+  Events ev = RunIt(req, fake, &s);
+  ASSERT_TRUE(s.ok()) << s.ToString();
+  EXPECT_EQ(ev.summary.status(), pb::PLAN_OK);
+  EXPECT_EQ(ev.summary.resequence_rounds(), 0u);
+  EXPECT_EQ(ev.summary.connectivity_rounds(), 1u);
+  ExpectWellFormed(ev, req);
+  for (const auto& spec : fake.path_requests) EXPECT_FALSE(Is(spec.goal(), 0.2, -0.5, 0.0));
+  ASSERT_EQ(fake.seq_requests.size(), 2u);
+  // Left out of the request, not forbidden arc by arc; the first pick stays committed.
+  EXPECT_EQ(fake.seq_requests[1].workpieces(1).id(), "b");
+  EXPECT_EQ(fake.seq_requests[1].workpieces(1).grasp_size(), 1);
+  EXPECT_EQ(fake.seq_requests[1].precedence_size(), 2);  // a before b, a before c
+  EXPECT_EQ(ev.summary.picks(0).workpiece(), "a");
+  EXPECT_EQ(ev.summary.picks(1).grasp_config().q(2), 0.1);
+}
+
+TEST(Orchestrator, CarryMoveBetweenComponentsIsForbiddenAndSegmentZeroStreamsMeanwhile) {
+  FakeBackends fake;
+  auto req = Request({"a", "b"});
+  // Holding a box, a's put-down candidate 0 cannot be reached from its grasps.
+  fake.component_of = [](const pb::JointConfig& q, const std::string& holding) -> uint32_t {
+    return holding == "box" && Is(q, -0.1, 0.5, 0.0) ? 2 : 1;
+  };
+  Status s;
+  Events ev = RunIt(req, fake, &s);
+  ASSERT_TRUE(s.ok()) << s.ToString();
+  ExpectWellFormed(ev, req);
+  EXPECT_EQ(ev.summary.connectivity_rounds(), 1u);
+  EXPECT_EQ(ev.summary.resequence_rounds(), 0u);
+  for (const auto& spec : fake.path_requests)
+    EXPECT_FALSE(spec.holding() == "box" && Is(spec.goal(), -0.1, 0.5, 0.0));
+  EXPECT_EQ(ev.summary.picks(0).workpiece(), "a");
+  EXPECT_EQ(ev.summary.picks(0).grasp_config().q(2), 0.0);  // the committed first pick
+  EXPECT_EQ(ev.summary.picks(0).putaway_config().q(2), 0.1);
+  // Segment 0 went out before the order was chosen again.
+  std::vector<char> kinds;
+  for (const auto& e : ev.all)
+    if (e.has_sequence() || e.has_segment()) kinds.push_back(e.has_sequence() ? 'q' : 's');
+  ASSERT_GE(kinds.size(), 3u);
+  EXPECT_EQ(std::string(kinds.begin(), kinds.begin() + 3), "qsq");
+}
+
 TEST(Orchestrator, FailedApproachForbidsTheArcFromTheStreamedPrefix) {
   FakeBackends fake;
   auto req = Request({"a", "b"});
@@ -576,7 +649,8 @@ TEST(Orchestrator, DeadlineIsPassedToEveryCall) {
   Status s;
   RunIt(Request({"a", "b"}), fake, &s, deadline);
   ASSERT_TRUE(s.ok()) << s.ToString();
-  EXPECT_EQ(fake.deadlines.size(), 2u + 1u + 5u);
+  EXPECT_GT(fake.locate_calls.load(), 0);
+  EXPECT_EQ(fake.deadlines.size(), 2u + 1u + 5u + static_cast<size_t>(fake.locate_calls.load()));
   for (auto d : fake.deadlines) EXPECT_EQ(d, deadline);
 }
 

@@ -200,6 +200,82 @@ TEST_F(WallRoadmap, CorruptOrStaleFileIsRejected) {
   std::filesystem::remove(file);
 }
 
+// A wall across q0 in [-0.3, 0.3] with no gap: two separate halves of the free space.
+PlanningSpace SplitSpace() {
+  PlanningSpace s = WallSpace();
+  s.check = [](const Joints& q) {
+    return std::abs(q[0]) < 0.3 ? StateCheck{false, "upper_arm", "wall"} : StateCheck{};
+  };
+  return s;
+}
+
+TEST(RoadmapLocate, HalvesOfASplitSpaceAreDifferentComponentsOnceEveryEdgeIsChecked) {
+  const PlanningSpace s = SplitSpace();
+  RoadmapOptions o;
+  o.num_nodes = 300;
+  o.seed = 3;
+  auto rm = Roadmap::Sample(s, o);
+  ASSERT_TRUE(rm);
+  EXPECT_FALSE(rm->Complete());
+  EXPECT_EQ(rm->Locate(s, J(-1.5, 0)).status, LocateStatus::kNotComplete);
+  ASSERT_TRUE(rm->ValidateAllEdges(s));
+  ASSERT_TRUE(rm->Complete());
+  const RoadmapLocation left = rm->Locate(s, J(-1.5, 0));
+  const RoadmapLocation left2 = rm->Locate(s, J(-2.5, 1, 1, -1));
+  const RoadmapLocation right = rm->Locate(s, J(1.5, 0));
+  ASSERT_EQ(left.status, LocateStatus::kLocated);
+  ASSERT_EQ(left2.status, LocateStatus::kLocated);
+  ASSERT_EQ(right.status, LocateStatus::kLocated);
+  EXPECT_EQ(left.component, left2.component);
+  EXPECT_NE(left.component, right.component);
+  EXPECT_GE(left.component_size, 50u);
+  EXPECT_GE(right.component_size, 50u);
+  // Ids go by size: 1 is the largest.
+  EXPECT_EQ(std::min(left.component, right.component), 1u);
+}
+
+TEST_F(WallRoadmap, BothSidesOfAWallWithAGapAreOneComponentAndLabelsSurviveSaveLoad) {
+  ASSERT_TRUE(roadmap_->ValidateAllEdges(space_));
+  const RoadmapLocation a = roadmap_->Locate(space_, J(-1.2, 0, 0.5));
+  const RoadmapLocation b = roadmap_->Locate(space_, J(1.2, 0, -0.5, 0.3));
+  ASSERT_EQ(a.status, LocateStatus::kLocated);
+  ASSERT_EQ(b.status, LocateStatus::kLocated);
+  EXPECT_EQ(a.component, b.component);
+  const std::string file = ::testing::TempDir() + "/rm_labels.bin";
+  const RoadmapKey key{"abc123", "empty", options_.Fingerprint()};
+  std::string why;
+  ASSERT_TRUE(roadmap_->Save(file, key, &why)) << why;
+  auto loaded = Roadmap::Load(file, key, options_, &why);
+  ASSERT_TRUE(loaded) << why;
+  ASSERT_TRUE(loaded->Complete());
+  EXPECT_EQ(loaded->Locate(space_, J(-1.2, 0, 0.5)).component, a.component);
+  std::filesystem::remove(file);
+}
+
+TEST(SegmentPlanner, CompleteRoadmapWithoutAPathEndsEarlyAndSaysSo) {
+  const PlanningSpace s = SplitSpace();
+  RoadmapOptions o;
+  o.num_nodes = 300;
+  o.seed = 3;
+  auto rm = Roadmap::Sample(s, o);
+  ASSERT_TRUE(rm && rm->ValidateAllEdges(s));
+  SegmentRequest req;
+  req.start = J(-1.2, 0);
+  req.goal = J(1.2, 0);
+  req.time_budget_ms = 60000;  // never reached: the fallback gets disconnected_fallback_ms
+  req.disconnected_fallback_ms = 50;
+  try {
+    PlanOneSegment(s, rm.get(), req);
+    FAIL() << "expected DEADLINE_EXCEEDED";
+  } catch (const StatusError& e) {
+    EXPECT_EQ(e.status().code, StatusCode::kDeadlineExceeded);
+    EXPECT_NE(e.status().message.find("complete roadmap has none"), std::string::npos)
+        << e.status().message;
+    EXPECT_NE(e.status().message.find("in 50 ms"), std::string::npos) << e.status().message;
+    EXPECT_NE(e.status().message.find("roadmap:disconnected"), std::string::npos);
+  }
+}
+
 TEST(SegmentPlanner, FallsBackToRrtConnectWhenRoadmapCannotConnect) {
   PlanningSpace s = WallSpace();
   RoadmapOptions o;

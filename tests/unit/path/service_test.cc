@@ -198,5 +198,50 @@ TEST_F(DemoCell, BadInputIsReportedAndStreamingTagsEachSegment) {
   ExpectValid(items[11].segment(), grasp_, put_, "box");
 }
 
+TEST_F(DemoCell, LocateConfigsAnswersPerConfigAndNamesBadFields) {
+  PathService svc(options_);
+  v1::LocateConfigsRequest req;
+  *req.mutable_robot() = file_.robot;
+  *req.mutable_cell() = file_.cell;
+  req.set_holding("box");
+  kinematics::JointsToProto(grasp_, req.add_configs());
+  kinematics::JointsToProto(put_, req.add_configs());
+  // The TCP inside the post: in collision.
+  Eigen::Isometry3d tcp = Eigen::Isometry3d::Identity();
+  tcp.translation() = Eigen::Vector3d(0.45, 0.02, 0.15);
+  tcp.linear() = Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX()).toRotationMatrix();
+  const Joints blocked = kinematics::SolveIk(robot_, tcp).solutions.front().q;
+  kinematics::JointsToProto(blocked, req.add_configs());
+  ASSERT_TRUE(svc.WaitUntilBuilt(file_.robot, file_.cell, "holding:box", std::chrono::seconds(60)));
+  const v1::LocateConfigsResponse r = svc.LocateConfigs(req);
+  ASSERT_TRUE(r.roadmap_complete());
+  ASSERT_EQ(r.locations_size(), 3);
+  // The carry move grasp -> put is planned, so both ends lie in one component.
+  ASSERT_EQ(r.locations(0).status(), v1::LOCATION_LOCATED);
+  ASSERT_EQ(r.locations(1).status(), v1::LOCATION_LOCATED);
+  EXPECT_EQ(r.locations(0).component(), r.locations(1).component());
+  EXPECT_GT(r.locations(0).component_size(), 0u);
+  EXPECT_EQ(r.locations(2).status(), v1::LOCATION_INVALID);
+  EXPECT_NE(r.locations(2).reason().find("in collision"), std::string::npos);
+
+  auto bad = req;
+  bad.mutable_configs(1)->add_q(0.0);
+  try {
+    svc.LocateConfigs(bad);
+    FAIL();
+  } catch (const StatusError& e) {
+    EXPECT_EQ(e.status().code, StatusCode::kInvalidArgument);
+    EXPECT_EQ(e.status().field.rfind("configs[1]", 0), 0u) << e.status().field;
+  }
+  bad = req;
+  bad.set_holding("crate");
+  try {
+    svc.LocateConfigs(bad);
+    FAIL();
+  } catch (const StatusError& e) {
+    EXPECT_EQ(e.status().field, "holding");
+  }
+}
+
 }  // namespace
 }  // namespace cellplan::path
