@@ -273,6 +273,13 @@ class PlanRun {
             solutions_[i] = r.response.workpieces(static_cast<int>(k));
             feasible_[i] = solutions_[i].feasible() && solutions_[i].grasp_size() > 0 &&
                            solutions_[i].putaway_size() > 0;
+            // The event carries the candidates handed to the sequencer, not every 2pi variant.
+            if (feasible_[i]) {
+              lock.unlock();
+              Prune(solutions_[i].mutable_grasp());
+              Prune(solutions_[i].mutable_putaway());
+              lock.lock();
+            }
             pb::PlanEvent e;
             *e.mutable_ik_done()->mutable_workpiece() = solutions_[i];
             lock.unlock();
@@ -283,11 +290,7 @@ class PlanRun {
       }
     }
     for (int i = 0; i < n; ++i) {
-      if (feasible_[i]) {
-        Prune(solutions_[i].mutable_grasp());
-        Prune(solutions_[i].mutable_putaway());
-        continue;
-      }
+      if (feasible_[i]) continue;
       std::string reason = solutions_[i].reason();
       if (reason.empty())
         reason = solutions_[i].grasp_size() == 0 ? "no valid grasp configuration"
@@ -786,6 +789,8 @@ class PlanRun {
     chooser.join();
     if (!in_time)
       return {StatusCode::kDeadlineExceeded, "the plan's deadline passed while planning segments", ""};
+    if (settled.size() < 2 || !(settled[1] == pin))
+      return {StatusCode::kInternal, "sequencing did not keep the committed first pick", ""};
     *path = std::move(settled);
     if (changed) sink_(revised);
     if (emitted_ == 1) {

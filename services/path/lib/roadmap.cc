@@ -221,7 +221,8 @@ void Roadmap::LabelComponents() {
   labelled_.store(true, std::memory_order_release);
 }
 
-RoadmapLocation Roadmap::Locate(const PlanningSpace& space, const Joints& q) const {
+RoadmapLocation Roadmap::Locate(const PlanningSpace& space, const Joints& q,
+                                const DenseCheckOptions& check) const {
   RoadmapLocation out;
   if (!Complete()) return out;
   out.status = LocateStatus::kNotReachable;
@@ -233,7 +234,7 @@ RoadmapLocation Roadmap::Locate(const PlanningSpace& space, const Joints& q) con
   for (int t = 0; t < k; ++t) {
     const uint32_t j = d[t].second;
     ++out.edges_checked;
-    if (!CheckMotion(space, q, nodes_[j], options_.dense).valid) continue;
+    if (!CheckMotion(space, q, nodes_[j], check).valid) continue;
     out.status = LocateStatus::kLocated;
     out.component = component_[j];
     out.component_size = component_size_[out.component];

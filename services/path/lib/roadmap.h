@@ -48,6 +48,10 @@ struct RoadmapQueryResult {
   int searches = 0;
 };
 
+// Locate's edge check: 2 deg and 20 mm steps, a quarter of the planner's samples. A label is
+// advice for the caller's choice of moves; the planner still checks every move it returns.
+inline constexpr DenseCheckOptions kLocateCheck{2.0 * M_PI / 180, 0.02};
+
 // Where a configuration joins the roadmap (Roadmap::Locate).
 enum class LocateStatus {
   kLocated,       // a free straight move reaches a node of `component`
@@ -94,7 +98,9 @@ class Roadmap {
   // from `q` reaches. Once every edge is checked, two configurations located in different
   // components have no roadmap path between them; callers use this to avoid asking for moves the
   // planner would spend its whole budget on. `q` must be collision-free and within limits.
-  RoadmapLocation Locate(const PlanningSpace& space, const Joints& q) const;
+  // `check` is the edge check from q; a coarser one than the planner's is enough for a label.
+  RoadmapLocation Locate(const PlanningSpace& space, const Joints& q,
+                         const DenseCheckOptions& check = kLocateCheck) const;
   bool Complete() const { return labelled_.load(std::memory_order_acquire); }
 
   RoadmapStats Stats() const;

@@ -706,7 +706,8 @@ TEST(Orchestrator, SequencerGetsTheBestCandidatesOfEveryBranch) {
   options.max_candidates = 5;
   Events ev;
   s = RunPlan(req, Clock::time_point::max(), fake, [&](const pb::PlanEvent& e) {
-    if (e.has_ik_done()) EXPECT_EQ(e.ik_done().workpiece().grasp_size(), 32);  // reported in full
+    // Reported as handed to the sequencer: 5 of the 32.
+    if (e.has_ik_done()) EXPECT_EQ(e.ik_done().workpiece().grasp_size(), 5);
     if (e.has_segment()) ev.segments.push_back(e.segment());
     if (e.has_summary()) ev.summary = e.summary();
   }, options);
