@@ -46,10 +46,11 @@ class Pool {
   void Submit(std::function<void()> job) {
     std::lock_guard<std::mutex> lock(mu_);
     jobs_.push_back(std::move(job));
-    if (idle_ == 0 && static_cast<int>(threads_.size()) < max_threads_)
+    // Idle threads count as idle until they wake, so compare with the queue: a burst of jobs
+    // submitted faster than one idle thread wakes must still start threads, or it runs serially.
+    if (jobs_.size() > static_cast<size_t>(idle_) && static_cast<int>(threads_.size()) < max_threads_)
       threads_.emplace_back([this] { Loop(); });
-    else
-      cv_.notify_one();
+    cv_.notify_one();
   }
 
  private:

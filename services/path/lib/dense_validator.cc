@@ -15,16 +15,21 @@ std::vector<double> DenseSamples(const PlanningSpace& space, const Joints& a, co
     for (int i = 1; i < n; ++i) s.push_back(static_cast<double>(i) / n);
     return s;
   }
-  // Refine every joint step whose TCP chord exceeds the TCP step. Over 0.5 deg the TCP curve is
-  // nearly straight, so one level of refinement by the chord length is enough.
+  // The TCP is evaluated once per group of kGroup joint steps (2 deg), not at every one: FK costs
+  // about a quarter of a collision check. Over 2 deg the TCP curve is nearly straight, so the
+  // group's chord, with a 10 % margin for the curvature and the uneven speed along it, sets how
+  // finely the group is split; never coarser than the joint step.
+  constexpr int kGroup = 4;
+  constexpr double kChordMargin = 1.1;
   Eigen::Vector3d prev = space.tcp(a);
-  for (int i = 1; i <= n; ++i) {
-    const double s1 = static_cast<double>(i) / n;
+  for (int i0 = 0; i0 < n; i0 += kGroup) {
+    const int i1 = std::min(n, i0 + kGroup);
+    const double s0 = static_cast<double>(i0) / n, s1 = static_cast<double>(i1) / n;
     const Eigen::Vector3d cur = space.tcp(a + s1 * (b - a));
-    const int m = static_cast<int>(std::ceil((cur - prev).norm() / options.max_tcp_step));
-    const double s0 = static_cast<double>(i - 1) / n;
+    const int m = std::max(i1 - i0, static_cast<int>(std::ceil(kChordMargin * (cur - prev).norm() /
+                                                                 options.max_tcp_step)));
     for (int j = 1; j < m; ++j) s.push_back(s0 + (s1 - s0) * j / m);
-    if (i < n) s.push_back(s1);
+    if (i1 < n) s.push_back(s1);
     prev = cur;
   }
   return s;

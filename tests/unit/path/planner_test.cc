@@ -107,6 +107,26 @@ TEST(DenseValidator, TcpStepBoundRefines) {
   for (size_t i = 1; i < t.size(); ++i) EXPECT_LE(10 * 0.1 * (t[i] - t[i - 1]), 0.005 + 1e-9);
 }
 
+TEST(DenseValidator, TcpStepsStayWithinTheBoundOnACurvedTcpPath) {
+  // A planar two-link arm, 0.6 m + 0.5 m: the TCP moves on a curve, fastest when stretched out.
+  PlanningSpace s = WallSpace();
+  s.tcp = [](const Joints& q) {
+    return Eigen::Vector3d(0.6 * std::cos(q[0]) + 0.5 * std::cos(q[0] + q[1]),
+                           0.6 * std::sin(q[0]) + 0.5 * std::sin(q[0] + q[1]), 0);
+  };
+  for (const auto& [a, b] : std::vector<std::pair<Joints, Joints>>{
+           {J(-2.5, 0.1), J(2.0, -2.9)}, {J(0, 0), J(0.3, 0)}, {J(1, -1), J(-1, 3)}}) {
+    std::vector<double> t = DenseSamples(s, a, b);
+    t.insert(t.begin(), 0.0);
+    t.push_back(1.0);
+    for (size_t i = 1; i < t.size(); ++i) {
+      const Joints p = a + t[i - 1] * (b - a), q = a + t[i] * (b - a);
+      EXPECT_LE((s.tcp(q) - s.tcp(p)).norm(), 0.005);
+      EXPECT_LE((q - p).cwiseAbs().maxCoeff(), 0.5 * M_PI / 180 + 1e-12);
+    }
+  }
+}
+
 TEST(SegmentPlanner, DirectWhenStraightSegmentIsFree) {
   PlanningSpace s = WallSpace();
   SegmentRequest req;
