@@ -142,6 +142,15 @@ class FakeBackends : public Backends {
       std::lock_guard<std::mutex> lock(mu);
       path_requests.push_back(spec);
     }
+    const int now_in_flight = ++path_in_flight;
+    for (int seen = max_path_in_flight.load(); now_in_flight > seen &&
+                                               !max_path_in_flight.compare_exchange_weak(seen, now_in_flight);) {
+    }
+    struct Leave {
+      std::atomic<int>& n;
+      ~Leave() { --n; }
+    } leave{path_in_flight};
+    std::this_thread::sleep_for(path_delay);
     // Later dispatches answer first, so the gateway must re-order.
     std::this_thread::sleep_for(std::chrono::microseconds(300 * std::max(0, 12 - int(spec.index()))));
     if (fail_segment(spec)) {
@@ -196,6 +205,9 @@ class FakeBackends : public Backends {
   std::vector<Clock::time_point> deadlines;
   std::atomic<int> ik_calls{0};
   std::atomic<int> locate_calls{0};
+  std::chrono::milliseconds path_delay{0};  // every PlanSegment takes at least this long
+  std::atomic<int> path_in_flight{0};
+  std::atomic<int> max_path_in_flight{0};
 };
 
 pb::Pose At(double x) {
@@ -452,6 +464,19 @@ TEST(Orchestrator, CarryMoveBetweenComponentsIsForbiddenAndSegmentZeroStreamsMea
     if (e.has_sequence() || e.has_segment()) kinds.push_back(e.has_sequence() ? 'q' : 's');
   ASSERT_GE(kinds.size(), 3u);
   EXPECT_EQ(std::string(kinds.begin(), kinds.begin() + 3), "qsq");
+}
+
+TEST(Orchestrator, SegmentsAfterTheFirstArePlannedConcurrently) {
+  FakeBackends fake;
+  fake.path_delay = std::chrono::milliseconds(20);
+  auto req = Request({"a", "b", "c", "d", "e"});
+  Status s;
+  Events ev = RunIt(req, fake, &s);
+  ASSERT_TRUE(s.ok()) << s.ToString();
+  ExpectWellFormed(ev, req);
+  // Segment 0 alone, then the other ten at once (the pool must not run them one by one behind
+  // the thread that planned segment 0).
+  EXPECT_GE(fake.max_path_in_flight.load(), 8);
 }
 
 TEST(Orchestrator, FailedApproachForbidsTheArcFromTheStreamedPrefix) {
