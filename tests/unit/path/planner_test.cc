@@ -229,12 +229,17 @@ PlanningSpace SplitSpace() {
   return s;
 }
 
-TEST(RoadmapLocate, HalvesOfASplitSpaceAreDifferentComponentsOnceEveryEdgeIsChecked) {
-  const PlanningSpace s = SplitSpace();
+// Phase 1 only: edges unchecked.
+std::unique_ptr<Roadmap> SplitRoadmap(const PlanningSpace& s) {
   RoadmapOptions o;
   o.num_nodes = 300;
   o.seed = 3;
-  auto rm = Roadmap::Sample(s, o);
+  return Roadmap::Sample(s, o);
+}
+
+TEST(RoadmapLocate, HalvesOfASplitSpaceAreDifferentComponentsOnceEveryEdgeIsChecked) {
+  const PlanningSpace s = SplitSpace();
+  auto rm = SplitRoadmap(s);
   ASSERT_TRUE(rm);
   EXPECT_FALSE(rm->Complete());
   EXPECT_EQ(rm->Locate(s, J(-1.5, 0)).status, LocateStatus::kNotComplete);
@@ -274,10 +279,7 @@ TEST_F(WallRoadmap, BothSidesOfAWallWithAGapAreOneComponentAndLabelsSurviveSaveL
 
 TEST(SegmentPlanner, CompleteRoadmapWithoutAPathEndsEarlyAndSaysSo) {
   const PlanningSpace s = SplitSpace();
-  RoadmapOptions o;
-  o.num_nodes = 300;
-  o.seed = 3;
-  auto rm = Roadmap::Sample(s, o);
+  auto rm = SplitRoadmap(s);
   ASSERT_TRUE(rm && rm->ValidateAllEdges(s));
   SegmentRequest req;
   req.start = J(-1.2, 0);

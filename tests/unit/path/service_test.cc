@@ -78,6 +78,15 @@ class DemoCell : public ::testing::Test {
     EXPECT_GE(s.duration_s(), s.straight_duration_s() - 1e-9);
   }
 
+  // A configuration with the TCP inside the post (its top is at z = 0.35): in collision.
+  Joints InsidePost() const {
+    Eigen::Isometry3d tcp = Eigen::Isometry3d::Identity();
+    tcp.translation() = Eigen::Vector3d(0.45, 0.02, 0.15);
+    tcp.linear() = Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX()).toRotationMatrix();
+    const auto sols = kinematics::SolveIk(robot_, tcp).solutions;
+    return sols.empty() ? Joints::Zero() : sols.front().q;
+  }
+
   config::CellFile file_;
   kinematics::RobotModel robot_;
   collision::CellModel cell_;
@@ -151,13 +160,7 @@ TEST_F(DemoCell, CacheIsReusedAndACorruptFileIsRebuilt) {
 TEST_F(DemoCell, BadInputIsReportedAndStreamingTagsEachSegment) {
   PathService svc(options_);
   // Goal inside the post: FAILED_PRECONDITION naming the goal and the bodies.
-  // The TCP inside the post (its top is at z = 0.35).
-  Eigen::Isometry3d tcp = Eigen::Isometry3d::Identity();
-  tcp.translation() = Eigen::Vector3d(0.45, 0.02, 0.15);
-  tcp.linear() = Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX()).toRotationMatrix();
-  const auto sols = kinematics::SolveIk(robot_, tcp).solutions;
-  ASSERT_FALSE(sols.empty());
-  const Joints blocked = sols.front().q;
+  const Joints blocked = InsidePost();
   ASSERT_TRUE(model_->Check(blocked, "").in_collision);
   try {
     svc.PlanSegment(Request(testing::Home(), blocked, ""));
@@ -206,12 +209,7 @@ TEST_F(DemoCell, LocateConfigsAnswersPerConfigAndNamesBadFields) {
   req.set_holding("box");
   kinematics::JointsToProto(grasp_, req.add_configs());
   kinematics::JointsToProto(put_, req.add_configs());
-  // The TCP inside the post: in collision.
-  Eigen::Isometry3d tcp = Eigen::Isometry3d::Identity();
-  tcp.translation() = Eigen::Vector3d(0.45, 0.02, 0.15);
-  tcp.linear() = Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX()).toRotationMatrix();
-  const Joints blocked = kinematics::SolveIk(robot_, tcp).solutions.front().q;
-  kinematics::JointsToProto(blocked, req.add_configs());
+  kinematics::JointsToProto(InsidePost(), req.add_configs());
   ASSERT_TRUE(svc.WaitUntilBuilt(file_.robot, file_.cell, "holding:box", std::chrono::seconds(60)));
   const v1::LocateConfigsResponse r = svc.LocateConfigs(req);
   ASSERT_TRUE(r.roadmap_complete());
