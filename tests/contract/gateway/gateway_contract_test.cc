@@ -1,6 +1,7 @@
 // Starts the real cellplan-gateway process against in-process stand-ins for the IK, sequencing
 // and path services (real rpc::Server instances), and checks the Plan stream over the wire, Health,
-// and the `cellplan` client's exit codes.
+// and the `cellplan` client's exit codes. The path stand-in answers PlanSegment only: a path service
+// without LocateConfigs (UNIMPLEMENTED) must still get complete plans.
 #include <gtest/gtest.h>
 #include <signal.h>
 #include <fcntl.h>
@@ -22,6 +23,7 @@
 #include "cellplan/v1/sequencing.pb.h"
 #include "common/rpc/client.h"
 #include "common/rpc/server.h"
+#include "tests/support/service_process.h"
 
 extern char** environ;
 
@@ -118,30 +120,19 @@ class GatewayContract : public ::testing::Test {
             return Status::Ok();
           });
     });
-    const int port = 21000 + getpid() % 20000;
-    endpoint_ = "tcp://127.0.0.1:" + std::to_string(port);
-    log_ = ::testing::TempDir() + "gateway-contract.log";
-    gateway_ = Spawn({std::string(CELLPLAN_BIN_DIR) + "/cellplan-gateway", "--endpoint", endpoint_,
-                      "--ik", ik_->bound_endpoint(), "--seq", seq_->bound_endpoint(), "--path",
-                      path_->bound_endpoint()},
-                     log_);
-    ASSERT_GT(gateway_, 0);
-    for (int i = 0; i < 100; ++i) {
-      if (RunToExit({std::string(CELLPLAN_BIN_DIR) + "/cellplan", "health", endpoint_, "--service",
-                     "cellplan.v1.Gateway", "--timeout-ms", "300"},
-                    "/dev/null") == 0)
-        return;
-      std::this_thread::sleep_for(50ms);
-    }
-    FAIL() << "gateway never became healthy: " << Slurp(log_);
+    gateway_ = std::make_unique<testing::ServiceProcess>(testing::ServiceProcess::OnFreePort(
+        std::string(CELLPLAN_BIN_DIR) + "/cellplan-gateway",
+        {"--ik", ik_->bound_endpoint(), "--seq", seq_->bound_endpoint(), "--path",
+         path_->bound_endpoint()}));
+    ASSERT_TRUE(gateway_->started());
+    endpoint_ = gateway_->endpoint();
+    const Status up = gateway_->WaitHealthy("cellplan.v1.Gateway");
+    ASSERT_TRUE(up.ok()) << "gateway never became healthy: " << up.ToString() << "\n"
+                         << gateway_->Log();
   }
 
   static void TearDownTestSuite() {
-    if (gateway_ > 0) {
-      kill(gateway_, SIGTERM);
-      int status;
-      waitpid(gateway_, &status, 0);
-    }
+    gateway_.reset();
     for (auto* s : {&ik_, &seq_, &path_})
       if (*s) {
         (*s)->Shutdown();
@@ -180,8 +171,8 @@ class GatewayContract : public ::testing::Test {
   }
 
   static inline std::unique_ptr<rpc::Server> ik_, seq_, path_;
-  static inline pid_t gateway_ = -1;
-  static inline std::string endpoint_, log_;
+  static inline std::unique_ptr<testing::ServiceProcess> gateway_;
+  static inline std::string endpoint_;
 };
 
 TEST_F(GatewayContract, HealthAnswersServing) {
@@ -199,7 +190,7 @@ TEST_F(GatewayContract, PlanStreamsOverTheWire) {
   Status s = c.CallStream<pb::PlanEvent>("cellplan.v1.Gateway/Plan", Request(4, true),
                                          [&](const pb::PlanEvent& e) { events.push_back(e); },
                                          {.deadline = 10000ms});
-  ASSERT_TRUE(s.ok()) << s.ToString() << "\n" << Slurp(log_);
+  ASSERT_TRUE(s.ok()) << s.ToString() << "\n" << gateway_->Log();
   ASSERT_GE(events.size(), 2u);
   EXPECT_TRUE(events.front().has_accepted());
   ASSERT_TRUE(events.back().has_summary());

@@ -1,82 +1,47 @@
 // Starts the real cellplan-path on a free port with a temporary cache folder and talks to it.
 #include <gtest/gtest.h>
-#include <netinet/in.h>
 #include <signal.h>
-#include <spawn.h>
-#include <sys/socket.h>
 #include <sys/wait.h>
-#include <unistd.h>
 
 #include <filesystem>
 #include <map>
+#include <memory>
 #include <thread>
 
 #include "cellplan/v1/health.pb.h"
 #include "cellplan/v1/path.pb.h"
 #include "common/collision/collision_model.h"
 #include "common/rpc/client.h"
+#include "tests/support/service_process.h"
 #include "tests/unit/path/demo_util.h"
-
-extern char** environ;
 
 namespace cellplan::path {
 namespace {
 
 namespace fs = std::filesystem;
+using cellplan::testing::ServiceProcess;
 using kinematics::Joints;
 
-int FreePort() {
-  int fd = ::socket(AF_INET, SOCK_STREAM, 0);
-  sockaddr_in addr{};
-  addr.sin_family = AF_INET;
-  addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-  ::bind(fd, reinterpret_cast<sockaddr*>(&addr), sizeof addr);
-  socklen_t len = sizeof addr;
-  ::getsockname(fd, reinterpret_cast<sockaddr*>(&addr), &len);
-  ::close(fd);
-  return ntohs(addr.sin_port);
-}
+const std::string kExe = std::string(CELLPLAN_BIN_DIR) + "/cellplan-path";
 
 class PathContract : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
     cache_ = fs::path(::testing::TempDir()) / ("path_contract_" + std::to_string(::getpid()));
     fs::remove_all(cache_);
-    endpoint_ = "tcp://127.0.0.1:" + std::to_string(FreePort());
-    const std::string exe = std::string(CELLPLAN_BIN_DIR) + "/cellplan-path";
-    std::vector<std::string> args = {exe, "--endpoint", endpoint_, "--cache-dir", cache_.string(),
-                                     "--roadmap-nodes", "150", "--workers", "2"};
-    std::vector<char*> argv;
-    for (auto& a : args) argv.push_back(a.data());
-    argv.push_back(nullptr);
-    ASSERT_EQ(posix_spawn(&pid_, exe.c_str(), nullptr, nullptr, argv.data(), environ), 0);
+    proc_ = std::make_unique<ServiceProcess>(ServiceProcess::OnFreePort(
+        kExe, {"--cache-dir", cache_.string(), "--roadmap-nodes", "150", "--workers", "2"}));
+    ASSERT_TRUE(proc_->started());
+    const Status up = proc_->WaitHealthy("cellplan.v1.PathService");
+    ASSERT_TRUE(up.ok()) << up.ToString() << "\n" << proc_->Log();
     rpc::ClientOptions o;
-    o.endpoints = {endpoint_};
+    o.endpoints = {proc_->endpoint()};
     client_ = new rpc::Client(o);
-    // Wait for Health.
-    for (int i = 0; i < 100; ++i) {
-      v1::HealthResponse h;
-      rpc::CallOptions co;
-      co.deadline = std::chrono::milliseconds(200);
-      if (client_->Call("cellplan.v1.PathService/Health", v1::HealthRequest(), &h, co).ok()) return;
-      std::this_thread::sleep_for(std::chrono::milliseconds(50));
-    }
-    FAIL() << "cellplan-path did not come up on " << endpoint_;
   }
   static void TearDownTestSuite() {
     delete client_;
     client_ = nullptr;
-    if (pid_ > 0) {
-      ::kill(pid_, SIGTERM);
-      int status = 0;
-      for (int i = 0; i < 100 && ::waitpid(pid_, &status, WNOHANG) == 0; ++i) {
-        std::this_thread::sleep_for(std::chrono::milliseconds(50));
-      }
-      if (::waitpid(pid_, &status, WNOHANG) == 0) {
-        ::kill(pid_, SIGKILL);
-        ::waitpid(pid_, &status, 0);
-      }
-    }
+    proc_.reset();  // kills it
     fs::remove_all(cache_);
   }
 
@@ -102,8 +67,7 @@ class PathContract : public ::testing::Test {
     return o;
   }
 
-  static inline pid_t pid_ = -1;
-  static inline std::string endpoint_;
+  static inline std::unique_ptr<ServiceProcess> proc_;
   static inline fs::path cache_;
   static inline rpc::Client* client_ = nullptr;
   config::CellFile file_;
@@ -245,16 +209,10 @@ TEST(PathContractWarmCell, WarmCellBuildsAndPersistsEveryContextWithoutARequest)
   const fs::path cache =
       fs::path(::testing::TempDir()) / ("path_contract_warm_" + std::to_string(::getpid()));
   fs::remove_all(cache);
-  const std::string exe = std::string(CELLPLAN_BIN_DIR) + "/cellplan-path";
   const std::string cell = std::string(CELLPLAN_SOURCE_DIR) + "/deploy/demo/cell.yaml";
-  std::vector<std::string> args = {exe, "--endpoint", "tcp://127.0.0.1:" + std::to_string(FreePort()),
-                                   "--cache-dir", cache.string(), "--roadmap-nodes", "120",
-                                   "--warm-cell", cell};
-  std::vector<char*> argv;
-  for (auto& a : args) argv.push_back(a.data());
-  argv.push_back(nullptr);
-  pid_t pid = 0;
-  ASSERT_EQ(posix_spawn(&pid, exe.c_str(), nullptr, nullptr, argv.data(), environ), 0);
+  ServiceProcess proc = ServiceProcess::OnFreePort(
+      kExe, {"--cache-dir", cache.string(), "--roadmap-nodes", "120", "--warm-cell", cell});
+  ASSERT_TRUE(proc.started());
   auto count_files = [&] {
     int n = 0;
     std::error_code ec;
@@ -267,10 +225,10 @@ TEST(PathContractWarmCell, WarmCellBuildsAndPersistsEveryContextWithoutARequest)
     std::this_thread::sleep_for(std::chrono::milliseconds(50));
   }
   EXPECT_EQ(count_files(), 2) << "expected the empty and holding:box roadmaps in " << cache;
-  ::kill(pid, SIGTERM);
-  int status = 0;
-  ::waitpid(pid, &status, 0);
-  EXPECT_TRUE(WIFEXITED(status)) << "cellplan-path did not exit cleanly on SIGTERM";
+  ::kill(proc.pid(), SIGTERM);
+  const std::optional<int> status = proc.WaitExit(std::chrono::seconds(10));
+  ASSERT_TRUE(status.has_value()) << "cellplan-path did not exit within 10 s of SIGTERM";
+  EXPECT_TRUE(WIFEXITED(*status)) << "cellplan-path did not exit cleanly on SIGTERM";
   fs::remove_all(cache);
 }
 
