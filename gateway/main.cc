@@ -47,6 +47,10 @@ int main(int argc, char** argv) {
                  "hand the sequencer every 2pi copy of shoulder/elbow/wrist 1/wrist 2, not only "
                  "those within half a turn of the start")
         ->envname("CELLPLAN_GATEWAY_ANY_TURN");
+    app.add_option("--connectivity-rounds", options.connectivity_rounds,
+                   "times the order may be chosen again because a move crosses the path "
+                   "service's roadmap components, before its segments are planned (0 = no check)")
+        ->envname("CELLPLAN_GATEWAY_CONNECTIVITY_ROUNDS")->check(CLI::Range(0, 100));
     app.add_option("--sequencing-budget-ms", options.default_sequencing_budget_ms,
                    "sequencer time budget when the request gives none")
         ->envname("CELLPLAN_GATEWAY_SEQUENCING_BUDGET_MS")->check(CLI::Range(1.0, 60000.0));

@@ -578,8 +578,13 @@ class PlanRun {
       cv.wait(lock, [&] { return left == 0; });
     }
     for (const auto& c : calls) {
-      if (!c->status.ok() || c->response.locations_size() != static_cast<int>(c->nodes.size()))
+      if (!c->status.ok() || c->response.locations_size() != static_cast<int>(c->nodes.size()) ||
+          !c->response.roadmap_complete())
         continue;
+      // Labels of differently built roadmaps (replicas with other options) are not comparable:
+      // the first complete answer of a context fixes which roadmap this plan's labels come from.
+      const auto fp = roadmap_of_.emplace(c->holding, c->response.roadmap_fingerprint()).first;
+      if (fp->second != c->response.roadmap_fingerprint()) continue;
       for (size_t k = 0; k < c->nodes.size(); ++k) {
         const auto& loc = c->response.locations(static_cast<int>(k));
         if (loc.status() == pb::LOCATION_LOCATED && loc.component_size() >= options_.min_component_nodes)
@@ -1084,6 +1089,7 @@ class PlanRun {
   std::vector<Arc> forbidden_;
   std::set<std::string> excluded_;           // candidate keys left out of orders
   std::map<std::string, uint32_t> located_;  // LocKey -> trusted component (0: unknown)
+  std::map<std::string, uint64_t> roadmap_of_;  // holding -> fingerprint of the labels' roadmap
   uint32_t connectivity_rounds_ = 0;
   std::vector<pb::PlanPick> picks_;
   pb::Timing timing_;

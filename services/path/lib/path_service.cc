@@ -95,6 +95,7 @@ struct RoadmapEntry {
   std::condition_variable cv;
   std::unique_ptr<Roadmap> roadmap;          // guarded by mu until published
   std::atomic<const Roadmap*> ready{nullptr};  // set once phase 1 is done (or loaded)
+  uint64_t fingerprint = 0;  // of the options incl. task seeds: equal roadmaps, equal labels
   bool built = false;
   bool loaded_from_cache = false;
   double build_ms = 0;
@@ -142,6 +143,10 @@ void Build(RoadmapEntry* e, std::string hash) {
     e->options.seeds = TopDownSeeds(*e->seed_robot, *e->seed_cell, e->max_task_seeds, e->options.seed);
   }
   const RoadmapKey key{hash, e->context, e->options.Fingerprint()};
+  {
+    std::lock_guard lock(e->mu);
+    e->fingerprint = key.options_fingerprint;
+  }
   std::string why;
   std::unique_ptr<Roadmap> rm;
   if (!e->cache_file.empty()) rm = Roadmap::Load(e->cache_file, key, e->options, &why);
@@ -372,6 +377,10 @@ v1::LocateConfigsResponse PathService::LocateConfigs(const v1::LocateConfigsRequ
   v1::LocateConfigsResponse resp;
   const bool complete = rm && rm->Complete();
   resp.set_roadmap_complete(complete);
+  {
+    std::lock_guard lock(e->mu);
+    resp.set_roadmap_fingerprint(e->fingerprint);
+  }
   if (rm) {
     const RoadmapStats st = rm->Stats();
     resp.set_roadmap_nodes(st.nodes);

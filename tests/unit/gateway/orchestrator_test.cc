@@ -179,11 +179,13 @@ class FakeBackends : public Backends {
   // Roadmap components: by default nothing is known (LOCATION_UNKNOWN), as with a roadmap still
   // being built.
   std::function<uint32_t(const pb::JointConfig&, const std::string& holding)> component_of;
+  std::function<uint64_t(int call)> fingerprint_of;  // default: one roadmap (7)
   Status LocateConfigs(const pb::LocateConfigsRequest& req, pb::LocateConfigsResponse* resp,
                        Clock::time_point deadline) override {
     Record(deadline);
     locate_calls++;
     resp->set_roadmap_complete(static_cast<bool>(component_of));
+    resp->set_roadmap_fingerprint(fingerprint_of ? fingerprint_of(locate_calls.load()) : 7);
     for (const auto& q : req.configs()) {
       auto* loc = resp->add_locations();
       if (!component_of) continue;
@@ -464,6 +466,25 @@ TEST(Orchestrator, CarryMoveBetweenComponentsIsForbiddenAndSegmentZeroStreamsMea
     if (e.has_sequence() || e.has_segment()) kinds.push_back(e.has_sequence() ? 'q' : 's');
   ASSERT_GE(kinds.size(), 3u);
   EXPECT_EQ(std::string(kinds.begin(), kinds.begin() + 3), "qsq");
+}
+
+TEST(Orchestrator, LabelsOfDifferentlyBuiltRoadmapsAreNotCompared) {
+  FakeBackends fake;
+  auto req = Request({"a", "b", "c"});
+  // Every answer comes from another roadmap (replicas built with other options): the labels say
+  // b's grasp 0 is elsewhere, but no two of them may be compared, so nothing is left out.
+  fake.component_of = [](const pb::JointConfig& q, const std::string& holding) -> uint32_t {
+    return holding.empty() && Is(q, 0.2, -0.5, 0.0) ? 2 : 1;
+  };
+  fake.fingerprint_of = [](int call) { return static_cast<uint64_t>(100 + call); };
+  OrchestratorOptions options;
+  options.locate_parallel_calls = 100;  // one call, so one roadmap, per configuration
+  Status s;
+  Events ev = RunIt(req, fake, &s, Clock::time_point::max(), options);
+  ASSERT_TRUE(s.ok()) << s.ToString();
+  ExpectWellFormed(ev, req);
+  EXPECT_EQ(ev.summary.connectivity_rounds(), 0u);
+  EXPECT_EQ(fake.seq_requests.size(), 1u);
 }
 
 TEST(Orchestrator, SegmentsAfterTheFirstArePlannedConcurrently) {
