@@ -76,6 +76,23 @@ TEST_F(PlanE2E, OneWorkpieceYaml) { PlanYamlAndCheck(1, 11); }
 TEST_F(PlanE2E, TenWorkpiecesYaml) { PlanYamlAndCheck(10, 12); }
 TEST_F(PlanE2E, FortyWorkpiecesYaml) { PlanYamlAndCheck(40, 13); }
 
+// A cell engineer re-running a request gets the same trajectory: the exact sequencer, the roadmap
+// and the smoothing do not depend on the machine's load.
+TEST_F(PlanE2E, SameRequestGivesTheSamePlan) {
+  const std::string task = GenTask(10, 21, "yaml");
+  json a, b;
+  ASSERT_EQ(PlanTask(task, "yaml", &a).exit_code, 0);
+  ASSERT_EQ(PlanTask(task, "yaml", &b).exit_code, 0);
+  EXPECT_EQ(a["order"], b["order"]);
+  EXPECT_EQ(a["picks"], b["picks"]);
+  ASSERT_EQ(a["segments"].size(), b["segments"].size());
+  for (size_t k = 0; k < a["segments"].size(); ++k) {
+    EXPECT_EQ(a["segments"][k]["planner"], b["segments"][k]["planner"]) << "segment " << k;
+    EXPECT_EQ(a["segments"][k]["points"], b["segments"][k]["points"]) << "segment " << k;
+  }
+  EXPECT_EQ(a["motion_time_s"], b["motion_time_s"]);
+}
+
 TEST_F(PlanE2E, TenWorkpiecesThesisTextFormat) {
   const std::string task = GenTask(10, 14, "txt");
   json plan;

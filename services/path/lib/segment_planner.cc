@@ -134,14 +134,15 @@ SegmentResult PlanOneSegment(const PlanningSpace& space, const Roadmap* roadmap,
                              request.field});
   }
 
-  // Smoothing: at most 8 ms (the time-aware pass converges in a few), not counted against the
-  // planning budget's fallback share.
+  // Smoothing is bounded by its move counts, typically 5-25 ms; the budget is only a safety net.
+  // A tighter one would be hit under load and make the same request give another path. Not
+  // counted against the planning budget's fallback share.
   Clock::time_point t = Clock::now();
   std::vector<Joints> smoothed = out.raw_path;
   if (!request.skip_smoothing && smoothed.size() > 2) {
     SmoothingOptions so;
     so.seed = request.seed;
-    so.budget_ms = 25;
+    so.budget_ms = 200;
     smoothed = SmoothPath(space, std::move(smoothed), so);
   }
   out.smooth_ms = MsSince(t);
