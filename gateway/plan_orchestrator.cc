@@ -1,9 +1,11 @@
 #include "gateway/plan_orchestrator.h"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <condition_variable>
 #include <deque>
+#include <exception>
 #include <map>
 #include <memory>
 #include <mutex>
@@ -460,7 +462,9 @@ class PlanRun {
     call.set_time_budget_ms(o.sequencing_budget_ms() > 0 ? o.sequencing_budget_ms()
                                                          : options_.default_sequencing_budget_ms);
     call.set_seed(o.seed());
-    for (const Arc& a : forbidden_) {
+    std::vector<Arc> arcs = forbidden_;
+    arcs.insert(arcs.end(), conn_forbidden_.begin(), conn_forbidden_.end());
+    for (const Arc& a : arcs) {
       Node from = a.from;
       if (from == at && !holding) from = Node{};  // START
       else if (from.kind == pb::SeqNode::START || !in.count(from.wp)) continue;
@@ -512,7 +516,9 @@ class PlanRun {
     chosen->set_solver(response.stats().solver());
     chosen->set_round(round);
     solver_ = response.stats().solver();
-    proven_optimal_ = response.proven_optimal() && forbidden_.empty();
+    // Proven for the whole problem only when nothing was taken out of it.
+    proven_optimal_ = response.proven_optimal() && forbidden_.empty() && conn_forbidden_.empty() &&
+                      excluded_.empty() && (first == nullptr || holding);
     return Status::Ok();
   }
 
@@ -644,16 +650,24 @@ class PlanRun {
         }
       }
       if (!acted && from.wp >= 0 && to.wp >= 0 && !IsForbidden(from, to)) {
-        Forbid(from, to);
+        conn_forbidden_.push_back({from, to});
         acted = true;
       }
       *changed |= acted;
     }
   }
   bool IsForbidden(const Node& from, const Node& to) const {
-    for (const Arc& a : forbidden_)
-      if (a.from == from && a.to == to) return true;
+    for (const auto* list : {&forbidden_, &conn_forbidden_})
+      for (const Arc& a : *list)
+        if (a.from == from && a.to == to) return true;
     return false;
+  }
+  bool HasConnectivityRules() const { return !excluded_.empty() || !conn_forbidden_.empty(); }
+  // The roadmap's advice is dropped for the rest of the plan (it left no order).
+  void DropConnectivityRules() {
+    excluded_.clear();
+    conn_forbidden_.clear();
+    connectivity_off_ = true;
   }
 
   // ---- path planning ----
@@ -748,19 +762,34 @@ class PlanRun {
   // one stands and the path planner decides.
   // `held` and `pin` as for Sequence; may run beside the streaming of the pinned first segment,
   // so it reads no streaming state (holding_wp_, emitted_, ...). Returns whether it changed `path`.
+  // The rules a round adds are advice: when the order cannot be chosen with them, they are taken
+  // back and the last order stands. `stop`, when raised, ends it after the current round.
   bool ChooseConnected(const Node& at, const std::vector<int>& remaining, uint32_t round,
                        std::vector<Node>* path, pb::PlanEvent* chosen, int held,
-                       const Node* pin = nullptr) {
+                       const Node* pin = nullptr, const std::atomic<bool>* stop = nullptr) {
     bool any = false;
-    for (int c = 0; c < options_.connectivity_rounds; ++c) {
+    for (int c = 0; c < options_.connectivity_rounds && !connectivity_off_; ++c) {
+      if ((stop && stop->load()) || Clock::now() >= deadline_) return any;
+      const std::set<std::string> excluded_before = excluded_;
+      const size_t forbidden_before = conn_forbidden_.size();
+      auto take_back = [&] {
+        excluded_ = excluded_before;
+        conn_forbidden_.resize(forbidden_before);
+      };
       bool changed = false;
       CheckConnectivity(*path, pin, &changed);
-      if (!changed || Clock::now() >= deadline_) return any;
+      if (!changed) return any;
       std::vector<Node> again;
       pb::PlanEvent event;
-      if (!Sequence(at, remaining, round, &again, &event, held, pin).ok()) return any;
+      if (!Sequence(at, remaining, round, &again, &event, held, pin).ok()) {
+        take_back();
+        return any;
+      }
       if (held >= 0) {
-        if (again.size() < 3 || !(again[1] == at)) return any;
+        if (again.size() < 3 || !(again[1] == at)) {
+          take_back();
+          return any;
+        }
         again.erase(again.begin() + 1);
       }
       *path = std::move(again);
@@ -782,9 +811,24 @@ class PlanRun {
     std::vector<Node> settled = *path;
     pb::PlanEvent revised;
     bool changed = false;
+    std::atomic<bool> stop{false};
+    std::exception_ptr chooser_error;
     std::thread chooser([&] {
-      changed = ChooseConnected((*path)[0], remaining, round, &settled, &revised, -1, &pin);
+      try {
+        changed = ChooseConnected((*path)[0], remaining, round, &settled, &revised, -1, &pin, &stop);
+      } catch (...) {
+        chooser_error = std::current_exception();
+      }
     });
+    // Joined on every way out, also when Emit throws (the stream's write failed).
+    struct Join {
+      std::thread& t;
+      std::atomic<bool>& stop;
+      ~Join() {
+        stop = true;
+        if (t.joinable()) t.join();
+      }
+    } join{chooser, stop};
     bool in_time;
     {
       std::unique_lock<std::mutex> lock(mu_);
@@ -792,7 +836,10 @@ class PlanRun {
     }
     const uint32_t count = static_cast<uint32_t>(path->size() - 1);
     if (in_time && first->status.ok()) Emit((*path)[0], pin, first->segment, count);
+    // A failed segment 0 makes the pinned order moot: no further rounds around it.
+    if (!in_time || !first->status.ok()) stop = true;
     chooser.join();
+    if (chooser_error) std::rethrow_exception(chooser_error);
     if (!in_time)
       return {StatusCode::kDeadlineExceeded, "the plan's deadline passed while planning segments", ""};
     if (settled.size() < 2 || !(settled[1] == pin))
@@ -839,6 +886,11 @@ class PlanRun {
       } else {
         pb::PlanEvent chosen;
         Status s = Sequence(at, remaining, round, &path, &chosen, holding_wp_);
+        if (!s.ok() && !IsFatal(s, deadline_) && HasConnectivityRules()) {
+          // The roadmap's advice may be what leaves no order: plan without it from here on.
+          DropConnectivityRules();
+          s = Sequence(at, remaining, round, &path, &chosen, holding_wp_);
+        }
         if (!s.ok()) {
           if (IsFatal(s, deadline_) || s.code == StatusCode::kInternal) return s;
           if (holding_wp_ >= 0) {
@@ -873,7 +925,12 @@ class PlanRun {
       }
       // Everything not yet streamed at once, in execution order.
       std::vector<std::shared_ptr<SegmentResult>> results;
-      for (size_t k = 0; k + 1 < path.size(); ++k) results.push_back(Dispatch(path[k], path[k + 1], pool));
+      for (size_t k = 0; k + 1 < path.size(); ++k) {
+        results.push_back(Dispatch(path[k], path[k + 1], pool));
+        // Behind a first move already known to have no path, the rest would be planned for nothing.
+        std::lock_guard<std::mutex> lock(mu_);
+        if (k == 0 && results[0]->done && !results[0]->status.ok()) break;
+      }
       const size_t segs = results.size();
       const uint32_t count = static_cast<uint32_t>(emitted_ + segs);
       size_t next = 0;
@@ -1087,7 +1144,10 @@ class PlanRun {
   std::optional<Node> put_back_at_;  // the last streamed segment was a put-back there
   google::protobuf::RepeatedPtrField<pb::Unreachable> unreachable_;
   std::vector<Arc> forbidden_;
+  // The roadmap's advice (CheckConnectivity), kept apart from the path planner's verdicts.
   std::set<std::string> excluded_;           // candidate keys left out of orders
+  std::vector<Arc> conn_forbidden_;          // moves between components
+  bool connectivity_off_ = false;            // advice dropped (DropConnectivityRules)
   std::map<std::string, uint32_t> located_;  // LocKey -> trusted component (0: unknown)
   std::map<std::string, uint64_t> roadmap_of_;  // holding -> fingerprint of the labels' roadmap
   uint32_t connectivity_rounds_ = 0;

@@ -77,9 +77,9 @@ int main(int argc, char** argv) {
             });
         server.AddUnary<v1::LocateConfigsRequest, v1::LocateConfigsResponse>(
             "cellplan.v1.PathService/LocateConfigs",
-            [svc](rpc::CallContext&, const v1::LocateConfigsRequest& req,
+            [svc](rpc::CallContext& ctx, const v1::LocateConfigsRequest& req,
                   v1::LocateConfigsResponse* resp) {
-              *resp = svc->LocateConfigs(req);
+              *resp = svc->LocateConfigs(req, ctx.deadline());
               return Status::Ok();
             });
         server.AddUnary<v1::RoadmapStatusRequest, v1::RoadmapStatusResponse>(

@@ -359,7 +359,8 @@ void PathService::PlanSegments(const v1::PlanSegmentsRequest& request,
   for (auto& t : pool) t.join();
 }
 
-v1::LocateConfigsResponse PathService::LocateConfigs(const v1::LocateConfigsRequest& request) {
+v1::LocateConfigsResponse PathService::LocateConfigs(const v1::LocateConfigsRequest& request,
+                                                     Clock::time_point deadline) {
   CellEntry* c = impl_->Cell(request.robot(), request.cell());
   impl_->CheckHolding(*c, request.holding(), "holding");
   if (request.configs_size() > kMaxLocateConfigs) {
@@ -387,6 +388,13 @@ v1::LocateConfigsResponse PathService::LocateConfigs(const v1::LocateConfigsRequ
     resp.set_roadmap_components(st.components);
   }
   for (const Joints& q : qs) {
+    if (Clock::now() >= deadline) {
+      throw StatusError(Status{StatusCode::kDeadlineExceeded,
+                               "the request's deadline passed after " +
+                                   std::to_string(resp.locations_size()) + " of " +
+                                   std::to_string(qs.size()) + " configurations",
+                               "configs"});
+    }
     v1::ConfigLocation* out = resp.add_locations();
     if (!complete) continue;  // LOCATION_UNKNOWN
     if (!e->space.WithinLimits(q)) {

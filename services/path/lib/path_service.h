@@ -25,7 +25,7 @@ struct PathServiceOptions {
 // ./.cache/roadmaps.
 std::string DefaultCacheDir();
 
-inline constexpr int kMaxLocateConfigs = 100000;
+inline constexpr int kMaxLocateConfigs = 10000;
 
 class PathService {
  public:
@@ -50,7 +50,10 @@ class PathService {
   // build if need be and answers LOCATION_UNKNOWN until it is complete. Throws StatusError:
   // INVALID_ARGUMENT naming the field (a config of the wrong size or not finite, an unknown
   // workpiece type, more than kMaxLocateConfigs configs).
-  v1::LocateConfigsResponse LocateConfigs(const v1::LocateConfigsRequest& request);
+  // DEADLINE_EXCEEDED once `deadline` passes between two configurations.
+  v1::LocateConfigsResponse LocateConfigs(
+      const v1::LocateConfigsRequest& request,
+      std::chrono::steady_clock::time_point deadline = std::chrono::steady_clock::time_point::max());
 
   // Starts the builds of every context of the cell (empty and each workpiece type) and reports.
   v1::RoadmapStatusResponse RoadmapStatus(const v1::RoadmapStatusRequest& request);

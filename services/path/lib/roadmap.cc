@@ -16,7 +16,8 @@ namespace cellplan::path {
 namespace {
 
 constexpr char kMagic[8] = {'C', 'P', 'R', 'O', 'A', 'D', 'M', '1'};
-constexpr uint32_t kFormatVersion = 1;
+// 2: edges checked with the grouped TCP step bound (DenseSamples).
+constexpr uint32_t kFormatVersion = 2;
 
 uint64_t Fnv1a(const void* data, size_t n, uint64_t h = 1469598103934665603ull) {
   const auto* p = static_cast<const unsigned char*>(data);
@@ -247,7 +248,10 @@ RoadmapQueryResult Roadmap::Query(const PlanningSpace& space, const Joints& star
                                   std::chrono::steady_clock::time_point deadline) const {
   RoadmapQueryResult result;
   const uint32_t n = static_cast<uint32_t>(nodes_.size());
-  if (n == 0) return result;
+  if (n == 0) {
+    result.endpoint_unlinked = true;
+    return result;
+  }
   const uint32_t S = n, G = n + 1;
   auto node = [&](uint32_t i) -> const Joints& { return i == S ? start : i == G ? goal : nodes_[i]; };
 
@@ -329,6 +333,24 @@ RoadmapQueryResult Roadmap::Query(const PlanningSpace& space, const Joints& star
     }
     if (!reached) {
       result.status = RoadmapQueryStatus::kDisconnected;
+      // The search treated unchecked links as free, so the failure holds for the roadmap; it says
+      // something about the free space only if both ends really link to it. Check, nearest first.
+      for (int side = 0; side < 2; ++side) {
+        bool linked = false;
+        for (uint32_t t : temp_adj_of[side]) {
+          if (temp[t].state == kUnknown) {
+            const Joints& q = side == 0 ? start : goal;
+            temp[t].state = CheckMotion(space, q, nodes_[temp[t].v], options_.dense).valid ? kValid
+                                                                                           : kInvalid;
+            ++result.edges_checked;
+          }
+          if (temp[t].state == kValid) {
+            linked = true;
+            break;
+          }
+        }
+        result.endpoint_unlinked |= !linked;
+      }
       return result;
     }
     std::vector<uint32_t> path_nodes, path_edges;

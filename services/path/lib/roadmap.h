@@ -43,6 +43,9 @@ enum class RoadmapQueryStatus { kFound, kDisconnected, kTimeout };
 
 struct RoadmapQueryResult {
   RoadmapQueryStatus status = RoadmapQueryStatus::kDisconnected;
+  // With kDisconnected: start or goal has no free straight move to any of its nearest nodes (or
+  // the roadmap is empty), so the roadmap says nothing about the free space between them.
+  bool endpoint_unlinked = false;
   std::vector<Joints> path;  // start ... goal, when found
   int edges_checked = 0;
   int searches = 0;

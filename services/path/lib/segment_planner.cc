@@ -1,5 +1,6 @@
 #include "services/path/lib/segment_planner.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <span>
@@ -88,8 +89,10 @@ SegmentResult PlanOneSegment(const PlanningSpace& space, const Roadmap* roadmap,
       tried.push_back("roadmap:ok");
     } else {
       tried.push_back(q.status == RoadmapQueryStatus::kTimeout ? "roadmap:timeout"
+                      : q.endpoint_unlinked                    ? "roadmap:unlinked"
                                                                : "roadmap:disconnected");
-      if (q.status == RoadmapQueryStatus::kDisconnected && roadmap->Complete()) {
+      if (q.status == RoadmapQueryStatus::kDisconnected && !q.endpoint_unlinked &&
+          roadmap->Complete()) {
         cut_short = true;
         deadline = std::min(deadline, Clock::now() + std::chrono::microseconds(static_cast<int64_t>(
                                                          request.disconnected_fallback_ms * 1000)));
@@ -142,7 +145,7 @@ SegmentResult PlanOneSegment(const PlanningSpace& space, const Roadmap* roadmap,
   if (!request.skip_smoothing && smoothed.size() > 2) {
     SmoothingOptions so;
     so.seed = request.seed;
-    so.budget_ms = 200;
+    so.budget_ms = std::clamp(budget - out.plan_ms, 5.0, 200.0);  // within the request's budget
     smoothed = SmoothPath(space, std::move(smoothed), so);
   }
   out.smooth_ms = MsSince(t);

@@ -17,8 +17,9 @@ struct SegmentRequest {
   double time_budget_ms = 0;  // 0 = kDefaultBudgetMs
   uint64_t seed = 0;
   bool skip_smoothing = false;
-  // RRTConnect's share when a complete roadmap (every edge checked) has no path: start and goal
-  // then almost always lie in separate parts of the free space, and the caller is better served
+  // RRTConnect's share when a complete roadmap (every edge checked) has no path although start
+  // and goal both link to it: they then almost always lie in separate parts of the free space
+  // (an end that links to no roadmap node keeps the whole budget), and the caller is better served
   // by an early "no path" than by the whole budget spent on a search that cannot succeed.
   double disconnected_fallback_ms = 100;
   std::string field = "segment";  // prefix of error fields: "segment.start", "segments[2].goal"

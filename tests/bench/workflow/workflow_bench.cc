@@ -15,9 +15,11 @@
 #include <fstream>
 #include <iostream>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "cellplan/v1/gateway.pb.h"
+#include "cellplan/v1/path.pb.h"
 #include "common/config/cell_file.h"
 #include "common/rpc/client.h"
 #include "gateway/client/gen_task.h"
@@ -167,7 +169,32 @@ int main(int argc, char** argv) {
   co.max_attempts = 1;
   rpc::Client client(co);
 
-  // Warm-up: the path service builds (or loads) its roadmaps on the first plans.
+  // The path service builds its roadmaps in the background (about 12 s without a cache file):
+  // measure the steady state, not that build.
+  if (started_here) {
+    const int port_base = std::stoi(gateway.substr(gateway.rfind(':') + 1));
+    rpc::ClientOptions po;
+    po.endpoints = {"tcp://127.0.0.1:" + std::to_string(port_base + 3)};
+    rpc::Client path(po);
+    v1::RoadmapStatusRequest rs;
+    *rs.mutable_robot() = cell.robot;
+    *rs.mutable_cell() = cell.cell;
+    const Clock::time_point until = Clock::now() + std::chrono::minutes(3);
+    for (bool built = false; !built;) {
+      v1::RoadmapStatusResponse st;
+      rpc::CallOptions o;
+      o.deadline = std::chrono::milliseconds(5000);
+      built = path.Call("cellplan.v1.PathService/RoadmapStatus", rs, &st, o).ok() &&
+              st.roadmaps_size() > 0;
+      for (const auto& r : st.roadmaps()) built &= r.built();
+      if (!built && Clock::now() > until) {
+        std::fprintf(stderr, "workflow_bench: roadmaps not built after 3 min\n");
+        return 1;
+      }
+      if (!built) std::this_thread::sleep_for(std::chrono::milliseconds(200));
+    }
+  }
+  // Warm-up: caches of the services (cell models) on the first plans.
   for (int i = 0; i < 2; ++i) {
     Run w = PlanOnce(client, cell, 10, 1000 + i);
     if (!w.ok) {
@@ -213,7 +240,7 @@ int main(int argc, char** argv) {
       "Measured by `workflow_bench%s` through the real processes (cellplan-gateway, -ik, -seq, -path; one "
       "replica each, %s) on this machine (%ld cores), %d seeds per size "
       "(`cellplan gen-task --workpieces N --seed 1..%d`, demo cell). Two 10-workpiece plans were run first "
-      "as warm-up (roadmaps). Times are per Plan call: IK + filter, sequencing and path planning as "
+      "as warm-up, after the path service's roadmaps were built. Times are per Plan call: IK + filter, sequencing and path planning as "
       "the gateway reports them (sequencing = all rounds); whole workflow and time to first segment "
       "measured by the client from sending the request to receiving the summary / segment 0 "
       "(gateway-side first segment in brackets). Mean (max).\n\n",

@@ -487,6 +487,28 @@ TEST(Orchestrator, LabelsOfDifferentlyBuiltRoadmapsAreNotCompared) {
   EXPECT_EQ(fake.seq_requests.size(), 1u);
 }
 
+TEST(Orchestrator, RoadmapAdviceThatLeavesNoOrderIsTakenBack) {
+  FakeBackends fake;
+  auto req = Request({"a"});
+  // Holding a box, a's grasps lie in components 1 and 2 and both put-downs in 3: taken at its
+  // word, the roadmap leaves no carry move at all. Its advice gives way; the path planner (here:
+  // every move has a path) decides.
+  fake.component_of = [](const pb::JointConfig& q, const std::string& holding) -> uint32_t {
+    if (holding.empty()) return 1;
+    if (q.q(1) > 0) return 3;              // put-downs
+    return q.q(2) == 0 ? 1 : 2;            // grasp 0, grasp 1
+  };
+  Status s;
+  Events ev = RunIt(req, fake, &s);
+  ASSERT_TRUE(s.ok()) << s.ToString();
+  ExpectWellFormed(ev, req);
+  EXPECT_EQ(ev.summary.status(), pb::PLAN_OK);
+  EXPECT_EQ(ev.summary.connectivity_rounds(), 1u);  // g0 -> p0 forbidden; g0 -> p1 taken back
+  ASSERT_EQ(fake.seq_requests.size(), 3u);
+  EXPECT_EQ(ev.summary.picks(0).grasp_config().q(2), 0.0);  // the committed first pick
+  EXPECT_EQ(ev.summary.picks(0).putaway_config().q(2), 0.1);
+}
+
 TEST(Orchestrator, SegmentsAfterTheFirstArePlannedConcurrently) {
   FakeBackends fake;
   fake.path_delay = std::chrono::milliseconds(20);

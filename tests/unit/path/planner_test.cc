@@ -298,6 +298,35 @@ TEST(SegmentPlanner, CompleteRoadmapWithoutAPathEndsEarlyAndSaysSo) {
   }
 }
 
+TEST(SegmentPlanner, GoalThatLinksToNoRoadmapNodeKeepsTheWholeBudget) {
+  // The goal sits in a closed pocket, so no roadmap node reaches it by a straight move: the
+  // complete roadmap says nothing about it, and RRTConnect is not cut short.
+  PlanningSpace s = WallSpace();
+  s.check = [](const Joints& q) {
+    const double r = (q - J(2, 2, 2, 2, 2, 2)).cwiseAbs().maxCoeff();
+    return r > 0.3 && r < 0.6 ? StateCheck{false, "wrist_1", "cage"} : StateCheck{};
+  };
+  RoadmapOptions o;
+  o.num_nodes = 200;
+  o.gaussian_fraction = 0;  // obstacle-surface sampling would put nodes inside the pocket too
+  auto rm = Roadmap::Sample(s, o);
+  ASSERT_TRUE(rm && rm->ValidateAllEdges(s));
+  for (const Joints& n : rm->nodes()) ASSERT_GT((n - J(2, 2, 2, 2, 2, 2)).cwiseAbs().maxCoeff(), 0.3);
+  SegmentRequest req;
+  req.start = J(0, 0);
+  req.goal = J(2, 2, 2, 2, 2, 2);
+  req.time_budget_ms = 150;
+  req.disconnected_fallback_ms = 1;
+  try {
+    PlanOneSegment(s, rm.get(), req);
+    FAIL();
+  } catch (const StatusError& e) {
+    EXPECT_EQ(e.status().code, StatusCode::kDeadlineExceeded);
+    EXPECT_NE(e.status().message.find("no path within 150 ms"), std::string::npos) << e.status().message;
+    EXPECT_NE(e.status().message.find("roadmap:unlinked"), std::string::npos) << e.status().message;
+  }
+}
+
 TEST(SegmentPlanner, FallsBackToRrtConnectWhenRoadmapCannotConnect) {
   PlanningSpace s = WallSpace();
   RoadmapOptions o;

@@ -231,6 +231,13 @@ TEST_F(DemoCell, LocateConfigsAnswersPerConfigAndNamesBadFields) {
     EXPECT_EQ(e.status().code, StatusCode::kInvalidArgument);
     EXPECT_EQ(e.status().field.rfind("configs[1]", 0), 0u) << e.status().field;
   }
+  try {
+    svc.LocateConfigs(req, std::chrono::steady_clock::now());
+    FAIL();
+  } catch (const StatusError& e) {
+    EXPECT_EQ(e.status().code, StatusCode::kDeadlineExceeded);
+    EXPECT_EQ(e.status().field, "configs");
+  }
   bad = req;
   bad.set_holding("crate");
   try {
