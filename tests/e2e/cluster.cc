@@ -5,6 +5,11 @@
 
 #include <fstream>
 #include <map>
+#include <thread>
+
+#include "cellplan/v1/path.pb.h"
+#include "common/config/cell_file.h"
+#include "common/rpc/client.h"
 
 namespace cellplan::e2e {
 
@@ -55,6 +60,26 @@ std::string Cluster::endpoint(const std::string& name) const {
   if (name.rfind("ik-", 0) == 0) return replica("ik-", 1);
   if (name.rfind("path-", 0) == 0) return replica("path-", 3);
   return "";
+}
+
+bool Cluster::WaitRoadmapsBuilt(std::chrono::milliseconds timeout) const {
+  const config::CellFile cell = config::LoadCellFile(SourceDir() + "/deploy/demo/cell.yaml");
+  v1::RoadmapStatusRequest req;
+  *req.mutable_robot() = cell.robot;
+  *req.mutable_cell() = cell.cell;
+  rpc::Client client({.endpoints = {endpoint("path-0")}});
+  const auto until = std::chrono::steady_clock::now() + timeout;
+  while (std::chrono::steady_clock::now() < until) {
+    v1::RoadmapStatusResponse st;
+    rpc::CallOptions o;
+    o.deadline = std::chrono::milliseconds(5000);
+    bool built = client.Call("cellplan.v1.PathService/RoadmapStatus", req, &st, o).ok() &&
+                 st.roadmaps_size() > 0;
+    for (const auto& r : st.roadmaps()) built &= r.built();
+    if (built) return true;
+    std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  }
+  return false;
 }
 
 int Cluster::pid(const std::string& name) const {

@@ -31,6 +31,10 @@ class Cluster {
   // Restarts one process with the launcher's environment (after a kill), waiting until healthy.
   bool Restart(const std::string& name);
 
+  // Waits until path-0 has built (or loaded) every roadmap of the demo cell, which it starts at
+  // start-up; plans made meanwhile are valid but depend on how far the build has got.
+  bool WaitRoadmapsBuilt(std::chrono::milliseconds timeout = std::chrono::minutes(3)) const;
+
  private:
   std::string run_dir_;
   int port_base_ = 0;

@@ -79,6 +79,7 @@ TEST_F(PlanE2E, FortyWorkpiecesYaml) { PlanYamlAndCheck(40, 13); }
 // A cell engineer re-running a request gets the same trajectory: the exact sequencer, the roadmap
 // and the smoothing do not depend on the machine's load.
 TEST_F(PlanE2E, SameRequestGivesTheSamePlan) {
+  ASSERT_TRUE(cluster_.WaitRoadmapsBuilt());
   const std::string task = GenTask(10, 21, "yaml");
   json a, b;
   ASSERT_EQ(PlanTask(task, "yaml", &a).exit_code, 0);
