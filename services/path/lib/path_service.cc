@@ -383,9 +383,8 @@ v1::LocateConfigsResponse PathService::LocateConfigs(const v1::LocateConfigsRequ
     resp.set_roadmap_fingerprint(e->fingerprint);
   }
   if (rm) {
-    const RoadmapStats st = rm->Stats();
-    resp.set_roadmap_nodes(st.nodes);
-    resp.set_roadmap_components(st.components);
+    resp.set_roadmap_nodes(static_cast<uint32_t>(rm->nodes().size()));
+    resp.set_roadmap_components(rm->ComponentCount());
   }
   for (const Joints& q : qs) {
     if (Clock::now() >= deadline) {

@@ -105,6 +105,10 @@ class Roadmap {
   RoadmapLocation Locate(const PlanningSpace& space, const Joints& q,
                          const DenseCheckOptions& check = kLocateCheck) const;
   bool Complete() const { return labelled_.load(std::memory_order_acquire); }
+  // Once Complete(): the number of components (no union-find pass, unlike Stats()).
+  uint32_t ComponentCount() const {
+    return Complete() ? static_cast<uint32_t>(component_size_.size() - 1) : 0;
+  }
 
   RoadmapStats Stats() const;
   const std::vector<Joints>& nodes() const { return nodes_; }

@@ -257,6 +257,7 @@ TEST(RoadmapLocate, HalvesOfASplitSpaceAreDifferentComponentsOnceEveryEdgeIsChec
   EXPECT_GE(right.component_size, 50u);
   // Ids go by size: 1 is the largest.
   EXPECT_EQ(std::min(left.component, right.component), 1u);
+  EXPECT_EQ(rm->ComponentCount(), rm->Stats().components);
 }
 
 TEST_F(WallRoadmap, BothSidesOfAWallWithAGapAreOneComponentAndLabelsSurviveSaveLoad) {
