@@ -5,11 +5,8 @@
 
 #include <fstream>
 #include <map>
-#include <thread>
-
-#include "cellplan/v1/path.pb.h"
 #include "common/config/cell_file.h"
-#include "common/rpc/client.h"
+#include "tests/support/roadmap_wait.h"
 
 namespace cellplan::e2e {
 
@@ -64,22 +61,7 @@ std::string Cluster::endpoint(const std::string& name) const {
 
 bool Cluster::WaitRoadmapsBuilt(std::chrono::milliseconds timeout) const {
   const config::CellFile cell = config::LoadCellFile(SourceDir() + "/deploy/demo/cell.yaml");
-  v1::RoadmapStatusRequest req;
-  *req.mutable_robot() = cell.robot;
-  *req.mutable_cell() = cell.cell;
-  rpc::Client client({.endpoints = {endpoint("path-0")}});
-  const auto until = std::chrono::steady_clock::now() + timeout;
-  while (std::chrono::steady_clock::now() < until) {
-    v1::RoadmapStatusResponse st;
-    rpc::CallOptions o;
-    o.deadline = std::chrono::milliseconds(5000);
-    bool built = client.Call("cellplan.v1.PathService/RoadmapStatus", req, &st, o).ok() &&
-                 st.roadmaps_size() > 0;
-    for (const auto& r : st.roadmaps()) built &= r.built();
-    if (built) return true;
-    std::this_thread::sleep_for(std::chrono::milliseconds(200));
-  }
-  return false;
+  return testing::WaitRoadmapsBuilt(endpoint("path-0"), cell.robot, cell.cell, timeout);
 }
 
 int Cluster::pid(const std::string& name) const {

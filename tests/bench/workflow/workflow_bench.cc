@@ -15,14 +15,13 @@
 #include <fstream>
 #include <iostream>
 #include <string>
-#include <thread>
 #include <vector>
 
 #include "cellplan/v1/gateway.pb.h"
-#include "cellplan/v1/path.pb.h"
 #include "common/config/cell_file.h"
 #include "common/rpc/client.h"
 #include "gateway/client/gen_task.h"
+#include "tests/support/roadmap_wait.h"
 
 namespace {
 
@@ -173,25 +172,10 @@ int main(int argc, char** argv) {
   // measure the steady state, not that build.
   if (started_here) {
     const int port_base = std::stoi(gateway.substr(gateway.rfind(':') + 1));
-    rpc::ClientOptions po;
-    po.endpoints = {"tcp://127.0.0.1:" + std::to_string(port_base + 3)};
-    rpc::Client path(po);
-    v1::RoadmapStatusRequest rs;
-    *rs.mutable_robot() = cell.robot;
-    *rs.mutable_cell() = cell.cell;
-    const Clock::time_point until = Clock::now() + std::chrono::minutes(3);
-    for (bool built = false; !built;) {
-      v1::RoadmapStatusResponse st;
-      rpc::CallOptions o;
-      o.deadline = std::chrono::milliseconds(5000);
-      built = path.Call("cellplan.v1.PathService/RoadmapStatus", rs, &st, o).ok() &&
-              st.roadmaps_size() > 0;
-      for (const auto& r : st.roadmaps()) built &= r.built();
-      if (!built && Clock::now() > until) {
-        std::fprintf(stderr, "workflow_bench: roadmaps not built after 3 min\n");
-        return 1;
-      }
-      if (!built) std::this_thread::sleep_for(std::chrono::milliseconds(200));
+    if (!testing::WaitRoadmapsBuilt("tcp://127.0.0.1:" + std::to_string(port_base + 3), cell.robot,
+                                    cell.cell, std::chrono::minutes(3))) {
+      std::fprintf(stderr, "workflow_bench: roadmaps not built after 3 min\n");
+      return 1;
     }
   }
   // Warm-up: caches of the services (cell models) on the first plans.
