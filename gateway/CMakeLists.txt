@@ -6,15 +6,27 @@ add_library(cellplan_client STATIC
 )
 target_include_directories(cellplan_client PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(cellplan_client
-  PUBLIC proto cellplan_status Eigen3::Eigen
+  PUBLIC proto cellplan_status cellplan_kinematics Eigen3::Eigen
   PRIVATE yaml-cpp nlohmann_json::nlohmann_json)
 
-# The gateway's orchestration (fan-out, sequencing, re-ordering, re-sequencing): no sockets.
-add_library(cellplan_gateway STATIC plan_orchestrator.cc)
+# The gateway's orchestration: RunPlan, a loop over the stages of plan/ (no sockets).
+add_library(cellplan_gateway STATIC
+  plan_orchestrator.cc
+  plan/plan_context.cc
+  plan/plan_input.cc
+  plan/ik_stage.cc
+  plan/candidates.cc
+  plan/pick_graph.cc
+  plan/sequencer_stage.cc
+  plan/connectivity_advisor.cc
+  plan/segment_dispatcher.cc
+  plan/trajectory_stream.cc
+  plan/recovery.cc
+)
 target_include_directories(cellplan_gateway PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(cellplan_gateway
-  PUBLIC proto cellplan_status Eigen3::Eigen
-  PRIVATE cellplan_kinematics cellplan_motion Threads::Threads)
+  PUBLIC proto cellplan_status cellplan_kinematics cellplan_concurrency Eigen3::Eigen
+  PRIVATE cellplan_motion)
 
 # The same over cellplan::rpc clients, and the executable.
 add_library(cellplan_gateway_rpc STATIC rpc_backends.cc)

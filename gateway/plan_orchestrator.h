@@ -7,6 +7,7 @@
 // carry move failed with the workpiece in the gripper), the held workpiece comes first with that
 // grasp and another put-down, or, if none has a path, is put back at its grasp pose (a segment
 // "grasp:ID" -> "grasp:ID" holding ID, planner "put-back") and reported unreachable: PARTIAL.
+// RunPlan is a loop over the named stages of gateway/plan/ (one header per stage).
 #include <chrono>
 #include <cstdint>
 #include <functional>

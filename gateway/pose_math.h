@@ -1,12 +1,13 @@
 #pragma once
 // Small pose helpers shared by the client and the gateway: 16 doubles row-major <-> Isometry3d,
-// roll-pitch-yaw, the rigidity check. Header-only so the client needs no kinematics library.
+// roll-pitch-yaw, the rigidity check (common/kinematics/robot_proto.h).
 #include <Eigen/Geometry>
 #include <array>
 #include <cmath>
 #include <string>
 
 #include "cellplan/v1/types.pb.h"
+#include "common/kinematics/robot_proto.h"
 
 namespace cellplan::posemath {
 
@@ -43,18 +44,8 @@ inline Eigen::Matrix4d RotZ(double angle) {
   return m;
 }
 
-// Empty string when `m` is a rigid transform (finite, rotation orthonormal within 1e-6, det +1,
-// last row 0 0 0 1); otherwise why not.
-inline std::string RigidError(const Eigen::Matrix4d& m) {
-  if (!m.allFinite()) return "pose has a NaN or infinite number";
-  if (std::abs(m(3, 0)) > 1e-9 || std::abs(m(3, 1)) > 1e-9 || std::abs(m(3, 2)) > 1e-9 ||
-      std::abs(m(3, 3) - 1) > 1e-9)
-    return "last row of the pose must be 0 0 0 1";
-  Eigen::Matrix3d r = m.block<3, 3>(0, 0);
-  if ((r.transpose() * r - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff() > 1e-6)
-    return "rotation part of the pose is not orthonormal (within 1e-6)";
-  if (r.determinant() < 0) return "rotation part of the pose has determinant -1 (a reflection)";
-  return "";
-}
+// Empty string when `m` is a rigid transform; otherwise why not. The kinematics library's check,
+// so the client accepts exactly the poses the services accept.
+inline std::string RigidError(const Eigen::Matrix4d& m) { return kinematics::RigidTransformError(m); }
 
 }  // namespace cellplan::posemath

@@ -7,16 +7,15 @@
 #include <string_view>
 #include <vector>
 
-namespace cellplan::kinematics {
+#include "common/kinematics/joints.h"
 
-inline constexpr int kDof = 6;
+namespace cellplan::kinematics {
 
 // Default joint acceleration limit, rad/s^2, for every joint of every preset. Universal Robots
 // publish joint speeds but no per-joint acceleration limit; pi rad/s^2 (180 deg/s^2) reaches the
 // UR5's 180 deg/s in 1 s, a little above URScript's movej default (1.4 rad/s^2) and well inside
 // what the arms do under load. Override per joint with RobotModel.a_max.
 inline constexpr double kDefaultAccelerationLimit = M_PI;
-using Joints = Eigen::Matrix<double, kDof, 1>;
 
 struct DhRow {
   double d = 0;             // m

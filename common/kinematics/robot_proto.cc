@@ -107,6 +107,27 @@ RobotModel RobotFromProto(const cellplan::v1::RobotModel& msg, const std::string
   return robot;
 }
 
+std::string RigidTransformError(const Eigen::Matrix4d& m) {
+  if (!m.allFinite()) return "not a rigid transform: a number is NaN or infinite";
+  const Eigen::RowVector4d last = m.row(3);
+  if ((last - Eigen::RowVector4d(0, 0, 0, 1)).cwiseAbs().maxCoeff() > 1e-9) {
+    std::ostringstream os;
+    os << "last row must be 0 0 0 1, got " << last;
+    return "not a rigid transform: " + os.str();
+  }
+  const Eigen::Matrix3d r = m.topLeftCorner<3, 3>();
+  const double ortho = (r.transpose() * r - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff();
+  if (ortho > 1e-6) {
+    return "not a rigid transform: rotation is not orthonormal (|R^T R - I| = " + Num(ortho) +
+           " > 1e-6)";
+  }
+  const double det = r.determinant();
+  if (det < 0) {
+    return "not a rigid transform: rotation is a reflection (det = " + Num(det) + ", must be +1)";
+  }
+  return "";
+}
+
 Eigen::Isometry3d PoseFromProto(const cellplan::v1::Pose& msg, const std::string& field,
                                 bool empty_is_identity) {
   if (msg.m_size() == 0 && empty_is_identity) return Eigen::Isometry3d::Identity();
@@ -122,24 +143,9 @@ Eigen::Isometry3d PoseFromProto(const cellplan::v1::Pose& msg, const std::string
     }
     m(i / 4, i % 4) = v;
   }
-  constexpr double kTol = 1e-6;
-  const Eigen::RowVector4d last = m.row(3);
-  if ((last - Eigen::RowVector4d(0, 0, 0, 1)).cwiseAbs().maxCoeff() > 1e-9) {
-    std::ostringstream os;
-    os << "last row must be 0 0 0 1, got " << last;
-    ThrowInvalidArgument(field, "not a rigid transform: " + os.str());
-  }
+  const std::string rigid = RigidTransformError(m);
+  if (!rigid.empty()) ThrowInvalidArgument(field, rigid);
   const Eigen::Matrix3d r = m.topLeftCorner<3, 3>();
-  const double ortho = (r.transpose() * r - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff();
-  if (ortho > kTol) {
-    ThrowInvalidArgument(field, "not a rigid transform: rotation is not orthonormal (|R^T R - I| = " +
-                                    Num(ortho) + " > 1e-6)");
-  }
-  const double det = r.determinant();
-  if (det < 0) {
-    ThrowInvalidArgument(field, "not a rigid transform: rotation is a reflection (det = " + Num(det) +
-                                    ", must be +1)");
-  }
   // Snap to the nearest exact rotation so that the rounding we accepted does not propagate.
   Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
   pose.linear() = Eigen::Quaterniond(r).normalized().toRotationMatrix();

@@ -13,7 +13,11 @@ namespace cellplan::kinematics {
 // UR geometry (CheckUrGeometry). link_meshes are the collision model's (LinkMeshesFromProto).
 RobotModel RobotFromProto(const cellplan::v1::RobotModel& msg, const std::string& field = "robot");
 
-// A rigid transform: 16 finite numbers, rotation orthonormal within 1e-6 with det +1, last row
+// The rigidity check, the one every pose reader uses: empty when `m` is a rigid transform (finite,
+// rotation orthonormal within 1e-6 with det +1, last row 0 0 0 1 within 1e-9), else why not.
+std::string RigidTransformError(const Eigen::Matrix4d& m);
+
+// A rigid transform (RigidTransformError): 16 finite numbers, rotation orthonormal within 1e-6 with det +1, last row
 // 0 0 0 1. An empty Pose (no numbers) is the identity only when `empty_is_identity`.
 Eigen::Isometry3d PoseFromProto(const cellplan::v1::Pose& msg, const std::string& field,
                                 bool empty_is_identity = false);

@@ -21,6 +21,13 @@ double MoveTime(std::span<const double> from, std::span<const double> to,
   return t;
 }
 
+double MoveTime(const kinematics::Joints& from, const kinematics::Joints& to,
+                const kinematics::Joints& v_max, const kinematics::Joints& a_max) {
+  constexpr size_t n = kinematics::kDof;
+  return MoveTime(std::span<const double>(from.data(), n), std::span<const double>(to.data(), n),
+                  std::span<const double>(v_max.data(), n), std::span<const double>(a_max.data(), n));
+}
+
 TrapezoidProfile MakeSynchronisedProfile(double distance, double duration, double v_max,
                                          double a_max) {
   TrapezoidProfile p;

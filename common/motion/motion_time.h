@@ -3,6 +3,8 @@
 // is not reached); joints move together, so a move lasts as long as its slowest joint.
 #include <span>
 
+#include "common/kinematics/joints.h"
+
 namespace cellplan::motion {
 
 // Time for one joint to travel |distance| rad from rest to rest.
@@ -13,6 +15,9 @@ double JointMoveTime(double distance, double v_max, double a_max);
 // All spans have the same length.
 double MoveTime(std::span<const double> from, std::span<const double> to,
                 std::span<const double> v_max, std::span<const double> a_max);
+// The same for the arm's joint vectors: the one wrapper every caller uses.
+double MoveTime(const kinematics::Joints& from, const kinematics::Joints& to,
+                const kinematics::Joints& v_max, const kinematics::Joints& a_max);
 
 // A rest-to-rest trapezoidal profile stretched to `duration` (>= the joint's minimum time), so that
 // all joints of a move start and stop together. Scaling keeps the same shape: accelerate for

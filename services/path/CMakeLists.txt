@@ -11,7 +11,8 @@ add_library(cellplan_path STATIC
 target_include_directories(cellplan_path PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(cellplan_path
   PUBLIC proto cellplan_status cellplan_motion Eigen3::Eigen Threads::Threads
-  PRIVATE cellplan_kinematics cellplan_collision cellplan_config ompl_iface spdlog::spdlog)
+  PRIVATE cellplan_kinematics cellplan_collision cellplan_concurrency cellplan_config ompl_iface
+          spdlog::spdlog)
 
 add_executable(cellplan-path main.cc)
 target_link_libraries(cellplan-path PRIVATE cellplan_path cellplan_rpc cellplan_config CLI11::CLI11

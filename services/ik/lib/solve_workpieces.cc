@@ -1,14 +1,12 @@
 #include "services/ik/lib/solve_workpieces.h"
 
-#include <atomic>
 #include <chrono>
 #include <cmath>
-#include <exception>
 #include <map>
 #include <set>
-#include <thread>
 #include <vector>
 
+#include "common/concurrency/task_pool.h"
 #include "common/kinematics/inverse_kinematics.h"
 #include "common/kinematics/robot_proto.h"
 #include "common/status/status.h"
@@ -219,29 +217,8 @@ void WorkpieceSolver::SolveInto(const cellplan::v1::SolveWorkpiecesRequest& requ
     }
   };
 
-  const int threads = std::min(std::max(options_.threads, 1), n);
-  if (threads <= 1) {
-    for (int w = 0; w < n; ++w) solve_one(w);
-  } else {
-    // Each workpiece writes only its own pre-allocated WorkpieceSolution.
-    std::atomic<int> next{0};
-    std::exception_ptr error;
-    std::mutex error_mu;
-    const auto work = [&] {
-      try {
-        for (int w = next++; w < n; w = next++) solve_one(w);
-      } catch (...) {
-        std::lock_guard<std::mutex> lock(error_mu);
-        if (!error) error = std::current_exception();
-        next = n;
-      }
-    };
-    std::vector<std::thread> team;
-    for (int t = 1; t < threads; ++t) team.emplace_back(work);
-    work();
-    for (std::thread& t : team) t.join();
-    if (error) std::rethrow_exception(error);
-  }
+  // Each workpiece writes only its own pre-allocated WorkpieceSolution.
+  concurrency::ParallelFor(n, options_.threads, solve_one);
   response.set_solve_ms(
       std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
   out->Swap(&response);

@@ -18,10 +18,13 @@ namespace cellplan::ik {
 
 struct SolverOptions {
   size_t cache_capacity = 4;  // distinct (robot, cell) pairs kept
-  // Threads per request, working over workpieces. 1 = on the calling thread only.
+  // Threads per request, working over workpieces (ParallelFor). 1 = on the calling thread only.
   int threads = 1;
 };
 
+// Thread model: Solve may be called from any number of threads at once (the RPC server's workers);
+// the model cache is the only state they share and guards itself. Within one call the workpieces
+// are solved on common/concurrency's ParallelFor, each writing only its own WorkpieceSolution.
 class WorkpieceSolver {
  public:
   explicit WorkpieceSolver(SolverOptions options = {});

@@ -16,6 +16,7 @@
 #include <thread>
 
 #include "common/collision/collision_model.h"
+#include "common/concurrency/task_pool.h"
 #include "common/config/cell_file.h"
 #include "common/kinematics/forward_kinematics.h"
 #include "common/kinematics/inverse_kinematics.h"
@@ -327,36 +328,29 @@ void PathService::PlanSegments(const v1::PlanSegmentsRequest& request,
                                Clock::time_point deadline) {
   CellEntry* c = impl_->Cell(request.robot(), request.cell());
   const int n = request.segments_size();
-  std::atomic<int> next{0};
   std::mutex emit_mu;
-  auto work = [&] {
-    for (int i = next++; i < n; i = next++) {
-      const v1::SegmentSpec& spec = request.segments(i);
-      v1::PlanSegmentsItem item;
-      item.set_index(spec.index());
-      try {
-        const SegmentResult r = impl_->PlanSpec(c, spec, request.options(),
-                                                "segments[" + std::to_string(i) + "]", deadline);
-        item.set_ok(true);
-        impl_->ToProto(r, spec.index(), item.mutable_segment());
-      } catch (const StatusError& e) {
-        item.set_ok(false);
-        item.set_error_code(static_cast<uint32_t>(e.status().code));
-        item.set_error_message(e.status().ToString());
-      } catch (const std::exception& e) {
-        item.set_ok(false);
-        item.set_error_code(static_cast<uint32_t>(StatusCode::kInternal));
-        item.set_error_message(e.what());
-      }
-      std::lock_guard lock(emit_mu);
-      emit(item);
+  const auto plan_one = [&](int i) {
+    const v1::SegmentSpec& spec = request.segments(i);
+    v1::PlanSegmentsItem item;
+    item.set_index(spec.index());
+    try {
+      const SegmentResult r = impl_->PlanSpec(c, spec, request.options(),
+                                              "segments[" + std::to_string(i) + "]", deadline);
+      item.set_ok(true);
+      impl_->ToProto(r, spec.index(), item.mutable_segment());
+    } catch (const StatusError& e) {
+      item.set_ok(false);
+      item.set_error_code(static_cast<uint32_t>(e.status().code));
+      item.set_error_message(e.status().ToString());
+    } catch (const std::exception& e) {
+      item.set_ok(false);
+      item.set_error_code(static_cast<uint32_t>(StatusCode::kInternal));
+      item.set_error_message(e.what());
     }
+    std::lock_guard lock(emit_mu);
+    emit(item);
   };
-  const int workers = std::clamp(impl_->options.segment_workers, 1, std::max(1, n));
-  std::vector<std::thread> pool;
-  for (int w = 1; w < workers; ++w) pool.emplace_back(work);
-  work();
-  for (auto& t : pool) t.join();
+  concurrency::ParallelFor(n, impl_->options.segment_workers, plan_one);
 }
 
 v1::LocateConfigsResponse PathService::LocateConfigs(const v1::LocateConfigsRequest& request,

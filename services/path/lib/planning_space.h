@@ -7,10 +7,12 @@
 #include <functional>
 #include <string>
 
+#include "common/kinematics/joints.h"
+
 namespace cellplan::path {
 
-inline constexpr int kDof = 6;
-using Joints = Eigen::Matrix<double, kDof, 1>;
+using kinematics::Joints;
+using kinematics::kDof;
 
 struct StateCheck {
   bool valid = true;

@@ -170,11 +170,8 @@ SegmentResult PlanOneSegment(const PlanningSpace& space, const Roadmap* roadmap,
   for (size_t i = 0; i + 1 < out.waypoints.size(); ++i) {
     out.path_length_rad += (out.waypoints[i + 1] - out.waypoints[i]).norm();
   }
-  out.straight_duration_s = motion::MoveTime(
-      std::span<const double>(request.start.data(), kDof),
-      std::span<const double>(request.goal.data(), kDof),
-      std::span<const double>(space.v_max.data(), kDof),
-      std::span<const double>(space.a_max.data(), kDof));
+  out.straight_duration_s =
+      motion::MoveTime(request.start, request.goal, space.v_max, space.a_max);
   return out;
 }
 

@@ -61,10 +61,7 @@ Chain Trapezoid(const PlanningSpace& space, const Joints& a, const Joints& b) {
   Chain c;
   c.origin = a;
   c.target = b;
-  c.duration = motion::MoveTime(std::span<const double>(a.data(), kDof),
-                                std::span<const double>(b.data(), kDof),
-                                std::span<const double>(space.v_max.data(), kDof),
-                                std::span<const double>(space.a_max.data(), kDof));
+  c.duration = motion::MoveTime(a, b, space.v_max, space.a_max);
   for (int j = 0; j < kDof; ++j) {
     c.trapezoid.push_back(motion::MakeSynchronisedProfile(b[j] - a[j], c.duration, space.v_max[j],
                                                           space.a_max[j]));

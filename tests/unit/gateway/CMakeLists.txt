@@ -4,3 +4,16 @@ cellplan_add_test(gateway_client_test LABEL unit
 cellplan_add_test(gateway_orchestrator_test LABEL unit
   SOURCES orchestrator_test.cc
   LIBS cellplan_gateway)
+# One test file per stage of gateway/plan/, over the fakes of tests/support/fake_backends.h.
+cellplan_add_test(gateway_stage_test LABEL unit
+  SOURCES
+    plan/plan_input_test.cc
+    plan/ik_stage_test.cc
+    plan/candidates_test.cc
+    plan/pick_graph_test.cc
+    plan/sequencer_stage_test.cc
+    plan/connectivity_advisor_test.cc
+    plan/segment_dispatcher_test.cc
+    plan/trajectory_stream_test.cc
+    plan/recovery_test.cc
+  LIBS cellplan_gateway)

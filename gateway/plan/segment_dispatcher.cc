@@ -1,0 +1,100 @@
+#include "gateway/plan/segment_dispatcher.h"
+
+#include <algorithm>
+#include <tuple>
+
+namespace cellplan::gateway::plan {
+
+namespace pb = cellplan::v1;
+
+SegmentDispatcher::SegmentDispatcher(const PlanContext& ctx, const PickGraph& graph)
+    : ctx_(ctx), graph_(graph), pool_(ctx.options.max_parallel_calls) {}
+
+SegmentDispatcher::~SegmentDispatcher() = default;
+
+SegmentTicket SegmentDispatcher::Dispatch(const Arc& move) {
+  std::lock_guard<std::mutex> lock(mu_);
+  auto& slot = cache_[move];
+  if (slot) return slot;
+  slot = std::make_shared<SegmentResult>();
+  slot->move = move;
+  std::shared_ptr<SegmentResult> result = slot;
+  pb::PlanSegmentRequest call;
+  *call.mutable_robot() = ctx_.request.robot();
+  *call.mutable_cell() = ctx_.request.cell();
+  auto* spec = call.mutable_segment();
+  spec->set_index(dispatched_++);
+  *spec->mutable_start() = graph_.Config(move.from);
+  *spec->mutable_goal() = graph_.Config(move.to);
+  if (move.to.kind == pb::SeqNode::PUTAWAY) spec->set_holding(graph_.Type(move.to.workpiece));
+  const auto& o = ctx_.request.options();
+  call.mutable_options()->set_time_budget_ms(
+      o.segment_budget_ms() > 0 ? o.segment_budget_ms() : ctx_.options.default_segment_budget_ms);
+  call.mutable_options()->set_seed(o.seed());
+  pool_.Submit([this, result, call = std::move(call)] {
+    pb::PlanSegmentResponse response;
+    Status s = ctx_.backends.PlanSegment(call, &response, ctx_.deadline);
+    std::lock_guard<std::mutex> lock(mu_);
+    result->status = s;
+    if (s.ok()) result->segment = std::move(*response.mutable_segment());
+    result->done = true;
+    cv_.notify_all();
+  });
+  return result;
+}
+
+bool SegmentDispatcher::WaitDone(const SegmentTicket& t) {
+  std::unique_lock<std::mutex> lock(mu_);
+  return cv_.wait_until(lock, ctx_.deadline, [&] { return t->done; });
+}
+
+bool SegmentDispatcher::WaitAnyPathOrAll(const std::vector<SegmentTicket>& tickets) {
+  std::unique_lock<std::mutex> lock(mu_);
+  return cv_.wait_until(lock, ctx_.deadline, [&] {
+    bool all = true;
+    for (const auto& r : tickets) {
+      if (r->done && r->status.ok()) return true;
+      all &= r->done;
+    }
+    return all;
+  });
+}
+
+bool SegmentDispatcher::Done(const SegmentTicket& t) const {
+  std::lock_guard<std::mutex> lock(mu_);
+  return t->done;
+}
+
+bool SegmentDispatcher::DoneOk(const SegmentTicket& t) const {
+  std::lock_guard<std::mutex> lock(mu_);
+  return t->done && t->status.ok();
+}
+
+bool SegmentDispatcher::DoneFailed(const SegmentTicket& t) const {
+  std::lock_guard<std::mutex> lock(mu_);
+  return t->done && !t->status.ok();
+}
+
+bool SegmentDispatcher::Covered(const Arc& move) const {
+  std::lock_guard<std::mutex> lock(mu_);
+  const auto it = cache_.find(move);
+  return it != cache_.end() && !(it->second->done && !it->second->status.ok());
+}
+
+std::vector<Arc> SegmentDispatcher::KnownFailures() const {
+  std::lock_guard<std::mutex> lock(mu_);
+  std::vector<Arc> out;
+  for (const auto& [move, r] : cache_) {
+    if (!r->done || r->status.ok() || IsFatal(r->status, ctx_.deadline)) continue;
+    out.push_back(move);
+  }
+  // In a fixed order, so that the sequencer's requests do not depend on the hash.
+  const auto key = [](const Arc& a) {
+    return std::make_tuple(a.from.kind, a.from.workpiece, a.from.candidate, a.to.kind,
+                           a.to.workpiece, a.to.candidate);
+  };
+  std::sort(out.begin(), out.end(), [&](const Arc& a, const Arc& b) { return key(a) < key(b); });
+  return out;
+}
+
+}  // namespace cellplan::gateway::plan

@@ -1,0 +1,59 @@
+#pragma once
+// Stage 5: path planning. Each move goes to the path service once per plan (later asks for the
+// same move get the same result); calls run on the dispatcher's own pool, any number at once.
+#include <condition_variable>
+#include <memory>
+#include <mutex>
+#include <unordered_map>
+#include <vector>
+
+#include "common/concurrency/task_pool.h"
+#include "gateway/plan/pick_graph.h"
+#include "gateway/plan/plan_context.h"
+
+namespace cellplan::gateway::plan {
+
+// One move's answer. Thread model: written once, by its pool job under the dispatcher's mutex,
+// which then sets `done`; `done` is read through the dispatcher only (Done, WaitDone, ...), and the
+// other fields are immutable once it is true, so they may then be read without a lock.
+struct SegmentResult {
+  Arc move;
+  bool done = false;
+  Status status;
+  cellplan::v1::Segment segment;
+};
+using SegmentTicket = std::shared_ptr<const SegmentResult>;
+
+// Thread model: every method may be called from any thread of the plan. The dispatcher is the
+// only owner of its mutex, which guards the cache, the results' `done` and the dispatch count.
+// Destroying it drops the calls not yet started and joins the running ones.
+class SegmentDispatcher {
+ public:
+  SegmentDispatcher(const PlanContext& ctx, const PickGraph& graph);
+  ~SegmentDispatcher();
+
+  SegmentTicket Dispatch(const Arc& move);
+  // Until `t` is done (true) or the plan's deadline has passed (false).
+  bool WaitDone(const SegmentTicket& t);
+  // Until one of `tickets` has a path or all are done (true), or the deadline (false).
+  bool WaitAnyPathOrAll(const std::vector<SegmentTicket>& tickets);
+  bool Done(const SegmentTicket& t) const;
+  bool DoneOk(const SegmentTicket& t) const;
+  bool DoneFailed(const SegmentTicket& t) const;
+  // Dispatched and not known to have failed: a roadmap check would tell nothing new.
+  bool Covered(const Arc& move) const;
+  // Every move known to have no path (failed, not fatally), in no particular order.
+  std::vector<Arc> KnownFailures() const;
+  Clock::time_point deadline() const { return ctx_.deadline; }
+
+ private:
+  const PlanContext& ctx_;
+  const PickGraph& graph_;
+  mutable std::mutex mu_;
+  std::condition_variable cv_;
+  std::unordered_map<Arc, std::shared_ptr<SegmentResult>, ArcHash> cache_;  // guarded by mu_
+  uint32_t dispatched_ = 0;                                                 // guarded by mu_
+  concurrency::TaskPool pool_;  // last: joined before the rest goes
+};
+
+}  // namespace cellplan::gateway::plan

@@ -1,0 +1,69 @@
+#pragma once
+// Stage 6: the stream. Planned segments go out in execution order with the trajectory time
+// running on: the dwell at a grasp or put-down is a hold at the start of the next move, a held
+// workpiece that cannot be put down is put back, and the summary closes the plan.
+#include <optional>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "gateway/plan/pick_graph.h"
+#include "gateway/plan/plan_context.h"
+#include "gateway/plan/plan_input.h"
+#include "gateway/plan/sequencer_stage.h"
+
+namespace cellplan::gateway::plan {
+
+// A put-back with no dwell still takes this long, so that t increases within the segment.
+inline constexpr double kMinPutBackS = 1e-3;
+
+// What the summary reports besides the stream's own record.
+struct SummaryInputs {
+  cellplan::v1::Timing timing;  // ik_ms and path_planning_ms; the rest is filled in here
+  SequencerStats sequencer;
+  uint32_t resequence_rounds = 0;
+  uint32_t connectivity_rounds = 0;
+};
+
+// Thread model: the plan's calling thread only (it writes to the event sink).
+class TrajectoryStream {
+ public:
+  TrajectoryStream(const PickGraph& graph, const PlanInput& input, const EventSink& sink,
+                   Clock::time_point t_begin);
+
+  // Streams the move from -> to as segment `emitted()` of `count`. `hold_s` < 0: the dwell of the
+  // node the move leaves (a grasp's or a put-down's; none right after a put-back).
+  void Emit(const NodeId& from, const NodeId& to, const cellplan::v1::Segment& planned,
+            uint32_t count, double hold_s = -1);
+  // The held workpiece goes back where it was picked: a move that stays at `at` (its grasp),
+  // held for the grasp and release dwell, planner "put-back"; it is reported unreachable.
+  void PutBack(const NodeId& at, const std::string& why);
+  // Reports workpiece `wp` unreachable with `why` (once).
+  void Drop(int wp, const std::string& why);
+  // Writes the summary (PLAN_OK, or PLAN_PARTIAL if anything was dropped).
+  void EmitSummary(SummaryInputs inputs);
+
+  uint32_t emitted() const { return emitted_; }
+  int holding() const { return holding_wp_; }  // in the gripper where the stream ends (-1: none)
+  bool Finished(int wp) const { return done_.count(wp) > 0 || dropped_.count(wp) > 0; }
+  // Joint-space time of the streamed picks plus dwell: the sequencing objective.
+  double SequenceTime() const;
+
+ private:
+  void RecordPick(const NodeId& grasp, const NodeId& putaway);
+
+  const PickGraph& graph_;
+  const PlanInput& input_;
+  const EventSink& sink_;
+  const Clock::time_point t_begin_;
+  uint32_t emitted_ = 0;
+  double t_ = 0;                        // trajectory time so far
+  double first_segment_ms_ = 0;
+  int holding_wp_ = -1;
+  std::optional<NodeId> put_back_at_;  // the last segment streamed was a put-back there
+  std::set<int> done_, dropped_;
+  google::protobuf::RepeatedPtrField<cellplan::v1::Unreachable> unreachable_;
+  std::vector<cellplan::v1::PlanPick> picks_;
+};
+
+}  // namespace cellplan::gateway::plan

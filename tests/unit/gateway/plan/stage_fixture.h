@@ -1,0 +1,38 @@
+#pragma once
+// A plan's inputs for one stage at a time: the request, its checked input, the IK answers of the
+// fake IK service, and the pick graph over them.
+#include <gtest/gtest.h>
+
+#include <memory>
+#include <optional>
+
+#include "gateway/plan/ik_stage.h"
+#include "gateway/plan/pick_graph.h"
+#include "gateway/plan/plan_context.h"
+#include "gateway/plan/plan_input.h"
+#include "tests/support/fake_backends.h"
+
+namespace cellplan::gateway::plan {
+
+struct StagePlan {
+  explicit StagePlan(const std::vector<std::string>& ids, OrchestratorOptions opts = {})
+      : request(fake::Request(ids)), options(opts) {}
+
+  // Checks the input and solves IK with the fake; the graph is then ready.
+  void Solve() {
+    ASSERT_TRUE(CheckInput(request, options, &input).ok());
+    IkResult ik;
+    ASSERT_TRUE(SolveIk(ctx(), input, [](const cellplan::v1::WorkpieceSolution&) {}, &ik).ok());
+    graph.emplace(request.task(), input.types, std::move(ik.solutions));
+  }
+  PlanContext ctx() { return PlanContext{request, options, backends, deadline}; }
+
+  cellplan::v1::PlanRequest request;
+  OrchestratorOptions options;
+  fake::FakeBackends backends;
+  Clock::time_point deadline = Clock::now() + std::chrono::seconds(30);
+  PlanInput input;
+  std::optional<PickGraph> graph;
+};
+
+}  // namespace cellplan::gateway::plan
