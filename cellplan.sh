@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # cellplan's one entry point: install what is missing, build, test, run the demo, launch services.
-#   ./cellplan.sh demo | test | build | up [--replicas ik=2,path=3] | down | bench [--quick] | fuzz
+#   ./cellplan.sh demo | test | tsan | build | up [--replicas ik=2,path=3] | down | bench [--quick] | fuzz
 set -euo pipefail
 
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
@@ -53,9 +53,33 @@ run_tests() {
   ctest --test-dir "$BUILD" --output-on-failure -j "$(nproc)" "$@"
 }
 
+# The threaded code under ThreadSanitizer: the task pool, the gateway's orchestrator and stages,
+# and the RPC client/server. Only these targets are built (build-tsan/), and each test program
+# runs on its own; any race report fails it.
+TSAN_TESTS=(task_pool_test gateway_orchestrator_test gateway_stage_test rpc_envelope_test
+  rpc_client_server_test)
+run_tsan() {
+  install_deps
+  cd "$ROOT"
+  if [ ! -f "$ROOT/build-tsan/CMakeCache.txt" ]; then
+    cmake --preset tsan >/dev/null
+  fi
+  local start=$SECONDS
+  cmake --build --preset tsan -j "$(nproc)" --target "${TSAN_TESTS[@]}"
+  local built=$SECONDS
+  local t
+  for t in "${TSAN_TESTS[@]}"; do
+    log "tsan: $t"
+    TSAN_OPTIONS="halt_on_error=1 second_deadlock_stack=1 ${TSAN_OPTIONS:-}" \
+      "$ROOT/build-tsan/bin/$t" --gtest_brief=1
+  done
+  log "tsan: built in $((built - start)) s, ran in $((SECONDS - built)) s"
+}
+
 case "${1:-}" in
   build) build ;;
   test) shift; run_tests "$@" ;;
+  tsan) run_tsan ;;
   up) shift; build; exec "$ROOT/deploy/launch.sh" up "$@" ;;
   down) exec "$ROOT/deploy/launch.sh" down ;;
   demo) shift; build; exec "$ROOT/deploy/demo/run_demo.sh" "$@" ;;
@@ -66,6 +90,7 @@ case "${1:-}" in
 usage: ./cellplan.sh <command>
   demo                      install, build, start the services, plan a 10-workpiece demo task, stop
   test                      install, build, run every test (ctest labels unit, contract, e2e)
+  tsan                      build the threaded code's tests with ThreadSanitizer (build-tsan/), run them
   build                     install missing Debian packages and build the Release preset (build/bin/)
   up [--replicas ik=N,path=M]  start the services and the gateway on loopback (like docker compose)
   down                      stop what 'up' started
