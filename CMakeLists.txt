@@ -26,6 +26,7 @@ find_package(yaml-cpp REQUIRED)
 find_package(nlohmann_json REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(assimp REQUIRED)
+find_package(urdfdom REQUIRED)
 
 # OMPL ships only variables; wrap them in a target so consumers link PRIVATE like any other dep.
 add_library(ompl_iface INTERFACE)

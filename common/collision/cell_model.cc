@@ -7,8 +7,6 @@
 #include <cerrno>
 #include <cmath>
 #include <cstring>
-#include <fstream>
-#include <iterator>
 #include <set>
 #include <sstream>
 
@@ -80,25 +78,6 @@ constexpr unsigned kImportFlags = aiProcess_Triangulate | aiProcess_JoinIdentica
 
 }  // namespace
 
-TriangleMesh LoadStlFile(const std::string& path, double scale, const std::string& field) {
-  scale = MeshScale(scale, field);
-  std::ifstream in(path, std::ios::binary);
-  if (!in) {
-    ThrowInvalidArgument(field, "cannot read '" + path + "': " + std::strerror(errno));
-  }
-  std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  if (in.bad()) ThrowInvalidArgument(field, "cannot read '" + path + "': read error");
-  if (bytes.empty()) ThrowInvalidArgument(field, "cannot read '" + path + "': the file is empty");
-  Assimp::Importer importer;
-  const aiScene* scene =
-      importer.ReadFileFromMemory(bytes.data(), bytes.size(), kImportFlags, "stl");
-  if (!scene) {
-    ThrowInvalidArgument(field, "cannot read '" + path + "': not an STL file (" +
-                                    importer.GetErrorString() + ")");
-  }
-  return FromScene(scene, scale, field, "'" + path + "'");
-}
-
 TriangleMesh LoadStlBytes(const std::string& bytes, double scale, const std::string& field) {
   scale = MeshScale(scale, field);
   if (bytes.empty()) ThrowInvalidArgument(field, "the inline STL is empty");
@@ -110,6 +89,43 @@ TriangleMesh LoadStlBytes(const std::string& bytes, double scale, const std::str
                                     importer.GetErrorString() + ")");
   }
   return FromScene(scene, scale, field, "inline STL");
+}
+
+TriangleMesh LoadMeshBytes(const std::string& bytes, const std::string& format_hint, double scale,
+                           const std::string& field) {
+  scale = MeshScale(scale, field);
+  if (bytes.empty()) ThrowInvalidArgument(field, "the mesh is empty");
+  Assimp::Importer importer;
+  const aiScene* scene =
+      importer.ReadFileFromMemory(bytes.data(), bytes.size(), kImportFlags, format_hint.c_str());
+  if (!scene) {
+    ThrowInvalidArgument(field, "not a readable " + format_hint + " mesh (" +
+                                    importer.GetErrorString() + ")");
+  }
+  return FromScene(scene, scale, field, format_hint + " mesh");
+}
+
+std::string ToBinaryStl(const TriangleMesh& mesh) {
+  // 80-byte header, uint32 count, then per triangle: normal, 3 vertices (float32), uint16 0.
+  std::string out(80, '\0');
+  const auto put = [&out](const void* p, size_t n) { out.append(static_cast<const char*>(p), n); };
+  const uint32_t n = static_cast<uint32_t>(mesh.triangles.size());
+  put(&n, 4);
+  for (const Eigen::Vector3i& t : mesh.triangles) {
+    const Eigen::Vector3d& a = mesh.vertices[t.x()];
+    const Eigen::Vector3d& b = mesh.vertices[t.y()];
+    const Eigen::Vector3d& c = mesh.vertices[t.z()];
+    Eigen::Vector3d nrm = (b - a).cross(c - a);
+    if (nrm.norm() > 0) nrm.normalize();
+    for (const Eigen::Vector3d* v : std::initializer_list<const Eigen::Vector3d*>{&nrm, &a, &b, &c}) {
+      const float f[3] = {static_cast<float>(v->x()), static_cast<float>(v->y()),
+                          static_cast<float>(v->z())};
+      put(f, sizeof f);
+    }
+    const uint16_t attr = 0;
+    put(&attr, 2);
+  }
+  return out;
 }
 
 Shape ShapeFromProto(const v1::Shape& msg, const std::string& field) {
@@ -134,13 +150,15 @@ Shape ShapeFromProto(const v1::Shape& msg, const std::string& field) {
       shape.kind = Shape::Kind::kMesh;
       const v1::Mesh& mesh = msg.mesh();
       const double scale = MeshScale(mesh.scale(), field + ".mesh.scale");
-      if (!mesh.stl().empty()) {
-        shape.mesh = LoadStlBytes(mesh.stl(), scale, field + ".mesh.stl");
-      } else if (!mesh.path().empty()) {
-        shape.mesh = LoadStlFile(mesh.path(), scale, field + ".mesh.path");
-      } else {
-        ThrowInvalidArgument(field + ".mesh", "needs a path or inline stl bytes");
+      // Services never open files a request names (issue 13): the path is refused before anything
+      // touches the file system; the client's cell loader embeds the bytes.
+      if (!mesh.path().empty()) {
+        ThrowInvalidArgument(field + ".mesh.path",
+                             "file paths are not accepted on the wire: send the mesh bytes in "
+                             "'stl' (the cell file loader embeds them)");
       }
+      if (mesh.stl().empty()) ThrowInvalidArgument(field + ".mesh.stl", "needs the mesh bytes (STL)");
+      shape.mesh = LoadStlBytes(mesh.stl(), scale, field + ".mesh.stl");
       break;
     }
     case v1::Shape::KIND_NOT_SET:
@@ -168,6 +186,40 @@ std::vector<LinkMesh> LinkMeshesFromProto(const v1::RobotModel& msg, const std::
     link.mesh = ShapeFromProto(shape, f).mesh;
     link.offset = kinematics::PoseFromProto(lm.offset(), f + ".offset", /*empty_is_identity=*/true);
     out.push_back(std::move(link));
+  }
+  return out;
+}
+
+RobotGeometry RobotGeometryFromProto(const v1::RobotModel& msg, const std::string& field) {
+  RobotGeometry out;
+  out.link_meshes = LinkMeshesFromProto(msg, field);
+  if (msg.links_size() > 0 && msg.link_meshes_size() > 0) {
+    ThrowInvalidArgument(field + ".link_meshes",
+                         "must be empty when the robot has links (the URDF's collision geometry)");
+  }
+  std::set<std::string> names;
+  for (int i = 0; i < msg.links_size(); ++i) {
+    const v1::RobotLink& l = msg.links(i);
+    const std::string f = field + ".links[" + std::to_string(i) + "]";
+    if (l.name().empty()) ThrowInvalidArgument(f + ".name", "a robot link needs a name");
+    if (!names.insert(l.name()).second) {
+      ThrowInvalidArgument(f + ".name", "duplicate robot link '" + l.name() + "'");
+    }
+    if (l.frame() > 6) {
+      ThrowInvalidArgument(f + ".frame", "must be 0 (root) .. 6, got " + std::to_string(l.frame()));
+    }
+    RobotLink link;
+    link.name = l.name();
+    link.frame = static_cast<int>(l.frame());
+    for (int k = 0; k < l.collision_size(); ++k) {
+      const std::string fk = f + ".collision[" + std::to_string(k) + "]";
+      LinkShape shape;
+      shape.shape = ShapeFromProto(l.collision(k).shape(), fk + ".shape");
+      shape.origin = kinematics::PoseFromProto(l.collision(k).origin(), fk + ".origin",
+                                               /*empty_is_identity=*/true);
+      link.shapes.push_back(std::move(shape));
+    }
+    out.links.push_back(std::move(link));
   }
   return out;
 }

@@ -59,13 +59,41 @@ struct LinkMesh {
   Eigen::Isometry3d offset = Eigen::Isometry3d::Identity();  // mesh frame in the link's DH frame
 };
 
-// Validates and converts; reads mesh files (STL, via assimp) named by path. Errors are
-// StatusError(INVALID_ARGUMENT) naming the field, e.g. "cell.obstacles[2].shape.mesh.path".
+// One rigid body of a robot read from a URDF (v1::RobotLink): its collision shapes, fixed in link
+// frame `frame` (kinematics::LinkFrames index 0 = root .. 6).
+struct LinkShape {
+  Shape shape;
+  Eigen::Isometry3d origin = Eigen::Isometry3d::Identity();  // shape frame in the link frame
+};
+struct RobotLink {
+  std::string name;
+  int frame = 0;
+  std::vector<LinkShape> shapes;
+};
+
+// Everything the robot message says about the robot's own collision geometry: either the URDF's
+// links (revision 2), or optional STL meshes replacing some of the preset's capsules.
+struct RobotGeometry {
+  std::vector<RobotLink> links;
+  std::vector<LinkMesh> link_meshes;
+};
+
+// Validates v1::RobotModel.links and .link_meshes (`field` names the RobotModel, e.g. "robot"):
+// frames 0..6, unique non-empty names, shapes as ShapeFromProto, not both lists.
+RobotGeometry RobotGeometryFromProto(const cellplan::v1::RobotModel& msg,
+                                     const std::string& field = "robot");
+
+// Validates and converts. Never opens a file: a mesh `path` is INVALID_ARGUMENT naming it (e.g.
+// "cell.obstacles[2].shape.mesh.path"); meshes come as bytes. Errors are StatusError naming the field.
 CellModel CellFromProto(const cellplan::v1::CellModel& msg, const std::string& field = "cell");
 
-// Reads an STL file (ASCII or binary). Throws StatusError(INVALID_ARGUMENT, field) if unreadable.
-TriangleMesh LoadStlFile(const std::string& path, double scale, const std::string& field);
+// Parses STL bytes (ASCII or binary). Throws StatusError(INVALID_ARGUMENT, field) if not a mesh.
 TriangleMesh LoadStlBytes(const std::string& bytes, double scale, const std::string& field);
+// Parses mesh bytes of any format assimp reads (`format_hint`: "stl", "dae", "obj", ...).
+TriangleMesh LoadMeshBytes(const std::string& bytes, const std::string& format_hint, double scale,
+                           const std::string& field);
+// Binary STL bytes of a triangle mesh (how the cell loader puts DAE/OBJ meshes on the wire).
+std::string ToBinaryStl(const TriangleMesh& mesh);
 
 // Converts a Shape message (box/cylinder/sphere/mesh), validating sizes. `field` names the Shape.
 Shape ShapeFromProto(const cellplan::v1::Shape& msg, const std::string& field);

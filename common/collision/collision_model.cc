@@ -15,6 +15,7 @@
 
 #include "common/collision/mesh_bvh.h"
 #include "common/kinematics/forward_kinematics.h"
+#include "common/kinematics/robot_proto.h"
 #include "common/status/status.h"
 
 namespace cellplan::collision {
@@ -203,7 +204,7 @@ bool NarrowPhase(const BodyGeometry& a, const Eigen::Isometry3d& ta, const BodyG
 
 struct MovingBody {
   std::string name;
-  int frame = 0;  // index into LinkFrames: 0 base .. 6 flange, 7 TCP
+  int frame = 0;  // index into LinkFrames: 0 root .. 6 links, 7 flange, 8 TCP
   Eigen::Isometry3d local = Eigen::Isometry3d::Identity();         // gripper open / default
   Eigen::Isometry3d local_closed = Eigen::Isometry3d::Identity();  // gripper closed (holding)
   BodyGeometry geometry;
@@ -235,6 +236,7 @@ struct CollisionModel::Impl {
   kinematics::RobotModel robot;
   CellModel cell;
   double margin = 0;
+  bool urdf = false;  // bodies from the URDF's links (no capsules, no sampled "always" pairs)
   std::vector<MovingBody> moving;  // links, gripper parts, then one held body per workpiece type
   std::vector<StaticBody> statics;
   int first_held = 0;
@@ -271,10 +273,14 @@ struct CollisionModel::Impl {
 };
 
 CollisionModel::CollisionModel(const kinematics::RobotModel& robot, const CellModel& cell)
-    : CollisionModel(robot, cell, {}) {}
+    : CollisionModel(robot, cell, RobotGeometry{}) {}
 
 CollisionModel::CollisionModel(const kinematics::RobotModel& robot, const CellModel& cell,
                                const std::vector<LinkMesh>& link_meshes)
+    : CollisionModel(robot, cell, RobotGeometry{{}, link_meshes}) {}
+
+CollisionModel::CollisionModel(const kinematics::RobotModel& robot, const CellModel& cell,
+                               const RobotGeometry& geometry)
     : impl_(std::make_unique<Impl>()) {
   Impl& m = *impl_;
   m.robot = robot;
@@ -283,9 +289,30 @@ CollisionModel::CollisionModel(const kinematics::RobotModel& robot, const CellMo
     ThrowInvalidArgument("cell.safety_margin", "must be a finite value >= 0");
   }
   m.margin = cell.safety_margin;
+  m.urdf = !geometry.links.empty();
+  // A URDF robot's bodies: one per collision element, named by the link ("link#k" for the k-th of
+  // several), fixed in its link frame; adjacency follows the link frames.
+  const auto AddUrdfLinks = [&m](const std::vector<RobotLink>& links) {
+    for (const RobotLink& link : links) {
+      for (size_t k = 0; k < link.shapes.size(); ++k) {
+        MovingBody b;
+        b.name = link.shapes.size() == 1 ? link.name : link.name + "#" + std::to_string(k);
+        b.frame = link.frame;
+        b.link = link.frame;
+        b.geometry = MakeGeometry(link.shapes[k].shape, m.margin);
+        b.local = b.local_closed = link.shapes[k].origin;
+        m.moving.push_back(std::move(b));
+      }
+    }
+  };
 
-  // --- Arm links: capsules between points on consecutive joint axes, fixed in each link frame.
+  // --- Arm links. Link frames (the chain's) at q = 0, and the DH frames of the closed-form model
+  // in which the capsules are laid out and link_meshes offsets are given.
   const auto frames0 = kinematics::LinkFrames(robot, kinematics::Joints::Zero());
+  std::array<Eigen::Isometry3d, 7> dh0;
+  dh0[0] = robot.base * robot.dh_base;
+  for (int i = 0; i < kinematics::kDof; ++i) dh0[i + 1] = dh0[i] * kinematics::DhTransform(robot.dh[i], 0);
+  if (!geometry.links.empty()) AddUrdfLinks(geometry.links);
   const double d4 = robot.dh[3].d;
   // Sideways offsets (along the parallel joint axes) of the upper arm and forearm tubes, in UR
   // proportions: the upper arm sits outboard of the wrist line, the forearm close to the arm plane.
@@ -295,8 +322,8 @@ CollisionModel::CollisionModel(const kinematics::RobotModel& robot, const CellMo
   for (int i = 0; i < 7; ++i) {
     radius[i] = robot.link_radius[i] > 0 ? robot.link_radius[i] : (i < 3 ? 0.15 : 0.1) * scale;
   }
-  const auto origin = [&](int i) -> Eigen::Vector3d { return frames0[i].translation(); };
-  const auto zaxis = [&](int i) -> Eigen::Vector3d { return frames0[i].linear().col(2); };
+  const auto origin = [&](int i) -> Eigen::Vector3d { return dh0[i].translation(); };
+  const auto zaxis = [&](int i) -> Eigen::Vector3d { return dh0[i].linear().col(2); };
   // World segment endpoints at q = 0 for links 1..6.
   std::array<std::pair<Eigen::Vector3d, Eigen::Vector3d>, 7> seg;
   seg[1] = {origin(1), origin(1) + upper_off * zaxis(1)};
@@ -307,13 +334,14 @@ CollisionModel::CollisionModel(const kinematics::RobotModel& robot, const CellMo
   seg[6] = {origin(5), origin(6)};
 
   std::vector<const LinkMesh*> mesh_for(7, nullptr);
-  for (const auto& lm : link_meshes) {
+  for (const auto& lm : geometry.link_meshes) {
     if (lm.link < 0 || lm.link > 6) {
       ThrowInvalidArgument("robot.link_meshes", "link index must be 0..6");
     }
     mesh_for[lm.link] = &lm;
   }
-  for (int i = 0; i < 7; ++i) {
+  for (int i = 0; i < 7 && geometry.links.empty(); ++i) {
+    const Eigen::Isometry3d dh_in_link = frames0[i].inverse(Eigen::Isometry) * dh0[i];
     MovingBody b;
     b.name = kLinkNames[i];
     b.frame = i;
@@ -323,7 +351,7 @@ CollisionModel::CollisionModel(const kinematics::RobotModel& robot, const CellMo
       s.kind = Shape::Kind::kMesh;
       s.mesh = mesh_for[i]->mesh;
       b.geometry = MakeGeometry(s, m.margin);
-      b.local = mesh_for[i]->offset;
+      b.local = dh_in_link * mesh_for[i]->offset;
     } else if (i == 0) {
       // The base: a cylinder from the mounting face up to the shoulder axis.
       Shape s;
@@ -331,7 +359,7 @@ CollisionModel::CollisionModel(const kinematics::RobotModel& robot, const CellMo
       s.radius = radius[0];
       s.length = std::max(robot.dh[0].d, 1e-3);
       b.geometry = MakeGeometry(s, m.margin);
-      b.local.translation() = Eigen::Vector3d(0, 0, s.length / 2);
+      b.local = dh_in_link * Eigen::Translation3d(0, 0, s.length / 2);
     } else {
       const Eigen::Isometry3d inv = frames0[i].inverse();
       const Eigen::Vector3d p0 = inv * seg[i].first, p1 = inv * seg[i].second;
@@ -356,7 +384,7 @@ CollisionModel::CollisionModel(const kinematics::RobotModel& robot, const CellMo
     body.z() = std::min(body.z(), len);
     MovingBody palm;
     palm.name = "gripper.body";
-    palm.frame = 6;
+    palm.frame = kinematics::kFlangeFrame;
     palm.link = 7;
     Shape s;
     s.kind = Shape::Kind::kBox;
@@ -368,7 +396,7 @@ CollisionModel::CollisionModel(const kinematics::RobotModel& robot, const CellMo
     for (int side : {+1, -1}) {
       MovingBody f;
       f.name = side > 0 ? "gripper.finger_left" : "gripper.finger_right";
-      f.frame = 6;
+      f.frame = kinematics::kFlangeFrame;
       f.link = 7;
       s.box_size = finger;
       f.geometry = MakeGeometry(s, m.margin);
@@ -385,7 +413,7 @@ CollisionModel::CollisionModel(const kinematics::RobotModel& robot, const CellMo
   for (const auto& type : cell.workpiece_types) {
     MovingBody h;
     h.name = "held:" + type.name;
-    h.frame = 7;
+    h.frame = kinematics::kTcpFrame;
     h.link = 8;
     h.geometry = MakeGeometry(type.shape, m.margin);
     h.local = h.local_closed = type.grasp_offset;
@@ -446,8 +474,9 @@ CollisionModel::CollisionModel(const kinematics::RobotModel& robot, const CellMo
 
   // Pairs of links that collide in every sampled configuration touch by construction (their
   // primitives overlap at a shared joint housing): treat them as adjacent, as MoveIt's setup
-  // assistant does. Fixed seed, so the model is deterministic.
-  {
+  // assistant does. Fixed seed, so the model is deterministic. A URDF robot's pairs are not guessed
+  // here: they come pinned from the cell (see SelfCollisionPairs, computed once per robot).
+  if (!m.urdf) {
     std::mt19937_64 rng(12345);
     constexpr int kSamples = 64;
     std::vector<std::pair<int, int>>& pairs = m.contexts[0].self_pairs;
@@ -556,6 +585,14 @@ std::vector<std::pair<std::string, std::string>> CollisionModel::CheckedSelfPair
     out.emplace_back(m.moving[i].name, m.moving[j].name);
   }
   return out;
+}
+
+std::unique_ptr<CollisionModel> CollisionModelFromProto(const v1::RobotModel& robot_msg,
+                                                        const v1::CellModel& cell_msg) {
+  const kinematics::RobotModel robot = kinematics::RobotFromProto(robot_msg, "robot");
+  const CellModel cell = CellFromProto(cell_msg, "cell");
+  const RobotGeometry geometry = RobotGeometryFromProto(robot_msg, "robot");
+  return std::make_unique<CollisionModel>(robot, cell, geometry);
 }
 
 }  // namespace cellplan::collision

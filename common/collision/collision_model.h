@@ -1,8 +1,10 @@
 #pragma once
 // Collision checking of the arm, its gripper and what it holds against itself and the cell (FCL).
 //
-// Bodies: the links "base", "shoulder", "upper_arm", "forearm", "wrist1", "wrist2", "wrist3"
-// (capsules along the DH offsets, radii RobotModel::link_radius; or an STL mesh per link); the
+// Bodies: for a URDF robot, its links by their URDF names (one body per <collision>, "link#k" when a
+// link has several), meshes and primitives as given; for a preset, the links "base", "shoulder",
+// "upper_arm", "forearm", "wrist1", "wrist2", "wrist3" (capsules along the DH offsets, radii
+// RobotModel::link_radius; or an STL mesh per link); the
 // gripper "gripper.body" (palm box on the flange) and "gripper.finger_left"/"_right" (boxes whose
 // tips end at the TCP, closing along the tool y axis: open_width apart when empty-handed,
 // closed_width when holding); the held piece "held:<type>" at TCP * grasp_offset; the obstacles by
@@ -33,6 +35,9 @@ class CollisionModel {
   // With STL meshes replacing the primitive model of some links (see LinkMeshesFromProto).
   CollisionModel(const kinematics::RobotModel& robot, const CellModel& cell,
                  const std::vector<LinkMesh>& link_meshes);
+  // The general form: the URDF's links (then no capsules), or link meshes over the capsules.
+  CollisionModel(const kinematics::RobotModel& robot, const CellModel& cell,
+                 const RobotGeometry& geometry);
   ~CollisionModel();
   CollisionModel(const CollisionModel&) = delete;
   CollisionModel& operator=(const CollisionModel&) = delete;
@@ -57,5 +62,11 @@ class CollisionModel {
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };
+
+// The one constructor of the collision model from the wire, used by every service (IK and path
+// check the same robot): RobotFromProto, CellFromProto, RobotGeometryFromProto, then the model.
+// StatusError(INVALID_ARGUMENT) names the field ("robot...", "cell...").
+std::unique_ptr<CollisionModel> CollisionModelFromProto(const cellplan::v1::RobotModel& robot,
+                                                        const cellplan::v1::CellModel& cell);
 
 }  // namespace cellplan::collision

@@ -1,5 +1,5 @@
-add_library(cellplan_config STATIC cell_file.cc)
+add_library(cellplan_config STATIC cell_file.cc urdf_robot.cc)
 target_include_directories(cellplan_config PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(cellplan_config
   PUBLIC proto cellplan_status
-  PRIVATE cellplan_collision cellplan_kinematics yaml-cpp)
+  PRIVATE cellplan_collision cellplan_kinematics yaml-cpp urdfdom::urdfdom_model)

@@ -18,6 +18,7 @@
 #include <sstream>
 
 #include "common/collision/cell_model.h"
+#include "common/config/urdf_robot.h"
 #include "common/kinematics/robot_proto.h"
 #include "common/status/status.h"
 
@@ -225,7 +226,15 @@ class Parser {
     const std::string kp = "robot";
     Remember("robot", n, kp);
     CheckKeys(n, kp, {"preset", "base_pose", "tcp_offset_z", "joint_limits", "v_max", "a_max", "dh",
-                      "joint_names", "link_meshes"});
+                      "joint_names", "link_meshes", "urdf", "base_link", "tip_link",
+                      "controller_frame", "package_paths", "self_collision"});
+    if (n["urdf"]) {
+      Urdf(n, robot);
+    } else {
+      for (const char* key : {"base_link", "tip_link", "controller_frame", "package_paths", "self_collision"}) {
+        if (n[key]) Fail(n[key], Join(kp, key), std::string("'") + key + "' needs 'urdf'");
+      }
+    }
     if (n["preset"]) {
       Remember("robot.preset", n["preset"], "robot.preset");
       robot->set_preset(String(n["preset"], "robot.preset"));
@@ -239,6 +248,7 @@ class Parser {
     if (const YAML::Node l = n["joint_limits"]) {
       Remember("robot.limits", l, "robot.joint_limits");
       if (!l.IsSequence()) Fail(l, "robot.joint_limits", "expected a list of [lower, upper]");
+      robot->clear_limits();  // the file overrides the URDF's limits
       for (size_t i = 0; i < l.size(); ++i) {
         const std::string ek = Index("robot.joint_limits", i);
         Remember(Index("robot.limits", i), l[i], ek);
@@ -261,6 +271,7 @@ class Parser {
         const std::string ek = Join(kp, key);
         Remember(ek, v, ek);
         const auto values = Numbers(v, ek, 0);
+        if (std::string(key) == "v_max") robot->clear_v_max();  // overrides the URDF's velocities
         for (size_t i = 0; i < values.size(); ++i) {
           Remember(Index(ek, i), v[i], Index(ek, i));
           if (values[i] <= 0) Fail(v[i], Index(ek, i), "must be > 0, got " + v[i].Scalar());
@@ -287,6 +298,7 @@ class Parser {
     if (const YAML::Node names = n["joint_names"]) {
       Remember("robot.joint_names", names, "robot.joint_names");
       if (!names.IsSequence()) Fail(names, "robot.joint_names", "expected a list of names");
+      robot->clear_joint_names();  // overrides the URDF's names
       for (size_t i = 0; i < names.size(); ++i) {
         robot->add_joint_names(String(names[i], Index("robot.joint_names", i)));
       }
@@ -315,7 +327,67 @@ class Parser {
     }
   }
 
+  // robot.urdf with base_link, tip_link, [controller_frame], [package_paths], [self_collision].
+  void Urdf(const YAML::Node& n, v1::RobotModel* robot) {
+    for (const char* key : {"preset", "dh", "link_meshes"}) {
+      if (n[key]) Fail(n[key], Join("robot", key), std::string("'") + key + "' cannot be combined with 'urdf'");
+    }
+    UrdfRobotSource src;
+    src.urdf_path = Resolve(String(n["urdf"], "robot.urdf"));
+    if (!n["base_link"]) Fail(n, "robot", "'urdf' needs 'base_link' (e.g. base_link)");
+    if (!n["tip_link"]) Fail(n, "robot", "'urdf' needs 'tip_link' (e.g. tool0)");
+    src.base_link = String(n["base_link"], "robot.base_link");
+    src.tip_link = String(n["tip_link"], "robot.tip_link");
+    if (n["controller_frame"]) src.controller_frame = String(n["controller_frame"], "robot.controller_frame");
+    if (const YAML::Node pp = n["package_paths"]) {
+      if (!pp.IsMap()) Fail(pp, "robot.package_paths", "expected a mapping {package: folder}");
+      for (const auto& kv : pp) {
+        const std::string pkg = kv.first.as<std::string>();
+        src.package_paths[pkg] = Resolve(String(kv.second, "robot.package_paths." + pkg));
+      }
+    }
+    try {
+      LoadUrdfRobot(src, "robot.urdf", robot);
+    } catch (const StatusError& e) {
+      Fail(n["urdf"], e.status().field, e.status().message);
+    }
+    if (const YAML::Node sc = n["self_collision"]) SelfCollision(sc);
+  }
+
+  // A pinned self-collision file (written by cellplan-robot-pairs): its disabled pairs become
+  // allowed pairs of the cell.
+  void SelfCollision(const YAML::Node& n) {
+    const std::string path = Resolve(String(n, "robot.self_collision"));
+    YAML::Node doc;
+    try {
+      doc = YAML::LoadFile(path);
+    } catch (const YAML::Exception& e) {
+      Fail(n, "robot.self_collision", "cannot read '" + path + "': " + e.msg);
+    }
+    const YAML::Node pairs = doc["disabled_pairs"];
+    if (!pairs || !pairs.IsSequence()) {
+      Fail(n, "robot.self_collision", "'" + path + "' has no list 'disabled_pairs'");
+    }
+    for (size_t i = 0; i < pairs.size(); ++i) {
+      const YAML::Node p = pairs[i];
+      const std::string kp = "robot.self_collision.disabled_pairs[" + std::to_string(i) + "]";
+      if (!p.IsMap() || !p["a"] || !p["b"]) Fail(n, kp, "expected {a, b, reason}");
+      self_pairs_.emplace_back(String(p["a"], kp + ".a"), String(p["b"], kp + ".b"));
+    }
+  }
+
+  std::string Resolve(const std::string& rel) const {
+    fs::path p(rel);
+    if (p.is_relative() && !base_dir_.empty()) p = fs::path(base_dir_) / p;
+    return p.lexically_normal().string();
+  }
+
   void Cell(const YAML::Node& root, v1::CellModel* cell) {
+    for (const auto& [a, b] : self_pairs_) {
+      v1::AllowedPair* p = cell->add_allowed_collisions();
+      p->set_a(a);
+      p->set_b(b);
+    }
     if (root["name"]) cell->set_name(String(root["name"], "name"));
     if (const YAML::Node g = root["gripper"]) {
       Remember("cell.gripper", g, "gripper");
@@ -405,6 +477,7 @@ class Parser {
   std::string source_;
   std::string base_dir_;
   std::map<std::string, std::pair<std::string, YAML::Mark>> marks_;
+  std::vector<std::pair<std::string, std::string>> self_pairs_;
 };
 
 }  // namespace
@@ -438,7 +511,7 @@ CellFile ParseCellYaml(const std::string& yaml_text, const std::string& base_dir
   // Full validation by the same converters the services use, with errors pointed at the file.
   try {
     kinematics::RobotFromProto(out.robot, "robot");
-    collision::LinkMeshesFromProto(out.robot, "robot");
+    collision::RobotGeometryFromProto(out.robot, "robot");
     collision::CellFromProto(out.cell, "cell");
   } catch (const StatusError& e) {
     p.Relocate(e);

@@ -22,8 +22,8 @@ double WrapPi(double x) {
   return x;
 }
 
-bool SafeClamp(double* x) {
-  if (*x > 1 + kClampSlack || *x < -1 - kClampSlack || !std::isfinite(*x)) return false;
+bool SafeClamp(double* x, double slack = kClampSlack) {
+  if (*x > 1 + slack || *x < -1 - slack || !std::isfinite(*x)) return false;
   *x = std::clamp(*x, -1.0, 1.0);
   return true;
 }
@@ -42,7 +42,8 @@ const char* ReasonName(IkRejectReason r) {
 const char* IkRejectReasonName(IkRejectReason reason) { return ReasonName(reason); }
 
 int ClosedFormIk(const RobotModel& robot, const Eigen::Isometry3d& flange_in_base,
-                 std::array<Joints, 8>* solutions, std::array<int, 8>* branches) {
+                 std::array<Joints, 8>* solutions, std::array<int, 8>* branches,
+                 double reach_slack) {
   // Hawkins (2013), "Analytic Inverse Kinematics for the Universal Robots UR-5/UR-10 Arms", in DH
   // angles theta_i = q_i + theta_offset_i, with the products of DH matrices written out for the
   // fixed UR alphas (no matrix products, one sqrt/atan2 set per branch). Branch = 4 * shoulder +
@@ -96,7 +97,7 @@ int ClosedFormIk(const RobotModel& robot, const Eigen::Isometry3d& flange_in_bas
       const double y = p04.z() - d1;
       const double th234 = std::atan2(x4.z(), c1 * x4.x() + s1 * x4.y());
       double c3 = (x * x + y * y - a2 * a2 - a3 * a3) / (2 * a2 * a3);
-      if (!SafeClamp(&c3)) continue;  // the elbow cannot reach
+      if (!SafeClamp(&c3, reach_slack)) continue;  // the elbow cannot reach
       const double th3abs = std::acos(c3);
       const double s3abs = std::sqrt(std::max(0.0, 1 - c3 * c3));
       const double base_angle = std::atan2(y, x);
@@ -116,6 +117,65 @@ int ClosedFormIk(const RobotModel& robot, const Eigen::Isometry3d& flange_in_bas
   return n;
 }
 
+namespace {
+
+// A calibrated arm's nominal table misses by millimetres: near full stretch the nominal elbow may
+// not reach where the true one does, so the seed is taken from the clamped elbow.
+constexpr double kCalibratedReachSlack = 1e-2;
+
+// Keeps each branch its own: the closed form is re-solved on a corrected target,
+// T'_{k+1} = T * FK_true(q_k)^-1 * T'_k (the nominal-vs-true error moves slowly with q), taking the
+// same branch each time, then Newton polishes to the rounding floor.
+void RefineCalibrated(const RobotModel& robot, const Eigen::Isometry3d& flange, int branch, Joints* q) {
+  Eigen::Isometry3d nominal_target = flange;
+  std::array<Joints, 8> sols;
+  std::array<int, 8> branches;
+  for (int it = 0; it < 8; ++it) {
+    const Eigen::Isometry3d reached = FlangeInBase(robot, *q);
+    const PoseError e = ComparePoses(reached, flange);
+    if (e.position < 1e-10 && e.rotation < 1e-10) break;
+    nominal_target = flange * reached.inverse(Eigen::Isometry) * nominal_target;
+    const Eigen::Isometry3d dh_target = robot.dh_base.inverse(Eigen::Isometry) * nominal_target *
+                                        robot.dh_tool.inverse(Eigen::Isometry);
+    const int n = ClosedFormIk(robot, dh_target, &sols, &branches, kCalibratedReachSlack);
+    int pick = -1;
+    for (int i = 0; i < n; ++i) pick = branches[i] == branch ? i : pick;
+    if (pick < 0) break;
+    Joints next = sols[pick];
+    for (int j = 0; j < kDof; ++j) {
+      next[j] += 2 * M_PI * std::round(((*q)[j] - next[j]) / (2 * M_PI));  // stay beside q
+    }
+    *q = next;
+  }
+  RefineOnChain(robot, flange, q);
+  for (int j = 0; j < kDof; ++j) (*q)[j] = WrapPi((*q)[j]);
+}
+
+}  // namespace
+
+bool RefineOnChain(const RobotModel& robot, const Eigen::Isometry3d& flange_in_base, Joints* q,
+                   double tolerance, int max_iterations) {
+  // Gauss-Newton with a tiny damping (defined at singular wrists) on the position and rotation
+  // error of the flange. The closed-form seed of a calibrated UR is within millimetres, so a few
+  // iterations reach the rounding floor.
+  constexpr double kDamping = 1e-12;
+  for (int it = 0; it <= max_iterations; ++it) {
+    const Eigen::Isometry3d t = FlangeInBase(robot, *q);
+    Eigen::Matrix<double, 6, 1> e;
+    e.head<3>() = flange_in_base.translation() - t.translation();
+    const Eigen::AngleAxisd aa(flange_in_base.linear() * t.linear().transpose());
+    e.tail<3>() = aa.angle() * aa.axis();
+    if (!e.allFinite()) return false;
+    if (e.head<3>().norm() <= tolerance && e.tail<3>().norm() <= tolerance) return true;
+    if (it == max_iterations) break;
+    const Eigen::Matrix<double, 6, kDof> j = FlangeJacobian(robot, *q);
+    const Eigen::Matrix<double, kDof, kDof> jtj =
+        j.transpose() * j + kDamping * Eigen::Matrix<double, kDof, kDof>::Identity();
+    *q += jtj.ldlt().solve(j.transpose() * e);
+  }
+  return false;
+}
+
 PoseError ComparePoses(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b) {
   PoseError e;
   e.position = (a.translation() - b.translation()).norm();
@@ -133,7 +193,15 @@ IkResult SolveIk(const RobotModel& robot, const Eigen::Isometry3d& tcp_pose,
                                    Eigen::Translation3d(0, 0, -robot.tcp_offset_z);
   std::array<Joints, 8> raw;
   std::array<int, 8> branches;
-  const int n = ClosedFormIk(robot, flange, &raw, &branches);
+  // The closed form works in the DH frames: DH frame 6 in DH frame 0.
+  const Eigen::Isometry3d dh_target = robot.dh_base.inverse(Eigen::Isometry) * flange *
+                                      robot.dh_tool.inverse(Eigen::Isometry);
+  const bool refined = robot.ik_solver == IkSolverKind::kUrClosedFormRefined;
+  const int n = ClosedFormIk(robot, dh_target, &raw, &branches,
+                             refined ? kCalibratedReachSlack : kClampSlack);
+  if (refined) {
+    for (int i = 0; i < n; ++i) RefineCalibrated(robot, flange, branches[i], &raw[i]);
+  }
   if (n == 0) {
     IkRejection rej;
     rej.branch = -1;

@@ -48,10 +48,21 @@ PoseError ComparePoses(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b);
 IkResult SolveIk(const RobotModel& robot, const Eigen::Isometry3d& tcp_pose,
                  const IkOptions& options = {});
 
-// The raw closed form on a flange pose in the robot base frame: writes up to 8 solutions, wrapped to
+// The raw closed form on DH frame 6 in DH frame 0 (for presets: the flange in the robot base
+// frame; in general dh_base^-1 * flange * dh_tool^-1): writes up to 8 solutions, wrapped to
 // (-pi, pi], and returns how many. No limit or FK checks; for benchmarks and SolveIk.
 // `robot.dh` must have the UR geometry (CheckUrGeometry; presets and RobotFromProto ensure it).
+// For a calibrated UR (IkSolverKind::kUrClosedFormRefined) SolveIk refines each solution with
+// RefineOnChain.
+// `reach_slack`: how far beyond +-1 the elbow's cosine may be clamped (rounding at the boundary).
 int ClosedFormIk(const RobotModel& robot, const Eigen::Isometry3d& flange_in_base,
-                 std::array<Joints, 8>* solutions, std::array<int, 8>* branches);
+                 std::array<Joints, 8>* solutions, std::array<int, 8>* branches,
+                 double reach_slack = 1e-9);
+
+// Newton on the six joints along the chain until the flange (robot base frame) is within
+// `tolerance` (m and rad) of the target. Returns false if it does not get there (then `q` holds the
+// last iterate, which SolveIk's FK check rejects).
+bool RefineOnChain(const RobotModel& robot, const Eigen::Isometry3d& flange_in_base, Joints* q,
+                   double tolerance = 1e-12, int max_iterations = 20);
 
 }  // namespace cellplan::kinematics

@@ -48,6 +48,33 @@ std::array<DhRow, kDof> UrDhTable(double d1, double a2, double a3, double d4, do
            {d6, 0, 0, 0}}};
 }
 
+KinematicChain ChainFromDh(const std::array<DhRow, kDof>& dh) {
+  // DH: prod_i Rz(q_i) M_i with M_i = Rz(theta_offset) Tz(d) Tx(a) Rx(alpha). A chain puts the
+  // motion last: prod_i (O_i Rz(q_i)) * tip, so O_1 = I, O_{i+1} = M_i, tip = M_6.
+  const auto fixed = [](const DhRow& r) {
+    Eigen::Isometry3d m = Eigen::Isometry3d::Identity();
+    m.rotate(Eigen::AngleAxisd(r.theta_offset, Eigen::Vector3d::UnitZ()));
+    m.translate(Eigen::Vector3d(0, 0, r.d));
+    m.translate(Eigen::Vector3d(r.a, 0, 0));
+    m.rotate(Eigen::AngleAxisd(r.alpha, Eigen::Vector3d::UnitX()));
+    return m;
+  };
+  KinematicChain chain;
+  for (int i = 0; i < kDof; ++i) {
+    chain.joints[i].origin = i == 0 ? Eigen::Isometry3d::Identity() : fixed(dh[i - 1]);
+    chain.joints[i].axis = Eigen::Vector3d::UnitZ();
+  }
+  chain.tip = fixed(dh[kDof - 1]);
+  return chain;
+}
+
+void SetDhTable(RobotModel* robot, const std::array<DhRow, kDof>& dh) {
+  robot->dh = dh;
+  robot->chain = ChainFromDh(dh);
+  robot->dh_base = robot->dh_tool = Eigen::Isometry3d::Identity();
+  robot->ik_solver = IkSolverKind::kUrClosedForm;
+}
+
 RobotModel MakeDefaultRobot() {
   RobotModel robot;
   robot.model = "custom";
@@ -68,7 +95,7 @@ RobotModel MakePresetRobot(std::string_view preset, std::string_view field) {
     if (preset != p.name) continue;
     RobotModel robot = MakeDefaultRobot();
     robot.model = p.name;
-    robot.dh = UrDhTable(p.d1, p.a2, p.a3, p.d4, p.d5, p.d6);
+    SetDhTable(&robot, UrDhTable(p.d1, p.a2, p.a3, p.d4, p.d5, p.d6));
     for (int i = 0; i < kDof; ++i) robot.v_max[i] = p.v_max_deg[i] * kDeg;
     robot.link_radius = p.radius;
     return robot;

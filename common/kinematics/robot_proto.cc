@@ -3,6 +3,7 @@
 #include <cmath>
 #include <sstream>
 
+#include "common/kinematics/ur_geometry.h"
 #include "common/status/status.h"
 
 namespace cellplan::kinematics {
@@ -35,9 +36,57 @@ void RequireCount0or6(const Repeated& r, const std::string& field) {
 
 }  // namespace
 
+KinematicChain ChainFromProto(const cellplan::v1::KinematicChain& msg, const std::string& field) {
+  KinematicChain chain;
+  if (msg.joints_size() != kDof) {
+    ThrowInvalidArgument(field + ".joints", "needs exactly " + std::to_string(kDof) +
+                                                " revolute joints, got " +
+                                                std::to_string(msg.joints_size()));
+  }
+  chain.root = PoseFromProto(msg.root_in_base(), field + ".root_in_base", /*empty_is_identity=*/true);
+  chain.tip = PoseFromProto(msg.tip(), field + ".tip", /*empty_is_identity=*/true);
+  for (int i = 0; i < kDof; ++i) {
+    const auto& j = msg.joints(i);
+    const std::string f = Idx(field + ".joints", i);
+    chain.joints[i].origin = PoseFromProto(j.origin(), f + ".origin", /*empty_is_identity=*/true);
+    if (j.axis_size() != 3) {
+      ThrowInvalidArgument(f + ".axis", "needs 3 numbers, got " + std::to_string(j.axis_size()));
+    }
+    Eigen::Vector3d axis(j.axis(0), j.axis(1), j.axis(2));
+    for (int k = 0; k < 3; ++k) RequireFinite(axis[k], f + ".axis[" + std::to_string(k) + "]");
+    if (std::abs(axis.norm() - 1) > 1e-6) {
+      ThrowInvalidArgument(f + ".axis", "must be a unit vector, length is " + Num(axis.norm()));
+    }
+    chain.joints[i].axis = axis.normalized();
+  }
+  return chain;
+}
+
+void ChainToProto(const KinematicChain& chain, cellplan::v1::KinematicChain* msg) {
+  PoseToProto(chain.root, msg->mutable_root_in_base());
+  PoseToProto(chain.tip, msg->mutable_tip());
+  msg->clear_joints();
+  for (const ChainJoint& j : chain.joints) {
+    auto* out = msg->add_joints();
+    PoseToProto(j.origin, out->mutable_origin());
+    for (int k = 0; k < 3; ++k) out->add_axis(j.axis[k]);
+  }
+}
+
 RobotModel RobotFromProto(const cellplan::v1::RobotModel& msg, const std::string& field) {
   RobotModel robot;
-  if (!msg.preset().empty()) {
+  if (msg.has_chain()) {
+    if (!msg.preset().empty()) {
+      ThrowInvalidArgument(field + ".preset", "must be empty when the robot has a chain (URDF)");
+    }
+    if (msg.dh_size() != 0) {
+      ThrowInvalidArgument(field + ".dh", "must be empty when the robot has a chain (URDF)");
+    }
+    robot = MakeDefaultRobot();
+    robot.model = msg.chain().root_link().empty() ? "chain" : "urdf";
+    robot.chain = ChainFromProto(msg.chain(), field + ".chain");
+    ConfigureUrIk(&robot, field + ".chain");
+  } else if (!msg.preset().empty()) {
     robot = MakePresetRobot(msg.preset(), field + ".preset");
   } else {
     if (msg.dh_size() == 0) {
@@ -53,11 +102,13 @@ RobotModel RobotFromProto(const cellplan::v1::RobotModel& msg, const std::string
     ThrowInvalidArgument(dh_field, "needs 0 (preset) or 6 rows, got " + std::to_string(msg.dh_size()));
   }
   if (msg.dh_size() == kDof) {
+    std::array<DhRow, kDof> dh;
     for (int i = 0; i < kDof; ++i) {
       const auto& r = msg.dh(i);
-      robot.dh[i] = DhRow{r.d(), r.a(), r.alpha(), r.theta_offset()};
+      dh[i] = DhRow{r.d(), r.a(), r.alpha(), r.theta_offset()};
     }
-    CheckUrGeometry(robot.dh, dh_field);  // finiteness and the geometry the closed form needs
+    CheckUrGeometry(dh, dh_field);  // finiteness and the geometry the closed form needs
+    SetDhTable(&robot, dh);
     if (msg.preset().empty()) robot.model = "custom";
   }
 

@@ -8,6 +8,13 @@
 
 namespace cellplan::kinematics {
 
+// A chain (wire revision 2) validated: 6 joints, rigid origins, unit axes. Names in the message are
+// informative (joint names are RobotModel::joint_names).
+KinematicChain ChainFromProto(const cellplan::v1::KinematicChain& msg, const std::string& field);
+void ChainToProto(const KinematicChain& chain, cellplan::v1::KinematicChain* msg);
+
+// With `chain` set: FK along it, the IK solver from ConfigureUrIk (an unsupported chain is
+// INVALID_ARGUMENT naming "<field>.chain"), defaults +-2pi / 180 deg/s unless the message has limits.
 // Empty repeated fields keep the preset's defaults; per-joint arrays need 0 or 6 entries; limits
 // lower <= upper, |limit| <= 4pi; v_max, a_max > 0; tcp_offset_z >= 0; a custom dh table needs the
 // UR geometry (CheckUrGeometry). link_meshes are the collision model's (LinkMeshesFromProto).

@@ -22,10 +22,9 @@ std::shared_ptr<const CellContext> ModelCache::Get(const cellplan::v1::RobotMode
   // Build outside the lock: it may take milliseconds (meshes) and other cells must not wait.
   auto ctx = std::make_shared<CellContext>();
   ctx->hash = hash;
-  ctx->robot = kinematics::RobotFromProto(robot_msg, "robot");
-  ctx->cell = collision::CellFromProto(cell_msg, "cell");
-  const std::vector<collision::LinkMesh> meshes = collision::LinkMeshesFromProto(robot_msg, "robot");
-  ctx->collision = std::make_unique<collision::CollisionModel>(ctx->robot, ctx->cell, meshes);
+  ctx->collision = collision::CollisionModelFromProto(robot_msg, cell_msg);
+  ctx->robot = ctx->collision->robot();
+  ctx->cell = ctx->collision->cell();
 
   std::lock_guard<std::mutex> lock(mu_);
   for (const auto& e : lru_) {

@@ -53,6 +53,10 @@ std::vector<Joints> TopDownSeeds(const kinematics::RobotModel& robot,
                                  const collision::CellModel& cell, int max_seeds, uint64_t seed) {
   std::vector<Joints> seeds;
   const Eigen::Vector3d base = robot.base.translation();
+  // No TCP is farther from the base axis than the sum of the arm's offsets past joint 1 (triangle
+  // inequality along the chain): a bound derived from the robot; IK decides the rest.
+  double reach = robot.tcp_offset_z + robot.dh_tool.translation().norm();
+  for (int i = 1; i < kinematics::kDof; ++i) reach += std::abs(robot.dh[i].a) + std::abs(robot.dh[i].d);
   for (const collision::Obstacle& o : cell.obstacles) {
     if (o.shape.kind != collision::Shape::Kind::kBox) continue;
     const Eigen::Vector3d half = o.shape.box_size / 2;
@@ -61,7 +65,7 @@ std::vector<Joints> TopDownSeeds(const kinematics::RobotModel& robot,
         const Eigen::Vector3d local(-half.x() + (ix + 0.5) * 2 * half.x() / 5,
                                     -half.y() + (iy + 0.5) * 2 * half.y() / 5, half.z());
         const Eigen::Vector3d top = o.pose * local;
-        if ((top - base).head<2>().norm() > 0.85) continue;
+        if ((top - base).head<2>().norm() > reach) continue;
         for (double h : {0.02, 0.10, 0.25}) {
           for (double yaw : {0.0, M_PI / 2}) {
             Eigen::Isometry3d tcp = Eigen::Isometry3d::Identity();
@@ -212,9 +216,10 @@ struct PathService::Impl {
     // Parse outside the lock (meshes can be large); the first insert wins.
     auto c = std::make_unique<CellEntry>();
     c->hash = hash;
-    c->robot = kinematics::RobotFromProto(robot_msg, "robot");
-    c->cell = collision::CellFromProto(cell_msg, "cell");
-    c->model = std::make_unique<collision::CollisionModel>(c->robot, c->cell);
+    // The same constructor as the IK service's (link meshes and URDF links included).
+    c->model = collision::CollisionModelFromProto(robot_msg, cell_msg);
+    c->robot = c->model->robot();
+    c->cell = c->model->cell();
     // Task seeds (IK over a grid) are computed by the background builds, not here: the first
     // request for a cell should not wait for them.
     std::lock_guard lock(mu);

@@ -49,8 +49,8 @@ TEST(ForwardKinematics, TcpOffsetAndBasePose) {
   EXPECT_TRUE(tcp.isApprox(expected, 1e-12));
   const auto frames = LinkFrames(ur5, q);
   EXPECT_TRUE(frames[0].isApprox(ur5.base, 1e-12));
-  EXPECT_TRUE(frames[7].isApprox(tcp, 1e-12));
-  EXPECT_TRUE((ur5.base.inverse() * frames[6]).isApprox(FlangeInBase(ur5, q), 1e-12));
+  EXPECT_TRUE(frames[kTcpFrame].isApprox(tcp, 1e-12));
+  EXPECT_TRUE((ur5.base.inverse() * frames[kFlangeFrame]).isApprox(FlangeInBase(ur5, q), 1e-12));
 }
 
 TEST(ForwardKinematics, DemoParkConfig) {
@@ -213,12 +213,13 @@ TEST(InverseKinematics, FkMissWithImpossibleTolerance) {
 TEST(InverseKinematics, CustomDhWithOffsetsBaseAndTcp) {
   // A made-up arm of the UR geometry, with theta offsets, d2/d3 offsets, a base pose and a TCP.
   RobotModel robot = MakeDefaultRobot();
-  robot.dh = UrDhTable(0.2, -0.5, -0.45, 0.12, 0.1, 0.09);
-  robot.dh[1].d = 0.03;
-  robot.dh[2].d = -0.01;
-  robot.dh[1].theta_offset = -M_PI / 2;
-  robot.dh[3].theta_offset = 0.3;
-  robot.dh[5].theta_offset = 1.0;
+  auto dh = UrDhTable(0.2, -0.5, -0.45, 0.12, 0.1, 0.09);
+  dh[1].d = 0.03;
+  dh[2].d = -0.01;
+  dh[1].theta_offset = -M_PI / 2;
+  dh[3].theta_offset = 0.3;
+  dh[5].theta_offset = 1.0;
+  SetDhTable(&robot, dh);
   robot.base = Eigen::Translation3d(0.5, -0.2, 0.8) *
                Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX());  // mounted upside down
   robot.tcp_offset_z = 0.2;
