@@ -41,6 +41,7 @@ add_subdirectory(services/ik)
 add_subdirectory(services/sequencing)
 add_subdirectory(services/path)
 add_subdirectory(gateway)
+add_subdirectory(tools)
 
 if(CELLPLAN_BUILD_TESTS)
   enable_testing()

@@ -587,6 +587,64 @@ std::vector<std::pair<std::string, std::string>> CollisionModel::CheckedSelfPair
   return out;
 }
 
+std::vector<CollisionModel::LinkPair> CollisionModel::LinkPairs() const {
+  const Impl& m = *impl_;
+  std::vector<LinkPair> out;
+  for (size_t i = 0; i < m.moving.size(); ++i) {
+    for (size_t j = i + 1; j < m.moving.size(); ++j) {
+      const MovingBody& a = m.moving[i];
+      const MovingBody& b = m.moving[j];
+      if (a.link > 6 || b.link > 6) continue;
+      out.push_back({a.name, b.name, Impl::Adjacent(a, b)});
+    }
+  }
+  return out;
+}
+
+void CollisionModel::LinkPairsInContact(const kinematics::Joints& q, std::vector<char>* contact) const {
+  const Impl& m = *impl_;
+  const auto frames = kinematics::LinkFrames(m.robot, q);
+  contact->clear();
+  for (size_t i = 0; i < m.moving.size(); ++i) {
+    for (size_t j = i + 1; j < m.moving.size(); ++j) {
+      const MovingBody& a = m.moving[i];
+      const MovingBody& b = m.moving[j];
+      if (a.link > 6 || b.link > 6) continue;
+      const Eigen::Isometry3d ta = frames[a.frame] * a.local, tb = frames[b.frame] * b.local;
+      const bool near = Overlap(WorldAabb(a.geometry, ta), WorldAabb(b.geometry, tb), m.margin) &&
+                        NarrowPhase(a.geometry, ta, b.geometry, tb, m.margin);
+      contact->push_back(near ? 1 : 0);
+    }
+  }
+}
+
+std::vector<DisabledPair> ComputeDisabledPairs(const CollisionModel& model, int samples,
+                                               uint64_t seed) {
+  const std::vector<CollisionModel::LinkPair> pairs = model.LinkPairs();
+  std::vector<int> hits(pairs.size(), 0);
+  std::mt19937_64 rng(seed);
+  const kinematics::RobotModel& robot = model.robot();
+  std::vector<char> contact;
+  for (int k = 0; k < samples; ++k) {
+    kinematics::Joints q;
+    for (int j = 0; j < kinematics::kDof; ++j) {
+      const double lo = std::max(robot.lower[j], -M_PI), hi = std::min(robot.upper[j], M_PI);
+      q[j] = lo < hi ? std::uniform_real_distribution<double>(lo, hi)(rng) : lo;
+    }
+    model.LinkPairsInContact(q, &contact);
+    for (size_t p = 0; p < pairs.size(); ++p) hits[p] += contact[p];
+  }
+  std::vector<DisabledPair> out;
+  for (size_t p = 0; p < pairs.size(); ++p) {
+    const char* reason = pairs[p].adjacent      ? "adjacent"
+                         : hits[p] == 0         ? "never"
+                         : hits[p] == samples   ? "always"
+                                                : nullptr;
+    if (reason) out.push_back({pairs[p].a, pairs[p].b, reason});
+  }
+  return out;
+}
+
 std::unique_ptr<CollisionModel> CollisionModelFromProto(const v1::RobotModel& robot_msg,
                                                         const v1::CellModel& cell_msg) {
   const kinematics::RobotModel robot = kinematics::RobotFromProto(robot_msg, "robot");

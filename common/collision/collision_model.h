@@ -58,10 +58,34 @@ class CollisionModel {
   std::vector<std::pair<std::string, std::string>> CheckedSelfPairs(
       const std::string& holding = "") const;
 
+  // Every pair of the robot's link bodies (adjacent and allowed ones included) and, at `q`, whether
+  // each is closer than the margin: for ComputeDisabledPairs.
+  struct LinkPair {
+    std::string a, b;
+    bool adjacent = false;
+  };
+  std::vector<LinkPair> LinkPairs() const;
+  void LinkPairsInContact(const kinematics::Joints& q, std::vector<char>* contact) const;
+
  private:
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };
+
+// A robot-robot pair the self-collision check may skip, and why: "adjacent" (parent and child link
+// frames, or one frame), "never" (apart in every sampled configuration) or "always" (in contact in
+// every one), as MoveIt's setup assistant decides them.
+struct DisabledPair {
+  std::string a, b;
+  std::string reason;
+};
+
+// Samples `samples` configurations uniformly in the joint limits (clipped to +-pi; fixed seed) and
+// classifies every pair of the robot's own bodies (its links; not the cell's gripper block, not
+// held pieces) at the model's margin. Deterministic. Written to a file the cell pins
+// (robot.self_collision), never recomputed by a service.
+std::vector<DisabledPair> ComputeDisabledPairs(const CollisionModel& model, int samples,
+                                               uint64_t seed);
 
 // The one constructor of the collision model from the wire, used by every service (IK and path
 // check the same robot): RobotFromProto, CellFromProto, RobotGeometryFromProto, then the model.

@@ -95,16 +95,23 @@ void CheckTree(const std::string& xml, const std::string& field, const std::stri
     }
   }
   for (const auto& [start, unused] : parent_of) {
-    std::set<std::string> seen{start};
-    std::string link = start;
+    std::vector<std::string> links{start}, joints;
     while (true) {
-      auto it = parent_of.find(link);
+      auto it = parent_of.find(links.back());
       if (it == parent_of.end()) break;
-      link = it->second.first;
-      if (!seen.insert(link).second) {
-        ThrowInvalidArgument(field, where + ": joint '" + it->second.second + "' closes a cycle through link '" +
-                                        link + "': a URDF is a tree");
+      joints.push_back(it->second.second);
+      const std::string next = it->second.first;
+      const auto again = std::find(links.begin(), links.end(), next);
+      if (again != links.end()) {
+        // The cycle: the joints from the first visit of `next` on.
+        std::string cycle;
+        for (size_t k = static_cast<size_t>(again - links.begin()); k < joints.size(); ++k) {
+          cycle += (cycle.empty() ? "" : ", ") + ("'" + joints[k] + "'");
+        }
+        ThrowInvalidArgument(field, where + ": the joints " + cycle + " form a cycle through link '" +
+                                        next + "': a URDF is a tree");
       }
+      links.push_back(next);
     }
   }
 }

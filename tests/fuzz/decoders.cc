@@ -75,13 +75,11 @@ void DecodePathRequest(const uint8_t* data, size_t size) {
   v1::PlanSegmentRequest req;
   if (!req.ParseFromArray(data, static_cast<int>(size))) return;
   Guard([&] {
-    const auto robot = kinematics::RobotFromProto(req.robot(), "robot");
-    const auto cell = collision::CellFromProto(req.cell(), "cell");
+    const auto model = collision::CollisionModelFromProto(req.robot(), req.cell());
     const auto start = kinematics::JointsFromProto(req.segment().start(), "segment.start");
     const auto goal = kinematics::JointsFromProto(req.segment().goal(), "segment.goal");
-    collision::CollisionModel model(robot, cell);
-    (void)model.Check(start, req.segment().holding());
-    (void)model.Check(goal, req.segment().holding());
+    (void)model->Check(start, req.segment().holding());
+    (void)model->Check(goal, req.segment().holding());
   });
 }
 

@@ -73,7 +73,8 @@ std::string TerrainStl(int* triangles) {
 
 void BM_DemoCheck(benchmark::State& state, const char* holding) {
   const config::CellFile file = Demo();
-  const CollisionModel model(kinematics::RobotFromProto(file.robot), CellFromProto(file.cell));
+  const auto model_ptr = CollisionModelFromProto(file.robot, file.cell);
+  const CollisionModel& model = *model_ptr;
   const auto qs = RandomConfigs(4096);
   size_t i = 0, hits = 0;
   for (auto _ : state) {
@@ -89,7 +90,8 @@ BENCHMARK_CAPTURE(BM_DemoCheck, holding_box, "box")->Unit(benchmark::kMicrosecon
 // Only collision-free configurations: no early exit, every pair's broad phase runs.
 void BM_DemoCheckFree(benchmark::State& state) {
   const config::CellFile file = Demo();
-  const CollisionModel model(kinematics::RobotFromProto(file.robot), CellFromProto(file.cell));
+  const auto model_ptr = CollisionModelFromProto(file.robot, file.cell);
+  const CollisionModel& model = *model_ptr;
   std::vector<Joints> free;
   for (const Joints& q : RandomConfigs(20000)) {
     if (model.IsFree(q)) free.push_back(q);
@@ -114,7 +116,8 @@ void BM_MeshCellCheck(benchmark::State& state, bool free_only) {
   auto* allowed = file.cell.add_allowed_collisions();
   allowed->set_a("base");
   allowed->set_b("terrain");
-  const CollisionModel model(kinematics::RobotFromProto(file.robot), CellFromProto(file.cell));
+  const auto model_ptr = CollisionModelFromProto(file.robot, file.cell);
+  const CollisionModel& model = *model_ptr;
   std::filesystem::remove(path);
   std::vector<Joints> qs;
   for (const Joints& q : RandomConfigs(20000)) {

@@ -62,7 +62,8 @@ std::vector<kinematics::Joints> DemoConfigs(const kinematics::RobotModel& robot)
 
 void BM_CollisionCheck_DemoCell(benchmark::State& state) {
   const kinematics::RobotModel robot = kinematics::RobotFromProto(DemoCell().robot);
-  const collision::CollisionModel cm(robot, collision::CellFromProto(DemoCell().cell));
+  const auto cm_ptr = collision::CollisionModelFromProto(DemoCell().robot, DemoCell().cell);
+  const collision::CollisionModel& cm = *cm_ptr;
   const auto configs = DemoConfigs(robot);
   const std::string holding = state.range(0) ? "box" : "";
   size_t i = 0, hits = 0;

@@ -135,7 +135,8 @@ int main(int argc, char** argv) {
   const config::CellFile file = testing::LoadDemoCell();
   const kinematics::RobotModel robot = kinematics::RobotFromProto(file.robot);
   const collision::CellModel cell = collision::CellFromProto(file.cell);
-  const collision::CollisionModel model(robot, cell);
+  const auto model_ptr = collision::CollisionModelFromProto(file.robot, file.cell);
+  const collision::CollisionModel& model = *model_ptr;
   auto space_for = [&](const std::string& holding) {
     PlanningSpace s;
     s.lower = robot.lower;

@@ -190,7 +190,8 @@ int main(int argc, char** argv) {
   const config::CellFile file = path::testing::LoadDemoCell();
   const kinematics::RobotModel robot = kinematics::RobotFromProto(file.robot);
   const collision::CellModel cell = collision::CellFromProto(file.cell);
-  const collision::CollisionModel model(robot, cell);
+  const auto model_ptr = collision::CollisionModelFromProto(file.robot, file.cell);
+  const collision::CollisionModel& model = *model_ptr;
   if (argc == 8 && std::string(argv[1]) == "--escape") {
     kinematics::Joints q;
     for (int j = 0; j < 6; ++j) q[j] = std::atof(argv[2 + j]);

@@ -157,7 +157,8 @@ int main(int argc, char** argv) {
   ompl::RNG::setSeed(7);  // OMPL takes one global seed per process, before any sampling
   const config::CellFile file = path::testing::LoadDemoCell();
   const kinematics::RobotModel robot = kinematics::RobotFromProto(file.robot);
-  const collision::CollisionModel model(robot, collision::CellFromProto(file.cell));
+  const auto model_ptr = collision::CollisionModelFromProto(file.robot, file.cell);
+  const collision::CollisionModel& model = *model_ptr;
   PlanningSpace space;
   space.lower = robot.lower;
   space.upper = robot.upper;

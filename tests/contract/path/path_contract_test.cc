@@ -48,7 +48,7 @@ class PathContract : public ::testing::Test {
   void SetUp() override {
     file_ = testing::LoadDemoCell();
     robot_ = kinematics::RobotFromProto(file_.robot);
-    model_ = std::make_unique<collision::CollisionModel>(robot_, collision::CellFromProto(file_.cell));
+    model_ = collision::CollisionModelFromProto(file_.robot, file_.cell);
     grasp_ = *testing::TopDownConfig(robot_, *model_, 0.35, -0.25, 0.04, 0.5, "", testing::Home());
     put_ = *testing::TopDownConfig(robot_, *model_, 0.40, 0.375, 0.06, 0.0, "box", grasp_);
   }

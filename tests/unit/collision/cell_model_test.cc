@@ -101,33 +101,35 @@ TEST(CellFromProto, RejectsBadGripper) {
   ExpectInvalid([&] { CellFromProto(msg); }, "cell.gripper.length");
 }
 
-TEST(CellFromProto, UnreadableMeshNamesPathAndFile) {
+// Services never open a file a request names (issue 13): a path is refused before anything touches
+// the file system, whatever it names (a missing file, /etc/shadow, /dev/zero).
+TEST(CellFromProto, MeshPathIsRefusedWithoutOpeningIt) {
   v1::CellModel msg = OneBoxCell();
   msg.add_obstacles()->set_name("b");
   *msg.mutable_obstacles(1)->mutable_shape() = msg.obstacles(0).shape();
   auto* o = msg.add_obstacles();
   o->set_name("scan");
-  o->mutable_shape()->mutable_mesh()->set_path("/nonexistent/x.stl");
-  const std::string why =
-      ExpectInvalid([&] { CellFromProto(msg); }, "cell.obstacles[2].shape.mesh.path");
-  EXPECT_NE(why.find("cannot read '/nonexistent/x.stl'"), std::string::npos) << why;
-  EXPECT_NE(why.find("No such file"), std::string::npos) << why;
+  for (const char* path : {"/nonexistent/x.stl", "/etc/shadow", "/dev/zero"}) {
+    o->mutable_shape()->mutable_mesh()->set_path(path);
+    const std::string why =
+        ExpectInvalid([&] { CellFromProto(msg); }, "cell.obstacles[2].shape.mesh.path");
+    EXPECT_NE(why.find("not accepted on the wire"), std::string::npos) << why;
+    EXPECT_EQ(why.find("No such file"), std::string::npos) << why;  // nothing was probed
+  }
+  // Bytes beside a path do not make the path acceptable.
+  o->mutable_shape()->mutable_mesh()->set_stl(AsciiStl(Tetrahedron(0.1, 0.1)));
+  ExpectInvalid([&] { CellFromProto(msg); }, "cell.obstacles[2].shape.mesh.path");
 
   o->mutable_shape()->mutable_mesh()->set_path("");
   o->mutable_shape()->mutable_mesh()->set_stl("this is not an stl file at all");
   ExpectInvalid([&] { CellFromProto(msg); }, "cell.obstacles[2].shape.mesh.stl");
 }
 
-TEST(Stl, LoadsAsciiAndBinaryFromFileAndBytes) {
+TEST(Stl, LoadsAsciiAndBinaryBytes) {
   const TriangleMesh tet = Tetrahedron(0.1, 0.2);
-  const auto dir = std::filesystem::temp_directory_path();
-  const std::string ascii = (dir / "cellplan_tet_ascii.stl").string();
-  const std::string binary = (dir / "cellplan_tet_binary.stl").string();
-  WriteFile(ascii, AsciiStl(tet));
-  WriteFile(binary, BinaryStl(tet));
   for (const TriangleMesh& m :
-       {LoadStlFile(ascii, 1, "a"), LoadStlFile(binary, 1, "b"), LoadStlBytes(AsciiStl(tet), 1, "c"),
-        LoadStlBytes(BinaryStl(tet), 2.0, "d")}) {
+       {LoadStlBytes(AsciiStl(tet), 1, "c"), LoadStlBytes(BinaryStl(tet), 2.0, "d"),
+        LoadStlBytes(ToBinaryStl(tet), 1, "e"), LoadMeshBytes(AsciiStl(tet), "stl", 1, "f")}) {
     EXPECT_EQ(m.triangles.size(), 4u);
     Eigen::Vector3d hi = Eigen::Vector3d::Constant(-1);
     for (const auto& v : m.vertices) hi = hi.cwiseMax(v);
@@ -135,8 +137,6 @@ TEST(Stl, LoadsAsciiAndBinaryFromFileAndBytes) {
                 hi.isApprox(Eigen::Vector3d(0.2, 0.2, 0.4), 1e-6))
         << hi.transpose();
   }
-  std::filesystem::remove(ascii);
-  std::filesystem::remove(binary);
 }
 
 TEST(Stl, EmptyAndNegativeScaleAreErrors) {

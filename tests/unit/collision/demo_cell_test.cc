@@ -18,8 +18,7 @@ class DemoCell : public ::testing::Test {
   static void SetUpTestSuite() {
     const config::CellFile file =
         config::LoadCellFile(std::string(CELLPLAN_SOURCE_DIR) + "/deploy/demo/cell.yaml");
-    model_ = new CollisionModel(kinematics::RobotFromProto(file.robot),
-                                CellFromProto(file.cell));
+    model_ = CollisionModelFromProto(file.robot, file.cell).release();
   }
   static void TearDownTestSuite() { delete model_; }
 

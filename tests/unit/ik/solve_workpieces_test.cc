@@ -81,7 +81,8 @@ TEST(SolveWorkpieces, DemoBatchIsFeasibleAndCandidatesAreValid) {
   EXPECT_FALSE(resp.cell_hash().empty());
   EXPECT_EQ(resp.cell_hash(), config::CellContentHash(req.robot(), req.cell()));
   const kinematics::RobotModel robot = kinematics::RobotFromProto(req.robot());
-  const collision::CollisionModel cm(robot, collision::CellFromProto(req.cell()));
+  const auto cm_ptr = collision::CollisionModelFromProto(req.robot(), req.cell());
+  const collision::CollisionModel& cm = *cm_ptr;
   bool saw_step1 = false, saw_collision_reject = false;
   for (int i = 0; i < 40; ++i) {
     const auto& sol = resp.workpieces(i);

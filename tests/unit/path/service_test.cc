@@ -21,7 +21,7 @@ class DemoCell : public ::testing::Test {
     file_ = testing::LoadDemoCell();
     robot_ = kinematics::RobotFromProto(file_.robot);
     cell_ = collision::CellFromProto(file_.cell);
-    model_ = std::make_unique<collision::CollisionModel>(robot_, cell_);
+    model_ = collision::CollisionModelFromProto(file_.robot, file_.cell);
     dir_ = fs::path(::testing::TempDir()) / ("path_cache_" + std::to_string(::getpid()) + "_" +
                                              ::testing::UnitTest::GetInstance()->current_test_info()->name());
     fs::remove_all(dir_);

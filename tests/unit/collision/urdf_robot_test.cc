@@ -1,0 +1,180 @@
+// A robot read from a URDF: its collision bodies, a gripper link as rigid geometry, and the errors
+// bad URDFs get (each naming the element at fault).
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <random>
+#include <sstream>
+
+#include "common/collision/collision_model.h"
+#include "common/kinematics/forward_kinematics.h"
+#include "common/kinematics/robot_proto.h"
+#include "common/status/status.h"
+#include "tests/support/ur_robots.h"
+
+namespace cellplan::collision {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string Ur5Urdf() {
+  std::ifstream in(testing::RobotsDir() + "/ur5.urdf");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+std::string Replace(std::string s, const std::string& from, const std::string& to) {
+  const size_t at = s.find(from);
+  EXPECT_NE(at, std::string::npos) << from;
+  if (at != std::string::npos) s.replace(at, from.size(), to);
+  return s;
+}
+
+// Writes `urdf` beside the real one's meshes and loads it; returns the error message or "".
+std::string LoadError(const std::string& urdf, const std::string& name) {
+  const fs::path p = fs::path(::testing::TempDir()) / (name + ".urdf");
+  std::ofstream(p) << urdf;
+  config::UrdfRobotSource src = testing::UrSource("ur5");
+  src.urdf_path = p.string();
+  v1::RobotModel msg;
+  try {
+    config::LoadUrdfRobot(src, "robot.urdf", &msg);
+  } catch (const StatusError& e) {
+    EXPECT_EQ(e.status().field, "robot.urdf");
+    return e.status().message;
+  }
+  return "";
+}
+
+TEST(UrdfRobot, BodiesAreTheUrdfLinks) {
+  const auto model = CollisionModelFromProto(testing::LoadUrRobot("ur5"), v1::CellModel());
+  std::vector<std::string> names = model->BodyNames();
+  std::sort(names.begin(), names.end());
+  EXPECT_EQ(names, (std::vector<std::string>{"base_link_inertia", "forearm_link", "shoulder_link",
+                                             "upper_arm_link", "wrist_1_link", "wrist_2_link",
+                                             "wrist_3_link"}));
+}
+
+TEST(UrdfRobot, FoldedArmSelfCollidesWithLinkNames) {
+  const auto model = CollisionModelFromProto(testing::LoadUrRobot("ur5"), v1::CellModel());
+  // Elbow folded flat: the forearm lies on the upper arm's housing... the wrist comes back to the base.
+  kinematics::Joints folded;
+  folded << 0, -M_PI / 2, 3.0, -0.3, 0, 0;
+  const CollisionResult r = model->Check(folded);
+  EXPECT_TRUE(r.in_collision);
+  EXPECT_TRUE(r.self_collision);
+  EXPECT_FALSE(r.body_a.empty());
+  kinematics::Joints up;
+  up << 0, -M_PI / 2, 0, -M_PI / 2, 0, 0;
+  EXPECT_FALSE(model->Check(up).in_collision) << model->Check(up).body_a << "/" << model->Check(up).body_b;
+}
+
+// A gripper body in the URDF (fixed to tool0) is rigid geometry of the robot; the cell's gripper
+// block adds its fingers; both count.
+TEST(UrdfRobot, GripperLinkIsRigidGeometry) {
+  const std::string urdf = Replace(
+      Ur5Urdf(), "</robot>",
+      "  <link name=\"gripper_body\"><collision><origin xyz=\"0 0 0.05\" rpy=\"0 0 0\"/>"
+      "<geometry><box size=\"0.06 0.06 0.1\"/></geometry></collision></link>\n"
+      "  <joint name=\"tool0-gripper\" type=\"fixed\"><parent link=\"tool0\"/>"
+      "<child link=\"gripper_body\"/><origin xyz=\"0 0 0\" rpy=\"0 0 0\"/></joint>\n</robot>");
+  const fs::path p = fs::path(::testing::TempDir()) / "ur5_gripper.urdf";
+  std::ofstream(p) << urdf;
+  config::UrdfRobotSource src = testing::UrSource("ur5");
+  src.urdf_path = p.string();
+  v1::RobotModel msg;
+  config::LoadUrdfRobot(src, "robot.urdf", &msg);
+  const kinematics::RobotModel robot = kinematics::RobotFromProto(msg);
+
+  kinematics::Joints q;
+  q << 0.3, -1.2, 1.4, -1.7, -1.57, 0;
+  // A small block 0.08 m out along the tool axis: inside the gripper body's reach (0..0.1 m).
+  const Eigen::Isometry3d flange = kinematics::LinkFrames(robot, q)[kinematics::kFlangeFrame];
+  v1::CellModel cell;
+  auto* o = cell.add_obstacles();
+  o->set_name("block");
+  o->mutable_shape()->mutable_box()->set_x(0.02);
+  o->mutable_shape()->mutable_box()->set_y(0.02);
+  o->mutable_shape()->mutable_box()->set_z(0.02);
+  kinematics::PoseToProto(flange * Eigen::Translation3d(0, 0, 0.08), o->mutable_pose());
+  const CollisionResult hit = CollisionModelFromProto(msg, cell)->Check(q);
+  EXPECT_TRUE(hit.in_collision);
+  EXPECT_EQ(hit.body_a, "gripper_body");
+  EXPECT_EQ(hit.body_b, "block");
+  // Without the gripper link the same block is free.
+  EXPECT_FALSE(CollisionModelFromProto(testing::LoadUrRobot("ur5"), cell)->Check(q).in_collision);
+  // With the cell's gripper block too: fingers and the URDF body are both there.
+  cell.mutable_gripper()->set_length(0.15);
+  cell.mutable_gripper()->set_open_width(0.08);
+  const auto both = CollisionModelFromProto(msg, cell);
+  const auto names = both->BodyNames();
+  EXPECT_NE(std::find(names.begin(), names.end(), "gripper_body"), names.end());
+  EXPECT_NE(std::find(names.begin(), names.end(), "gripper.finger_left"), names.end());
+}
+
+TEST(UrdfRobot, MissingMeshNamesLinkAndFile) {
+  const std::string why = LoadError(
+      Replace(Ur5Urdf(), "ur5/collision/forearm.stl", "ur5/collision/no_such_forearm.stl"), "missing");
+  EXPECT_NE(why.find("link 'forearm_link' collision[0]"), std::string::npos) << why;
+  EXPECT_NE(why.find("no_such_forearm.stl"), std::string::npos) << why;
+  EXPECT_NE(why.find("cannot read"), std::string::npos) << why;
+}
+
+TEST(UrdfRobot, UnknownPackageNamesLinkAndPackage) {
+  const std::string why = LoadError(
+      Replace(Ur5Urdf(), "package://ur_description/meshes/ur5/collision/wrist2.stl",
+              "package://vendor_arm/meshes/wrist2.stl"),
+      "unknown_package");
+  EXPECT_NE(why.find("link 'wrist_2_link'"), std::string::npos) << why;
+  EXPECT_NE(why.find("unknown package 'vendor_arm'"), std::string::npos) << why;
+}
+
+TEST(UrdfRobot, CycleNamesTheJoint) {
+  const std::string why = LoadError(
+      Replace(Ur5Urdf(), "</robot>",
+              "  <joint name=\"loop_back\" type=\"fixed\"><parent link=\"tool0\"/>"
+              "<child link=\"base_link\"/></joint>\n</robot>"),
+      "cycle");
+  EXPECT_NE(why.find("loop_back"), std::string::npos) << why;
+  EXPECT_NE(why.find("cycle"), std::string::npos) << why;
+}
+
+TEST(UrdfRobot, TwoParentsNamesTheJoint) {
+  const std::string why = LoadError(
+      Replace(Ur5Urdf(), "</robot>",
+              "  <joint name=\"second_parent\" type=\"fixed\"><parent link=\"base_link\"/>"
+              "<child link=\"forearm_link\"/></joint>\n</robot>"),
+      "two_parents");
+  EXPECT_NE(why.find("second_parent"), std::string::npos) << why;
+  EXPECT_NE(why.find("forearm_link"), std::string::npos) << why;
+}
+
+TEST(UrdfRobot, NonRevoluteJointInChainNamesIt) {
+  const std::string urdf = Replace(Ur5Urdf(), "<joint name=\"wrist_2_joint\" type=\"revolute\">",
+                                   "<joint name=\"wrist_2_joint\" type=\"prismatic\">");
+  const std::string why = LoadError(urdf, "prismatic");
+  EXPECT_NE(why.find("joint 'wrist_2_joint' is prismatic"), std::string::npos) << why;
+}
+
+TEST(UrdfRobot, UnknownTipLinkIsNamed) {
+  config::UrdfRobotSource src = testing::UrSource("ur5");
+  src.tip_link = "tool9";
+  v1::RobotModel msg;
+  try {
+    config::LoadUrdfRobot(src, "robot.urdf", &msg);
+    FAIL();
+  } catch (const StatusError& e) {
+    EXPECT_EQ(e.status().field, "robot.urdf.tip_link");
+    EXPECT_NE(e.status().message.find("tool9"), std::string::npos);
+  }
+}
+
+TEST(UrdfRobot, NotXmlIsAnErrorWithLine) {
+  const std::string why = LoadError("<robot name=\"x\"><link name=\"a\"></robot>", "not_xml");
+  EXPECT_NE(why.find("not valid XML"), std::string::npos) << why;
+}
+
+}  // namespace
+}  // namespace cellplan::collision

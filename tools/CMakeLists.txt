@@ -1,0 +1,2 @@
+add_executable(cellplan-robot-pairs robot_pairs/main.cc)
+target_link_libraries(cellplan-robot-pairs PRIVATE cellplan_collision cellplan_config CLI11::CLI11)
