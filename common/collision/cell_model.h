@@ -76,6 +76,11 @@ struct RobotLink {
 struct RobotGeometry {
   std::vector<RobotLink> links;
   std::vector<LinkMesh> link_meshes;
+  // How a URDF link mesh is checked: the exact mesh alone (default), or its fitted spheres first
+  // (sphere_fit.h; a miss is final, a hit is confirmed on the exact mesh, so verdicts are the exact
+  // mesh's). Off by default: fitting a UR upper arm takes seconds, too long for a service's cell
+  // build; the spheres have to be fitted once per robot and pinned (not done yet).
+  bool fitted_spheres = false;
 };
 
 // Validates v1::RobotModel.links and .link_meshes (`field` names the RobotModel, e.g. "robot"):

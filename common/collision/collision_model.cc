@@ -14,6 +14,7 @@
 #include <set>
 
 #include "common/collision/mesh_bvh.h"
+#include "common/collision/sphere_fit.h"
 #include "common/kinematics/forward_kinematics.h"
 #include "common/kinematics/robot_proto.h"
 #include "common/status/status.h"
@@ -36,6 +37,9 @@ struct BodyGeometry {
   double prim_radius = 0;                               // capsule / sphere radius, raw
   double prim_half_length = 0;                          // capsule half length along local z
   std::shared_ptr<const MeshBvh> bvh;                   // meshes only
+  // A robot link mesh's fitted spheres (mesh frame): they contain the mesh surface, so when they are
+  // apart from the other body by more than the margin, so is the mesh (the exact check is skipped).
+  std::shared_ptr<const SphereSet> spheres;
   // Raw shape's bounding box in its own frame.
   Eigen::Vector3d aabb_center = Eigen::Vector3d::Zero();
   Eigen::Vector3d aabb_half = Eigen::Vector3d::Zero();
@@ -164,9 +168,52 @@ bool PrimitiveVsMesh(const BodyGeometry& p, const Eigen::Isometry3d& tp, const B
   return false;
 }
 
+// False only when the spheres of `a` (which contain its mesh) are farther than `margin` from `b`.
+bool SpheresMayTouch(const BodyGeometry& a, const Eigen::Isometry3d& ta, const BodyGeometry& b,
+                     const Eigen::Isometry3d& tb, double margin) {
+  const SphereSet& s = *a.spheres;
+  const Eigen::Isometry3d b_from_a = tb.inverse(Eigen::Isometry) * ta;  // a's frame -> b's frame
+  for (int i = 0; i < s.size(); ++i) {
+    const Eigen::Vector3d c = b_from_a * Eigen::Vector3d(s.cx[i], s.cy[i], s.cz[i]);
+    const double r = s.r[i] + margin;
+    if (b.spheres) {
+      const SphereSet& o = *b.spheres;
+      for (int j = 0; j < o.size(); ++j) {
+        const double rr = r + o.r[j];
+        if ((c - Eigen::Vector3d(o.cx[j], o.cy[j], o.cz[j])).squaredNorm() <= rr * rr) return true;
+      }
+      continue;
+    }
+    if (b.is_mesh && b.bvh) {
+      if (b.bvh->SphereHits(c, r)) return true;
+      continue;
+    }
+    switch (b.prim) {
+      case BodyGeometry::Prim::kBox: {
+        const Eigen::Vector3d d = (c.cwiseAbs() - b.prim_half).cwiseMax(0.0);
+        if (d.squaredNorm() <= r * r) return true;
+        break;
+      }
+      case BodyGeometry::Prim::kSphere:
+        if (c.norm() <= r + b.prim_radius) return true;
+        break;
+      case BodyGeometry::Prim::kCapsule: {
+        const double z = std::clamp(c.z(), -b.prim_half_length, b.prim_half_length);
+        if ((c - Eigen::Vector3d(0, 0, z)).norm() <= r + b.prim_radius) return true;
+        break;
+      }
+      case BodyGeometry::Prim::kOther:
+        return true;  // no cheap test: leave it to the exact check
+    }
+  }
+  return false;
+}
+
 // True when the two bodies are closer than the margin (or intersect).
 bool NarrowPhase(const BodyGeometry& a, const Eigen::Isometry3d& ta, const BodyGeometry& b,
                  const Eigen::Isometry3d& tb, double margin) {
+  if (a.spheres && !SpheresMayTouch(a, ta, b, tb, margin)) return false;
+  if (!a.spheres && b.spheres && !SpheresMayTouch(b, tb, a, ta, margin)) return false;
   if (a.is_mesh && a.bvh && !b.is_mesh && b.prim != BodyGeometry::Prim::kOther) {
     return PrimitiveVsMesh(b, tb, a, ta, margin);
   }
@@ -277,7 +324,7 @@ CollisionModel::CollisionModel(const kinematics::RobotModel& robot, const CellMo
 
 CollisionModel::CollisionModel(const kinematics::RobotModel& robot, const CellModel& cell,
                                const std::vector<LinkMesh>& link_meshes)
-    : CollisionModel(robot, cell, RobotGeometry{{}, link_meshes}) {}
+    : CollisionModel(robot, cell, RobotGeometry{{}, link_meshes, false}) {}
 
 CollisionModel::CollisionModel(const kinematics::RobotModel& robot, const CellModel& cell,
                                const RobotGeometry& geometry)
@@ -292,7 +339,8 @@ CollisionModel::CollisionModel(const kinematics::RobotModel& robot, const CellMo
   m.urdf = !geometry.links.empty();
   // A URDF robot's bodies: one per collision element, named by the link ("link#k" for the k-th of
   // several), fixed in its link frame; adjacency follows the link frames.
-  const auto AddUrdfLinks = [&m](const std::vector<RobotLink>& links) {
+  const bool fitted_spheres = geometry.fitted_spheres;
+  const auto AddUrdfLinks = [&m, fitted_spheres](const std::vector<RobotLink>& links) {
     for (const RobotLink& link : links) {
       for (size_t k = 0; k < link.shapes.size(); ++k) {
         MovingBody b;
@@ -300,6 +348,10 @@ CollisionModel::CollisionModel(const kinematics::RobotModel& robot, const CellMo
         b.frame = link.frame;
         b.link = link.frame;
         b.geometry = MakeGeometry(link.shapes[k].shape, m.margin);
+        if (b.geometry.is_mesh && fitted_spheres) {
+          b.geometry.spheres = std::make_shared<const SphereSet>(
+              FitSpheres(link.shapes[k].shape.mesh, SphereFitOptions{}, b.name));
+        }
         b.local = b.local_closed = link.shapes[k].origin;
         m.moving.push_back(std::move(b));
       }
@@ -583,6 +635,28 @@ std::vector<std::pair<std::string, std::string>> CollisionModel::CheckedSelfPair
   std::vector<std::pair<std::string, std::string>> out;
   for (const auto& [i, j] : m.contexts[context].self_pairs) {
     out.emplace_back(m.moving[i].name, m.moving[j].name);
+  }
+  return out;
+}
+
+std::vector<CollisionModel::ArmPrimitive> CollisionModel::ArmPrimitives(const kinematics::Joints& q) const {
+  const Impl& m = *impl_;
+  const auto frames = kinematics::LinkFrames(m.robot, q);
+  std::vector<ArmPrimitive> out;
+  for (const MovingBody& b : m.moving) {
+    if (b.link > 6 || b.geometry.is_mesh) continue;
+    ArmPrimitive p;
+    p.name = b.name;
+    p.pose = frames[b.frame] * b.local;
+    if (b.geometry.prim == BodyGeometry::Prim::kCapsule) {
+      p.radius = b.geometry.prim_radius;
+      p.half_length = b.geometry.prim_half_length;
+    } else {
+      p.capsule = false;  // the base cylinder
+      p.radius = b.geometry.aabb_half.x();
+      p.half_length = b.geometry.aabb_half.z();
+    }
+    out.push_back(p);
   }
   return out;
 }

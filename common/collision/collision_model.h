@@ -58,6 +58,16 @@ class CollisionModel {
   std::vector<std::pair<std::string, std::string>> CheckedSelfPairs(
       const std::string& holding = "") const;
 
+  // For reports (padding of today's capsule model): each arm link's primitive in the cell frame at
+  // q. Capsules: radius and half length along local z; cylinders likewise. Mesh links are skipped.
+  struct ArmPrimitive {
+    std::string name;
+    bool capsule = true;  // false: a cylinder
+    Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+    double radius = 0, half_length = 0;
+  };
+  std::vector<ArmPrimitive> ArmPrimitives(const kinematics::Joints& q) const;
+
   // Every pair of the robot's link bodies (adjacent and allowed ones included) and, at `q`, whether
   // each is closer than the margin: for ComputeDisabledPairs.
   struct LinkPair {

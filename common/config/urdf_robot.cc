@@ -15,6 +15,7 @@
 #include <iterator>
 #include <mutex>
 #include <set>
+#include <tuple>
 
 #include "common/collision/cell_model.h"
 #include "common/kinematics/robot_proto.h"
@@ -290,7 +291,16 @@ void LoadUrdfRobot(const UrdfRobotSource& source, const std::string& field, v1::
   // Collision geometry of every link of the robot, fixed links folded into their moving link.
   robot->clear_links();
   const fs::path urdf_dir = urdf_path.parent_path();
+  // Links by frame (base first), then by name: a stable order on the wire.
+  std::vector<std::tuple<int, std::string, urdf::LinkConstSharedPtr>> ordered;
   for (const auto& [name, link] : model->links_) {
+    Eigen::Isometry3d unused;
+    ordered.emplace_back(locate(link, &unused), name, link);
+  }
+  std::sort(ordered.begin(), ordered.end(),
+            [](const auto& a, const auto& b) { return std::tie(std::get<0>(a), std::get<1>(a)) <
+                                                       std::tie(std::get<0>(b), std::get<1>(b)); });
+  for (const auto& [unused_frame, name, link] : ordered) {
     if (link->collision_array.empty()) continue;
     Eigen::Isometry3d in_frame;
     const int frame = locate(link, &in_frame);

@@ -2,3 +2,7 @@ add_executable(collision_bench collision_bench.cc)
 target_link_libraries(collision_bench PRIVATE cellplan_collision cellplan_config cellplan_kinematics
   benchmark::benchmark)
 target_compile_definitions(collision_bench PRIVATE CELLPLAN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+add_executable(sphere_fit_report sphere_fit_report.cc)
+target_link_libraries(sphere_fit_report PRIVATE cellplan_collision cellplan_config cellplan_kinematics)
+target_compile_definitions(sphere_fit_report PRIVATE CELLPLAN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -112,11 +112,15 @@ void BM_MeshCellCheck(benchmark::State& state, bool free_only) {
   file.cell.clear_allowed_collisions();
   auto* o = file.cell.add_obstacles();
   o->set_name("terrain");
-  o->mutable_shape()->mutable_mesh()->set_path(path);
+  o->mutable_shape()->mutable_mesh()->set_stl(TerrainStl(&triangles));
   auto* allowed = file.cell.add_allowed_collisions();
   allowed->set_a("base");
   allowed->set_b("terrain");
-  const auto model_ptr = CollisionModelFromProto(file.robot, file.cell);
+  // The primitive (capsule) UR5 against the mesh cell.
+  v1::RobotModel robot;
+  robot.set_preset("ur5");
+  robot.set_tcp_offset_z(file.robot.tcp_offset_z());
+  const auto model_ptr = CollisionModelFromProto(robot, file.cell);
   const CollisionModel& model = *model_ptr;
   std::filesystem::remove(path);
   std::vector<Joints> qs;
@@ -135,6 +139,42 @@ void BM_MeshCellCheck(benchmark::State& state, bool free_only) {
 }
 BENCHMARK_CAPTURE(BM_MeshCellCheck, random, false)->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(BM_MeshCellCheck, free_only, true)->Unit(benchmark::kMicrosecond);
+
+// One check per configuration of the demo cell, the same 4096 random configurations for each robot
+// model: today's capsules (UR5 preset), the real UR5 meshes with the fitted spheres first (exact
+// mesh to confirm a sphere hit: the exact verdict), and the exact meshes alone (FCL BVH).
+enum class ArmModel { kCapsules, kSpheresThenMesh, kExactMesh };
+void BM_ArmModelCheck(benchmark::State& state, ArmModel kind) {
+  const config::CellFile file = Demo();
+  std::unique_ptr<CollisionModel> model;
+  if (kind == ArmModel::kCapsules) {
+    v1::RobotModel robot;
+    robot.set_preset("ur5");
+    robot.set_tcp_offset_z(file.robot.tcp_offset_z());
+    v1::CellModel cell = file.cell;
+    for (auto& p : *cell.mutable_allowed_collisions()) {
+      if (p.a() == "base_link_inertia") p.set_a("base");
+    }
+    model = CollisionModelFromProto(robot, cell);
+  } else {
+    RobotGeometry geometry = RobotGeometryFromProto(file.robot, "robot");
+    geometry.fitted_spheres = kind == ArmModel::kSpheresThenMesh;
+    model = std::make_unique<CollisionModel>(kinematics::RobotFromProto(file.robot),
+                                             CellFromProto(file.cell), geometry);
+  }
+  const auto qs = RandomConfigs(4096);
+  size_t i = 0, hits = 0;
+  for (auto _ : state) {
+    const CollisionResult r = model->Check(qs[i++ & 4095]);
+    hits += r.in_collision;
+    benchmark::DoNotOptimize(r);
+  }
+  state.counters["colliding_frac"] = double(hits) / double(state.iterations());
+}
+BENCHMARK_CAPTURE(BM_ArmModelCheck, capsules, ArmModel::kCapsules)->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_ArmModelCheck, spheres_then_mesh, ArmModel::kSpheresThenMesh)
+    ->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_ArmModelCheck, exact_mesh, ArmModel::kExactMesh)->Unit(benchmark::kMicrosecond);
 
 }  // namespace
 }  // namespace cellplan::collision

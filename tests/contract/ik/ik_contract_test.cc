@@ -112,5 +112,39 @@ TEST_F(IkProcess, MalformedPoseIsInvalidArgumentNamingTheField) {
   EXPECT_EQ(resp.workpieces_size(), 1);
 }
 
+// Issue 13: a mesh path on the wire is refused at once (no file is opened: /dev/zero would never end),
+// naming the field, for obstacles and for the robot's link geometry; a good request still works.
+TEST_F(IkProcess, MeshPathsAreRefusedWithoutTouchingTheFileSystem) {
+  v1::HealthResponse health;
+  ASSERT_TRUE(WaitHealthy(&health).ok()) << Log();
+  for (const char* path : {"/etc/shadow", "/dev/zero"}) {
+    for (const bool on_robot : {false, true}) {
+      v1::SolveWorkpiecesRequest req = DemoBatch(1);
+      std::string field;
+      if (on_robot && req.robot().links_size() > 0) {
+        auto* mesh = req.mutable_robot()->mutable_links(0)->mutable_collision(0)->mutable_shape()->mutable_mesh();
+        mesh->clear_stl();
+        mesh->set_path(path);
+        field = "robot.links[0].collision[0].shape.mesh.path";
+      } else {
+        auto* o = req.mutable_cell()->add_obstacles();
+        o->set_name("scan");
+        o->mutable_shape()->mutable_mesh()->set_path(path);
+        field = "cell.obstacles[" + std::to_string(req.cell().obstacles_size() - 1) + "].shape.mesh.path";
+      }
+      v1::SolveWorkpiecesResponse resp;
+      const auto t0 = Clock::now();
+      const Status s = client_->Call(kSolve, req, &resp, {milliseconds(10000), false});
+      EXPECT_EQ(s.code, StatusCode::kInvalidArgument) << path << ": " << s.ToString();
+      EXPECT_EQ(s.field, field) << s.ToString();
+      EXPECT_LT(Clock::now() - t0, std::chrono::seconds(2)) << path;
+    }
+  }
+  v1::SolveWorkpiecesResponse resp;
+  const Status s = client_->Call(kSolve, DemoBatch(1), &resp, {milliseconds(10000), true});
+  EXPECT_TRUE(s.ok()) << s.ToString();
+  EXPECT_EQ(resp.workpieces_size(), 1);
+}
+
 }  // namespace
 }  // namespace cellplan

@@ -232,5 +232,43 @@ TEST(PathContractWarmCell, WarmCellBuildsAndPersistsEveryContextWithoutARequest)
   fs::remove_all(cache);
 }
 
+// Issue 13: a mesh path on the wire is refused at once (no file is opened: /dev/zero would never end),
+// naming the field, for obstacles and for the robot's link geometry; a good request still works.
+TEST_F(PathContract, MeshPathsAreRefusedWithoutTouchingTheFileSystem) {
+  for (const char* path : {"/etc/shadow", "/dev/zero"}) {
+    for (const bool on_robot : {false, true}) {
+      v1::PlanSegmentRequest req;
+      *req.mutable_robot() = file_.robot;
+      *req.mutable_cell() = file_.cell;
+      std::string field;
+      if (on_robot && req.robot().links_size() > 0) {
+        auto* mesh = req.mutable_robot()->mutable_links(0)->mutable_collision(0)->mutable_shape()->mutable_mesh();
+        mesh->clear_stl();
+        mesh->set_path(path);
+        field = "robot.links[0].collision[0].shape.mesh.path";
+      } else {
+        auto* o = req.mutable_cell()->add_obstacles();
+        o->set_name("scan");
+        o->mutable_shape()->mutable_mesh()->set_path(path);
+        field = "cell.obstacles[" + std::to_string(req.cell().obstacles_size() - 1) + "].shape.mesh.path";
+      }
+      Fill(req.mutable_segment(), 0, testing::Home(), grasp_, "");
+      v1::PlanSegmentResponse resp;
+      const auto t0 = std::chrono::steady_clock::now();
+      const Status s = client_->Call("cellplan.v1.PathService/PlanSegment", req, &resp, Opts());
+      EXPECT_EQ(s.code, StatusCode::kInvalidArgument) << path << ": " << s.ToString();
+      EXPECT_EQ(s.field, field) << s.ToString();
+      EXPECT_LT(std::chrono::steady_clock::now() - t0, std::chrono::seconds(2)) << path;
+    }
+  }
+  v1::PlanSegmentRequest good;
+  *good.mutable_robot() = file_.robot;
+  *good.mutable_cell() = file_.cell;
+  Fill(good.mutable_segment(), 1, testing::Home(), grasp_, "");
+  v1::PlanSegmentResponse resp;
+  const Status s = client_->Call("cellplan.v1.PathService/PlanSegment", good, &resp, Opts());
+  EXPECT_TRUE(s.ok()) << s.ToString();
+}
+
 }  // namespace
 }  // namespace cellplan::path
