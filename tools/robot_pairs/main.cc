@@ -51,7 +51,9 @@ int main(int argc, char** argv) {
     std::ofstream out(out_path);
     out << "# Self-collision pairs to skip, computed by cellplan-robot-pairs from the URDF's collision\n"
         << "# geometry (adjacent links; pairs never / always in contact over the samples).\n"
-        << "# Regenerate: cellplan-robot-pairs --urdf " << src.urdf_path << " --samples " << samples
+        << "# Regenerate: cellplan-robot-pairs --urdf " << src.urdf_path;
+    for (const std::string& p : packages) out << " --package " << p;
+    out << " --samples " << samples
         << " --seed " << seed << " --margin " << margin << " --out " << out_path << "\n"
         << "samples: " << samples << "\nseed: " << seed << "\nmargin: " << margin << "\n"
         << "disabled_pairs:\n";

@@ -94,6 +94,24 @@ TEST_F(DemoCell, ToolInThePostNamesThePost) {
   EXPECT_GT(named_post, 0);
 }
 
+// The demo robot is the real UR5 (URDF meshes): a known free and a known colliding configuration,
+// with the bodies named by their URDF links.
+TEST_F(DemoCell, RealUr5KnownFreeAndCollidingConfigurations) {
+  const auto names = model_->BodyNames();
+  ASSERT_NE(std::find(names.begin(), names.end(), "wrist_1_link"), names.end());
+  EXPECT_FALSE(model_->Check(kStart).in_collision);
+  // Shoulder lifted and elbow bent down so that the forearm and wrist come down onto the table in
+  // front of the robot (the TCP ends well below the table top).
+  const Joints down = (Joints() << 0, -0.3, 1.9, 0, M_PI / 2, 0).finished();
+  const CollisionResult r = model_->Check(down);
+  ASSERT_TRUE(r.in_collision);
+  EXPECT_FALSE(r.self_collision);
+  EXPECT_EQ(r.body_b, "table");
+  EXPECT_TRUE(r.body_a == "forearm_link" || r.body_a == "wrist_1_link" || r.body_a == "wrist_2_link" ||
+              r.body_a == "wrist_3_link" || r.body_a.rfind("gripper.", 0) == 0)
+      << r.body_a;
+}
+
 TEST_F(DemoCell, TableIsAnObstacleForTheArm) {
   // Tool pointing down with the TCP 2 cm under the table top.
   int hits = 0;

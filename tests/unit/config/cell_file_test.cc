@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 
@@ -36,7 +37,21 @@ void ExpectError(const std::string& yaml, const std::string& key, int line,
 
 TEST(CellFile, LoadsTheDemoCell) {
   const CellFile f = LoadCellFile(std::string(CELLPLAN_SOURCE_DIR) + "/deploy/demo/cell.yaml");
-  EXPECT_EQ(f.robot.preset(), "ur5");
+  // The real UR5 from its URDF: chain, link geometry (mesh bytes embedded), the URDF's limits.
+  EXPECT_EQ(f.robot.preset(), "");
+  ASSERT_TRUE(f.robot.has_chain());
+  EXPECT_EQ(f.robot.chain().joints_size(), 6);
+  EXPECT_EQ(f.robot.chain().tip_link(), "tool0");
+  ASSERT_EQ(f.robot.links_size(), 7);
+  EXPECT_EQ(f.robot.links(0).name(), "base_link_inertia");
+  EXPECT_EQ(f.robot.links(0).frame(), 0u);
+  EXPECT_EQ(f.robot.links(6).frame(), 6u);
+  EXPECT_FALSE(f.robot.links(3).collision(0).shape().mesh().stl().empty());
+  EXPECT_TRUE(f.robot.links(3).collision(0).shape().mesh().path().empty());
+  ASSERT_EQ(f.robot.joint_names_size(), 6);
+  EXPECT_EQ(f.robot.joint_names(2), "elbow_joint");
+  ASSERT_EQ(f.robot.limits_size(), 6);
+  EXPECT_NEAR(f.robot.limits(2).upper(), M_PI, 1e-12);
   EXPECT_DOUBLE_EQ(f.robot.tcp_offset_z(), 0.15);
   ASSERT_EQ(f.cell.obstacles_size(), 5);
   EXPECT_EQ(f.cell.obstacles(3).name(), "post");
@@ -48,8 +63,15 @@ TEST(CellFile, LoadsTheDemoCell) {
   EXPECT_DOUBLE_EQ(f.cell.gripper().closed_width(), 0.03);
   ASSERT_EQ(f.cell.workpiece_types_size(), 1);
   EXPECT_EQ(f.cell.workpiece_types(0).name(), "box");
-  EXPECT_EQ(f.cell.allowed_collisions(0).a(), "base");
-  EXPECT_EQ(f.cell.allowed_collisions(0).b(), "table");
+  // The pinned self-collision pairs, then the file's own pairs.
+  bool base_table = false, adjacent = false;
+  for (const auto& p : f.cell.allowed_collisions()) {
+    base_table = base_table || (p.a() == "base_link_inertia" && p.b() == "table");
+    adjacent = adjacent || (p.a() == "upper_arm_link" && p.b() == "forearm_link") ||
+               (p.a() == "forearm_link" && p.b() == "upper_arm_link");
+  }
+  EXPECT_TRUE(base_table);
+  EXPECT_TRUE(adjacent);
   EXPECT_DOUBLE_EQ(f.cell.safety_margin(), 0.005);
 }
 
@@ -138,6 +160,28 @@ TEST(CellFile, MeshesAreResolvedAndEmbedded) {
     EXPECT_NE(e.status().message.find(":5:"), std::string::npos) << e.what();
   }
   std::filesystem::remove_all(dir);
+}
+
+TEST(CellFile, UrdfRobotErrorsNameKeyAndElement) {
+  const std::string robots = std::string(CELLPLAN_SOURCE_DIR) + "/deploy/robots";
+  const std::string head = "robot:\n  urdf: " + robots + "/ur5.urdf\n  base_link: base_link\n";
+  // Fine with every key.
+  const CellFile ok = ParseCellYaml(head + "  tip_link: tool0\n  package_paths: {ur_description: " +
+                                        robots + "/ur_description}\n  v_max: [1, 1, 1, 2, 2, 2]\n",
+                                    "", "cell.yaml");
+  EXPECT_DOUBLE_EQ(ok.robot.v_max(3), 2);  // the file overrides the URDF
+  // No package path: the mesh's package is unknown, named with the link.
+  try {
+    ParseCellYaml(head + "  tip_link: tool0\n", "", "cell.yaml");
+    ADD_FAILURE();
+  } catch (const StatusError& e) {
+    EXPECT_NE(e.status().message.find("cell.yaml:2:"), std::string::npos) << e.what();
+    EXPECT_NE(e.status().message.find("unknown package 'ur_description'"), std::string::npos) << e.what();
+    EXPECT_NE(e.status().message.find("link 'base_link_inertia'"), std::string::npos) << e.what();
+  }
+  ExpectError(head, "robot", 2, "'urdf' needs 'tip_link'");
+  ExpectError("robot:\n  preset: ur5\n  tip_link: tool0\n", "robot.tip_link", 3, "needs 'urdf'");
+  ExpectError(head + "  tip_link: tool0\n  preset: ur5\n", "robot.preset", 5, "cannot be combined");
 }
 
 TEST(CellFile, MissingFileIsAnError) {
