@@ -14,7 +14,9 @@
 #include <set>
 
 #include "common/collision/mesh_bvh.h"
+#include "common/collision/sphere_fit.h"
 #include "common/kinematics/forward_kinematics.h"
+#include "common/kinematics/robot_proto.h"
 #include "common/status/status.h"
 
 namespace cellplan::collision {
@@ -35,6 +37,9 @@ struct BodyGeometry {
   double prim_radius = 0;                               // capsule / sphere radius, raw
   double prim_half_length = 0;                          // capsule half length along local z
   std::shared_ptr<const MeshBvh> bvh;                   // meshes only
+  // A robot link mesh's fitted spheres (mesh frame): they contain the mesh surface, so when they are
+  // apart from the other body by more than the margin, so is the mesh (the exact check is skipped).
+  std::shared_ptr<const SphereSet> spheres;
   // Raw shape's bounding box in its own frame.
   Eigen::Vector3d aabb_center = Eigen::Vector3d::Zero();
   Eigen::Vector3d aabb_half = Eigen::Vector3d::Zero();
@@ -163,9 +168,52 @@ bool PrimitiveVsMesh(const BodyGeometry& p, const Eigen::Isometry3d& tp, const B
   return false;
 }
 
+// False only when the spheres of `a` (which contain its mesh) are farther than `margin` from `b`.
+bool SpheresMayTouch(const BodyGeometry& a, const Eigen::Isometry3d& ta, const BodyGeometry& b,
+                     const Eigen::Isometry3d& tb, double margin) {
+  const SphereSet& s = *a.spheres;
+  const Eigen::Isometry3d b_from_a = tb.inverse(Eigen::Isometry) * ta;  // a's frame -> b's frame
+  for (int i = 0; i < s.size(); ++i) {
+    const Eigen::Vector3d c = b_from_a * Eigen::Vector3d(s.cx[i], s.cy[i], s.cz[i]);
+    const double r = s.r[i] + margin;
+    if (b.spheres) {
+      const SphereSet& o = *b.spheres;
+      for (int j = 0; j < o.size(); ++j) {
+        const double rr = r + o.r[j];
+        if ((c - Eigen::Vector3d(o.cx[j], o.cy[j], o.cz[j])).squaredNorm() <= rr * rr) return true;
+      }
+      continue;
+    }
+    if (b.is_mesh && b.bvh) {
+      if (b.bvh->SphereHits(c, r)) return true;
+      continue;
+    }
+    switch (b.prim) {
+      case BodyGeometry::Prim::kBox: {
+        const Eigen::Vector3d d = (c.cwiseAbs() - b.prim_half).cwiseMax(0.0);
+        if (d.squaredNorm() <= r * r) return true;
+        break;
+      }
+      case BodyGeometry::Prim::kSphere:
+        if (c.norm() <= r + b.prim_radius) return true;
+        break;
+      case BodyGeometry::Prim::kCapsule: {
+        const double z = std::clamp(c.z(), -b.prim_half_length, b.prim_half_length);
+        if ((c - Eigen::Vector3d(0, 0, z)).norm() <= r + b.prim_radius) return true;
+        break;
+      }
+      case BodyGeometry::Prim::kOther:
+        return true;  // no cheap test: leave it to the exact check
+    }
+  }
+  return false;
+}
+
 // True when the two bodies are closer than the margin (or intersect).
 bool NarrowPhase(const BodyGeometry& a, const Eigen::Isometry3d& ta, const BodyGeometry& b,
                  const Eigen::Isometry3d& tb, double margin) {
+  if (a.spheres && !SpheresMayTouch(a, ta, b, tb, margin)) return false;
+  if (!a.spheres && b.spheres && !SpheresMayTouch(b, tb, a, ta, margin)) return false;
   if (a.is_mesh && a.bvh && !b.is_mesh && b.prim != BodyGeometry::Prim::kOther) {
     return PrimitiveVsMesh(b, tb, a, ta, margin);
   }
@@ -203,7 +251,7 @@ bool NarrowPhase(const BodyGeometry& a, const Eigen::Isometry3d& ta, const BodyG
 
 struct MovingBody {
   std::string name;
-  int frame = 0;  // index into LinkFrames: 0 base .. 6 flange, 7 TCP
+  int frame = 0;  // index into LinkFrames: 0 root .. 6 links, 7 flange, 8 TCP
   Eigen::Isometry3d local = Eigen::Isometry3d::Identity();         // gripper open / default
   Eigen::Isometry3d local_closed = Eigen::Isometry3d::Identity();  // gripper closed (holding)
   BodyGeometry geometry;
@@ -235,6 +283,7 @@ struct CollisionModel::Impl {
   kinematics::RobotModel robot;
   CellModel cell;
   double margin = 0;
+  bool urdf = false;  // bodies from the URDF's links (no capsules, no sampled "always" pairs)
   std::vector<MovingBody> moving;  // links, gripper parts, then one held body per workpiece type
   std::vector<StaticBody> statics;
   int first_held = 0;
@@ -271,10 +320,14 @@ struct CollisionModel::Impl {
 };
 
 CollisionModel::CollisionModel(const kinematics::RobotModel& robot, const CellModel& cell)
-    : CollisionModel(robot, cell, {}) {}
+    : CollisionModel(robot, cell, RobotGeometry{}) {}
 
 CollisionModel::CollisionModel(const kinematics::RobotModel& robot, const CellModel& cell,
                                const std::vector<LinkMesh>& link_meshes)
+    : CollisionModel(robot, cell, RobotGeometry{{}, link_meshes, false}) {}
+
+CollisionModel::CollisionModel(const kinematics::RobotModel& robot, const CellModel& cell,
+                               const RobotGeometry& geometry)
     : impl_(std::make_unique<Impl>()) {
   Impl& m = *impl_;
   m.robot = robot;
@@ -283,9 +336,35 @@ CollisionModel::CollisionModel(const kinematics::RobotModel& robot, const CellMo
     ThrowInvalidArgument("cell.safety_margin", "must be a finite value >= 0");
   }
   m.margin = cell.safety_margin;
+  m.urdf = !geometry.links.empty();
+  // A URDF robot's bodies: one per collision element, named by the link ("link#k" for the k-th of
+  // several), fixed in its link frame; adjacency follows the link frames.
+  const bool fitted_spheres = geometry.fitted_spheres;
+  const auto AddUrdfLinks = [&m, fitted_spheres](const std::vector<RobotLink>& links) {
+    for (const RobotLink& link : links) {
+      for (size_t k = 0; k < link.shapes.size(); ++k) {
+        MovingBody b;
+        b.name = link.shapes.size() == 1 ? link.name : link.name + "#" + std::to_string(k);
+        b.frame = link.frame;
+        b.link = link.frame;
+        b.geometry = MakeGeometry(link.shapes[k].shape, m.margin);
+        if (b.geometry.is_mesh && fitted_spheres) {
+          b.geometry.spheres = std::make_shared<const SphereSet>(
+              FitSpheres(link.shapes[k].shape.mesh, SphereFitOptions{}, b.name));
+        }
+        b.local = b.local_closed = link.shapes[k].origin;
+        m.moving.push_back(std::move(b));
+      }
+    }
+  };
 
-  // --- Arm links: capsules between points on consecutive joint axes, fixed in each link frame.
+  // --- Arm links. Link frames (the chain's) at q = 0, and the DH frames of the closed-form model
+  // in which the capsules are laid out and link_meshes offsets are given.
   const auto frames0 = kinematics::LinkFrames(robot, kinematics::Joints::Zero());
+  std::array<Eigen::Isometry3d, 7> dh0;
+  dh0[0] = robot.base * robot.dh_base;
+  for (int i = 0; i < kinematics::kDof; ++i) dh0[i + 1] = dh0[i] * kinematics::DhTransform(robot.dh[i], 0);
+  if (!geometry.links.empty()) AddUrdfLinks(geometry.links);
   const double d4 = robot.dh[3].d;
   // Sideways offsets (along the parallel joint axes) of the upper arm and forearm tubes, in UR
   // proportions: the upper arm sits outboard of the wrist line, the forearm close to the arm plane.
@@ -295,8 +374,8 @@ CollisionModel::CollisionModel(const kinematics::RobotModel& robot, const CellMo
   for (int i = 0; i < 7; ++i) {
     radius[i] = robot.link_radius[i] > 0 ? robot.link_radius[i] : (i < 3 ? 0.15 : 0.1) * scale;
   }
-  const auto origin = [&](int i) -> Eigen::Vector3d { return frames0[i].translation(); };
-  const auto zaxis = [&](int i) -> Eigen::Vector3d { return frames0[i].linear().col(2); };
+  const auto origin = [&](int i) -> Eigen::Vector3d { return dh0[i].translation(); };
+  const auto zaxis = [&](int i) -> Eigen::Vector3d { return dh0[i].linear().col(2); };
   // World segment endpoints at q = 0 for links 1..6.
   std::array<std::pair<Eigen::Vector3d, Eigen::Vector3d>, 7> seg;
   seg[1] = {origin(1), origin(1) + upper_off * zaxis(1)};
@@ -307,13 +386,14 @@ CollisionModel::CollisionModel(const kinematics::RobotModel& robot, const CellMo
   seg[6] = {origin(5), origin(6)};
 
   std::vector<const LinkMesh*> mesh_for(7, nullptr);
-  for (const auto& lm : link_meshes) {
+  for (const auto& lm : geometry.link_meshes) {
     if (lm.link < 0 || lm.link > 6) {
       ThrowInvalidArgument("robot.link_meshes", "link index must be 0..6");
     }
     mesh_for[lm.link] = &lm;
   }
-  for (int i = 0; i < 7; ++i) {
+  for (int i = 0; i < 7 && geometry.links.empty(); ++i) {
+    const Eigen::Isometry3d dh_in_link = frames0[i].inverse(Eigen::Isometry) * dh0[i];
     MovingBody b;
     b.name = kLinkNames[i];
     b.frame = i;
@@ -323,7 +403,7 @@ CollisionModel::CollisionModel(const kinematics::RobotModel& robot, const CellMo
       s.kind = Shape::Kind::kMesh;
       s.mesh = mesh_for[i]->mesh;
       b.geometry = MakeGeometry(s, m.margin);
-      b.local = mesh_for[i]->offset;
+      b.local = dh_in_link * mesh_for[i]->offset;
     } else if (i == 0) {
       // The base: a cylinder from the mounting face up to the shoulder axis.
       Shape s;
@@ -331,7 +411,7 @@ CollisionModel::CollisionModel(const kinematics::RobotModel& robot, const CellMo
       s.radius = radius[0];
       s.length = std::max(robot.dh[0].d, 1e-3);
       b.geometry = MakeGeometry(s, m.margin);
-      b.local.translation() = Eigen::Vector3d(0, 0, s.length / 2);
+      b.local = dh_in_link * Eigen::Translation3d(0, 0, s.length / 2);
     } else {
       const Eigen::Isometry3d inv = frames0[i].inverse();
       const Eigen::Vector3d p0 = inv * seg[i].first, p1 = inv * seg[i].second;
@@ -356,7 +436,7 @@ CollisionModel::CollisionModel(const kinematics::RobotModel& robot, const CellMo
     body.z() = std::min(body.z(), len);
     MovingBody palm;
     palm.name = "gripper.body";
-    palm.frame = 6;
+    palm.frame = kinematics::kFlangeFrame;
     palm.link = 7;
     Shape s;
     s.kind = Shape::Kind::kBox;
@@ -368,7 +448,7 @@ CollisionModel::CollisionModel(const kinematics::RobotModel& robot, const CellMo
     for (int side : {+1, -1}) {
       MovingBody f;
       f.name = side > 0 ? "gripper.finger_left" : "gripper.finger_right";
-      f.frame = 6;
+      f.frame = kinematics::kFlangeFrame;
       f.link = 7;
       s.box_size = finger;
       f.geometry = MakeGeometry(s, m.margin);
@@ -385,7 +465,7 @@ CollisionModel::CollisionModel(const kinematics::RobotModel& robot, const CellMo
   for (const auto& type : cell.workpiece_types) {
     MovingBody h;
     h.name = "held:" + type.name;
-    h.frame = 7;
+    h.frame = kinematics::kTcpFrame;
     h.link = 8;
     h.geometry = MakeGeometry(type.shape, m.margin);
     h.local = h.local_closed = type.grasp_offset;
@@ -446,8 +526,9 @@ CollisionModel::CollisionModel(const kinematics::RobotModel& robot, const CellMo
 
   // Pairs of links that collide in every sampled configuration touch by construction (their
   // primitives overlap at a shared joint housing): treat them as adjacent, as MoveIt's setup
-  // assistant does. Fixed seed, so the model is deterministic.
-  {
+  // assistant does. Fixed seed, so the model is deterministic. A URDF robot's pairs are not guessed
+  // here: they come pinned from the cell (see SelfCollisionPairs, computed once per robot).
+  if (!m.urdf) {
     std::mt19937_64 rng(12345);
     constexpr int kSamples = 64;
     std::vector<std::pair<int, int>>& pairs = m.contexts[0].self_pairs;
@@ -556,6 +637,94 @@ std::vector<std::pair<std::string, std::string>> CollisionModel::CheckedSelfPair
     out.emplace_back(m.moving[i].name, m.moving[j].name);
   }
   return out;
+}
+
+std::vector<CollisionModel::ArmPrimitive> CollisionModel::ArmPrimitives(const kinematics::Joints& q) const {
+  const Impl& m = *impl_;
+  const auto frames = kinematics::LinkFrames(m.robot, q);
+  std::vector<ArmPrimitive> out;
+  for (const MovingBody& b : m.moving) {
+    if (b.link > 6 || b.geometry.is_mesh) continue;
+    ArmPrimitive p;
+    p.name = b.name;
+    p.pose = frames[b.frame] * b.local;
+    if (b.geometry.prim == BodyGeometry::Prim::kCapsule) {
+      p.radius = b.geometry.prim_radius;
+      p.half_length = b.geometry.prim_half_length;
+    } else {
+      p.capsule = false;  // the base cylinder
+      p.radius = b.geometry.aabb_half.x();
+      p.half_length = b.geometry.aabb_half.z();
+    }
+    out.push_back(p);
+  }
+  return out;
+}
+
+std::vector<CollisionModel::LinkPair> CollisionModel::LinkPairs() const {
+  const Impl& m = *impl_;
+  std::vector<LinkPair> out;
+  for (size_t i = 0; i < m.moving.size(); ++i) {
+    for (size_t j = i + 1; j < m.moving.size(); ++j) {
+      const MovingBody& a = m.moving[i];
+      const MovingBody& b = m.moving[j];
+      if (a.link > 6 || b.link > 6) continue;
+      out.push_back({a.name, b.name, Impl::Adjacent(a, b)});
+    }
+  }
+  return out;
+}
+
+void CollisionModel::LinkPairsInContact(const kinematics::Joints& q, std::vector<char>* contact) const {
+  const Impl& m = *impl_;
+  const auto frames = kinematics::LinkFrames(m.robot, q);
+  contact->clear();
+  for (size_t i = 0; i < m.moving.size(); ++i) {
+    for (size_t j = i + 1; j < m.moving.size(); ++j) {
+      const MovingBody& a = m.moving[i];
+      const MovingBody& b = m.moving[j];
+      if (a.link > 6 || b.link > 6) continue;
+      const Eigen::Isometry3d ta = frames[a.frame] * a.local, tb = frames[b.frame] * b.local;
+      const bool near = Overlap(WorldAabb(a.geometry, ta), WorldAabb(b.geometry, tb), m.margin) &&
+                        NarrowPhase(a.geometry, ta, b.geometry, tb, m.margin);
+      contact->push_back(near ? 1 : 0);
+    }
+  }
+}
+
+std::vector<DisabledPair> ComputeDisabledPairs(const CollisionModel& model, int samples,
+                                               uint64_t seed) {
+  const std::vector<CollisionModel::LinkPair> pairs = model.LinkPairs();
+  std::vector<int> hits(pairs.size(), 0);
+  std::mt19937_64 rng(seed);
+  const kinematics::RobotModel& robot = model.robot();
+  std::vector<char> contact;
+  for (int k = 0; k < samples; ++k) {
+    kinematics::Joints q;
+    for (int j = 0; j < kinematics::kDof; ++j) {
+      const double lo = std::max(robot.lower[j], -M_PI), hi = std::min(robot.upper[j], M_PI);
+      q[j] = lo < hi ? std::uniform_real_distribution<double>(lo, hi)(rng) : lo;
+    }
+    model.LinkPairsInContact(q, &contact);
+    for (size_t p = 0; p < pairs.size(); ++p) hits[p] += contact[p];
+  }
+  std::vector<DisabledPair> out;
+  for (size_t p = 0; p < pairs.size(); ++p) {
+    const char* reason = pairs[p].adjacent      ? "adjacent"
+                         : hits[p] == 0         ? "never"
+                         : hits[p] == samples   ? "always"
+                                                : nullptr;
+    if (reason) out.push_back({pairs[p].a, pairs[p].b, reason});
+  }
+  return out;
+}
+
+std::unique_ptr<CollisionModel> CollisionModelFromProto(const v1::RobotModel& robot_msg,
+                                                        const v1::CellModel& cell_msg) {
+  const kinematics::RobotModel robot = kinematics::RobotFromProto(robot_msg, "robot");
+  const CellModel cell = CellFromProto(cell_msg, "cell");
+  const RobotGeometry geometry = RobotGeometryFromProto(robot_msg, "robot");
+  return std::make_unique<CollisionModel>(robot, cell, geometry);
 }
 
 }  // namespace cellplan::collision

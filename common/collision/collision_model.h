@@ -1,8 +1,10 @@
 #pragma once
 // Collision checking of the arm, its gripper and what it holds against itself and the cell (FCL).
 //
-// Bodies: the links "base", "shoulder", "upper_arm", "forearm", "wrist1", "wrist2", "wrist3"
-// (capsules along the DH offsets, radii RobotModel::link_radius; or an STL mesh per link); the
+// Bodies: for a URDF robot, its links by their URDF names (one body per <collision>, "link#k" when a
+// link has several), meshes and primitives as given; for a preset, the links "base", "shoulder",
+// "upper_arm", "forearm", "wrist1", "wrist2", "wrist3" (capsules along the DH offsets, radii
+// RobotModel::link_radius; or an STL mesh per link); the
 // gripper "gripper.body" (palm box on the flange) and "gripper.finger_left"/"_right" (boxes whose
 // tips end at the TCP, closing along the tool y axis: open_width apart when empty-handed,
 // closed_width when holding); the held piece "held:<type>" at TCP * grasp_offset; the obstacles by
@@ -33,6 +35,9 @@ class CollisionModel {
   // With STL meshes replacing the primitive model of some links (see LinkMeshesFromProto).
   CollisionModel(const kinematics::RobotModel& robot, const CellModel& cell,
                  const std::vector<LinkMesh>& link_meshes);
+  // The general form: the URDF's links (then no capsules), or link meshes over the capsules.
+  CollisionModel(const kinematics::RobotModel& robot, const CellModel& cell,
+                 const RobotGeometry& geometry);
   ~CollisionModel();
   CollisionModel(const CollisionModel&) = delete;
   CollisionModel& operator=(const CollisionModel&) = delete;
@@ -53,9 +58,49 @@ class CollisionModel {
   std::vector<std::pair<std::string, std::string>> CheckedSelfPairs(
       const std::string& holding = "") const;
 
+  // For reports (padding of today's capsule model): each arm link's primitive in the cell frame at
+  // q. Capsules: radius and half length along local z; cylinders likewise. Mesh links are skipped.
+  struct ArmPrimitive {
+    std::string name;
+    bool capsule = true;  // false: a cylinder
+    Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+    double radius = 0, half_length = 0;
+  };
+  std::vector<ArmPrimitive> ArmPrimitives(const kinematics::Joints& q) const;
+
+  // Every pair of the robot's link bodies (adjacent and allowed ones included) and, at `q`, whether
+  // each is closer than the margin: for ComputeDisabledPairs.
+  struct LinkPair {
+    std::string a, b;
+    bool adjacent = false;
+  };
+  std::vector<LinkPair> LinkPairs() const;
+  void LinkPairsInContact(const kinematics::Joints& q, std::vector<char>* contact) const;
+
  private:
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };
+
+// A robot-robot pair the self-collision check may skip, and why: "adjacent" (parent and child link
+// frames, or one frame), "never" (apart in every sampled configuration) or "always" (in contact in
+// every one), as MoveIt's setup assistant decides them.
+struct DisabledPair {
+  std::string a, b;
+  std::string reason;
+};
+
+// Samples `samples` configurations uniformly in the joint limits (clipped to +-pi; fixed seed) and
+// classifies every pair of the robot's own bodies (its links; not the cell's gripper block, not
+// held pieces) at the model's margin. Deterministic. Written to a file the cell pins
+// (robot.self_collision), never recomputed by a service.
+std::vector<DisabledPair> ComputeDisabledPairs(const CollisionModel& model, int samples,
+                                               uint64_t seed);
+
+// The one constructor of the collision model from the wire, used by every service (IK and path
+// check the same robot): RobotFromProto, CellFromProto, RobotGeometryFromProto, then the model.
+// StatusError(INVALID_ARGUMENT) names the field ("robot...", "cell...").
+std::unique_ptr<CollisionModel> CollisionModelFromProto(const cellplan::v1::RobotModel& robot,
+                                                        const cellplan::v1::CellModel& cell);
 
 }  // namespace cellplan::collision
