@@ -8,7 +8,8 @@ BUILD="$ROOT/build"
 BIN="$BUILD/bin"
 RUN_DIR="${CELLPLAN_RUN_DIR:-$ROOT/.cache/run}"
 
-# Debian 12 packages the build, the tests and the demo need.
+# Debian 12 packages the build, the tests and the demo need (libjs-three: three.js for the viewer
+# page, embedded at build time; chromium: the viewer's e2e test renders the page headless).
 PACKAGES=(
   build-essential cmake ninja-build ccache pkg-config
   protobuf-compiler libprotobuf-dev
@@ -18,6 +19,7 @@ PACKAGES=(
   libspdlog-dev libfmt-dev libyaml-cpp-dev nlohmann-json3-dev libcli11-dev libassimp-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   python3 python3-yaml
+  libjs-three chromium
 )
 
 log() { printf '[cellplan] %s\n' "$*" >&2; }

@@ -9,6 +9,9 @@ target_link_libraries(cellplan_client
   PUBLIC proto cellplan_status Eigen3::Eigen
   PRIVATE yaml-cpp nlohmann_json::nlohmann_json)
 
+# `cellplan view`: the viewer page (its own folder).
+add_subdirectory(client/view)
+
 # The gateway's orchestration (fan-out, sequencing, re-ordering, re-sequencing): no sockets.
 add_library(cellplan_gateway STATIC plan_orchestrator.cc)
 target_include_directories(cellplan_gateway PUBLIC ${PROJECT_SOURCE_DIR})
@@ -26,4 +29,5 @@ target_link_libraries(cellplan-gateway PRIVATE cellplan_gateway_rpc cellplan_rpc
 
 add_executable(cellplan client/main.cc)
 target_link_libraries(cellplan PRIVATE
-  cellplan_client cellplan_config cellplan_kinematics cellplan_rpc CLI11::CLI11)
+  cellplan_client cellplan_view cellplan_config cellplan_kinematics cellplan_rpc CLI11::CLI11
+  nlohmann_json::nlohmann_json)

@@ -15,11 +15,12 @@ struct TriangleMesh {
 };
 
 struct Shape {
-  enum class Kind { kBox, kCylinder, kSphere, kMesh };
+  // kCapsule: the robot's primitive link model only (no cell-file or wire form).
+  enum class Kind { kBox, kCylinder, kSphere, kCapsule, kMesh };
   Kind kind = Kind::kBox;
   Eigen::Vector3d box_size = Eigen::Vector3d::Zero();  // full edge lengths
   double radius = 0;
-  double length = 0;  // cylinder, along local z
+  double length = 0;  // cylinder: its height; capsule: its axis segment; both along local z
   TriangleMesh mesh;
 };
 

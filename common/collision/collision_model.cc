@@ -25,6 +25,7 @@ using Geometry = std::shared_ptr<fcl::CollisionGeometryd>;
 // How a body's geometry reaches the margin: primitives are inflated (exact for spheres, capsules
 // and the sides of cylinders; conservative at box corners), meshes are not.
 struct BodyGeometry {
+  Shape shape;    // as given, uninflated (RobotBodies)
   Geometry half;  // inflated by margin/2 (primitives); the raw mesh otherwise
   Geometry full;  // inflated by the whole margin (primitives); the raw mesh otherwise
   bool is_mesh = false;
@@ -66,6 +67,8 @@ Geometry MakePrimitive(const Shape& s, double d) {
       return std::make_shared<fcl::Cylinderd>(s.radius + d, s.length + 2 * d);
     case Shape::Kind::kSphere:
       return std::make_shared<fcl::Sphered>(s.radius + d);
+    case Shape::Kind::kCapsule:
+      return std::make_shared<fcl::Capsuled>(s.radius + d, s.length);
     case Shape::Kind::kMesh:
       break;
   }
@@ -74,6 +77,7 @@ Geometry MakePrimitive(const Shape& s, double d) {
 
 BodyGeometry MakeGeometry(const Shape& s, double margin) {
   BodyGeometry g;
+  g.shape = s;
   if (s.kind == Shape::Kind::kMesh) {
     g.is_mesh = true;
     g.half = g.full = MakeMeshGeometry(s.mesh);
@@ -101,22 +105,24 @@ BodyGeometry MakeGeometry(const Shape& s, double margin) {
       g.prim = BodyGeometry::Prim::kSphere;
       g.prim_radius = s.radius;
       break;
+    case Shape::Kind::kCapsule:
+      g.aabb_half = {s.radius, s.radius, s.length / 2 + s.radius};
+      g.prim = BodyGeometry::Prim::kCapsule;
+      g.prim_radius = s.radius;
+      g.prim_half_length = s.length / 2;
+      break;
     case Shape::Kind::kMesh: break;
   }
   return g;
 }
 
-// A capsule (segment p0-p1 in the link frame, radius r) as a body geometry and its local pose.
+// A capsule along local z (radius, axis length), centred on its frame.
 BodyGeometry MakeCapsule(double radius, double length, double margin) {
-  BodyGeometry g;
-  length = std::max(length, 1e-6);
-  g.half = std::make_shared<fcl::Capsuled>(radius + margin / 2, length);
-  g.full = std::make_shared<fcl::Capsuled>(radius + margin, length);
-  g.aabb_half = {radius, radius, length / 2 + radius};
-  g.prim = BodyGeometry::Prim::kCapsule;
-  g.prim_radius = radius;
-  g.prim_half_length = length / 2;
-  return g;
+  Shape s;
+  s.kind = Shape::Kind::kCapsule;
+  s.radius = radius;
+  s.length = std::max(length, 1e-6);
+  return MakeGeometry(s, margin);
 }
 
 // Pose of a z-aligned shape whose axis runs from p0 to p1.
@@ -542,6 +548,14 @@ std::vector<std::string> CollisionModel::BodyNames() const {
   for (const auto& b : impl_->moving) names.push_back(b.name);
   for (const auto& b : impl_->statics) names.push_back(b.name);
   return names;
+}
+
+std::vector<RobotBody> CollisionModel::RobotBodies() const {
+  std::vector<RobotBody> out;
+  for (const auto& b : impl_->moving) {
+    out.push_back({b.name, b.frame, b.geometry.shape, b.local, b.local_closed});
+  }
+  return out;
 }
 
 std::vector<std::pair<std::string, std::string>> CollisionModel::CheckedSelfPairs(

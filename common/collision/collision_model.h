@@ -26,6 +26,15 @@ struct CollisionResult {
   std::string body_b;
 };
 
+// One moving body as Check models it (for viewers and diagnostics).
+struct RobotBody {
+  std::string name;  // "base" .. "wrist3", "gripper.body", "gripper.finger_left", "held:<type>"
+  int frame = 0;     // index into kinematics::LinkFrames: 0 base .. 6 flange, 7 TCP
+  Shape shape;       // uninflated
+  Eigen::Isometry3d local_open = Eigen::Isometry3d::Identity();    // in the frame; gripper open
+  Eigen::Isometry3d local_closed = Eigen::Isometry3d::Identity();  // gripper closed (holding)
+};
+
 class CollisionModel {
  public:
   // Throws StatusError(INVALID_ARGUMENT) on bad geometry.
@@ -48,6 +57,8 @@ class CollisionModel {
   const kinematics::RobotModel& robot() const;
   const CellModel& cell() const;
   std::vector<std::string> BodyNames() const;
+  // The arm links, gripper parts and held pieces (one per workpiece type), in that order.
+  std::vector<RobotBody> RobotBodies() const;
   // The robot-robot pairs Check tests in a context (after adjacency, allowed pairs and pairs that
   // touch in every configuration were removed); for tests and diagnostics.
   std::vector<std::pair<std::string, std::string>> CheckedSelfPairs(

@@ -1,6 +1,8 @@
 // cellplan: the client a cell controller runs.
 //   cellplan plan --cell CELL.yaml --task TASK --out plan.json [--urscript plan.script]
 //                 [--gateway ENDPOINT] [--deadline-ms N]
+//                 [--view plan.html]
+//   cellplan view plan.json --cell CELL.yaml [--task TASK] [-o plan.html]
 //   cellplan gen-task --workpieces N --seed S [--format yaml|txt] [--out FILE]
 //   cellplan health ENDPOINT [--service NAME]
 // Exit codes: 0 complete, 3 PARTIAL, 2 bad input, 4 unavailable or deadline passed, 1 other errors.
@@ -11,6 +13,7 @@
 #include <cstdio>
 #include <fstream>
 #include <iostream>
+#include <nlohmann/json.hpp>
 #include <sstream>
 
 #include "cellplan/v1/health.pb.h"
@@ -20,6 +23,8 @@
 #include "gateway/client/gen_task.h"
 #include "gateway/client/plan_output.h"
 #include "gateway/client/task_file.h"
+#include "gateway/client/view/view_data.h"
+#include "gateway/client/view/view_page.h"
 
 namespace cellplan::client {
 namespace {
@@ -168,8 +173,53 @@ void PrintSummary(const CollectedPlan& plan) {
     std::printf("  unreachable %-16s %s\n", u.workpiece().c_str(), u.reason().c_str());
 }
 
+// The viewer page of `plan_json` in the cell; throws StatusError on bad input.
+std::string ViewPageText(const nlohmann::json& plan_json, const v1::RobotModel& robot,
+                         const v1::CellModel& cell, const v1::Task* task) {
+  return view::RenderViewPage(view::BuildViewData(plan_json, robot, cell, task).doc);
+}
+
+struct ViewArgs {
+  std::string plan, cell, task, out;
+};
+
+int RunViewCommand(const ViewArgs& a) {
+  std::string out = a.out;
+  if (out.empty()) {
+    const size_t dot = a.plan.rfind('.');
+    const size_t slash = a.plan.rfind('/');
+    out = (dot != std::string::npos && (slash == std::string::npos || dot > slash) ? a.plan.substr(0, dot) : a.plan) +
+          ".html";
+  }
+  try {
+    config::CellFile cell = config::LoadCellFile(a.cell);
+    std::ifstream in(a.plan, std::ios::binary);
+    if (!in) throw StatusError({StatusCode::kInvalidArgument, "cannot read " + a.plan, "plan"});
+    nlohmann::json plan_json;
+    try {
+      plan_json = nlohmann::json::parse(in);
+    } catch (const nlohmann::json::exception& e) {
+      throw StatusError({StatusCode::kInvalidArgument, a.plan + ": not JSON: " + e.what(), "plan"});
+    }
+    v1::Task task;
+    if (!a.task.empty()) {
+      TaskContext ctx;
+      ctx.robot = cell.robot;
+      if (cell.cell.workpiece_types_size() > 0) ctx.default_type = cell.cell.workpiece_types(0).name();
+      task = LoadTaskFile(a.task, ctx);
+    }
+    const std::string page = ViewPageText(plan_json, cell.robot, cell.cell, a.task.empty() ? nullptr : &task);
+    if (!WriteFile(out, page)) return kExitOther;
+    std::fprintf(stderr, "cellplan: wrote %s (%.1f MB)\n", out.c_str(), page.size() / 1e6);
+    return kExitOk;
+  } catch (const StatusError& e) {
+    PrintError(e.status());
+    return ExitCodeFor(e.status());
+  }
+}
+
 struct PlanArgs {
-  std::string cell, task, out, urscript, gateway = "tcp://127.0.0.1:5600";
+  std::string cell, task, out, urscript, view, gateway = "tcp://127.0.0.1:5600";
   int deadline_ms = 60000;
 };
 
@@ -221,6 +271,17 @@ int RunPlanCommand(const PlanArgs& a) {
   }
   if (!WriteFile(a.out, PlanJsonText(plan, robot))) return kExitOther;
   if (!a.urscript.empty() && !WriteFile(a.urscript, PlanToUrScript(plan))) return kExitOther;
+  if (!a.view.empty()) {
+    try {
+      if (!WriteFile(a.view, ViewPageText(PlanToJson(plan, robot), request.robot(), request.cell(),
+                                          &request.task()))) {
+        return kExitOther;
+      }
+    } catch (const StatusError& e) {
+      PrintError(e.status());
+      return kExitOther;
+    }
+  }
   PrintSummary(plan);
   return plan.summary.status() == v1::PLAN_PARTIAL ? kExitPartial : kExitOk;
 }
@@ -291,6 +352,7 @@ int main(int argc, char** argv) {
   p->add_option("--task", plan.task, "task file: YAML, or the thesis's plain-text format")->required();
   p->add_option("--out", plan.out, "plan.json to write")->required();
   p->add_option("--urscript", plan.urscript, "URScript program to write");
+  p->add_option("--view", plan.view, "viewer page to write (self-contained HTML, as `cellplan view`)");
   p->add_option("--gateway", plan.gateway, "gateway endpoint");
   p->add_option("--deadline-ms", plan.deadline_ms, "deadline for the whole plan")
       ->check(CLI::Range(1, 3600000));
@@ -303,6 +365,13 @@ int main(int argc, char** argv) {
   g->add_option("--seed", seed, "random seed");
   g->add_option("--format", format, "yaml or txt")->check(CLI::IsMember({"yaml", "txt"}));
   g->add_option("--out", gen_out, "file to write (default: standard output)");
+
+  ViewArgs view;
+  auto* v = app.add_subcommand("view", "write a self-contained HTML page showing a plan in 3D");
+  v->add_option("plan", view.plan, "plan.json written by `cellplan plan`")->required();
+  v->add_option("--cell", view.cell, "the cell file the plan was made in")->required();
+  v->add_option("--task", view.task, "the task file: workpiece types, where unreachable ones lie");
+  v->add_option("-o,--out", view.out, "HTML file to write (default: the plan's name with .html)");
 
   std::string endpoint, service;
   int timeout_ms = 2000;
@@ -320,5 +389,6 @@ int main(int argc, char** argv) {
   }
   if (*p) return RunPlanCommand(plan);
   if (*g) return RunGenTask(n, seed, format, gen_out);
+  if (*v) return RunViewCommand(view);
   return RunHealth(endpoint, service, timeout_ms);
 }

@@ -43,8 +43,9 @@ std::vector<double> Vec(const google::protobuf::RepeatedField<double>& f) {
   return std::vector<double>(f.begin(), f.end());
 }
 
-// Cubic Hermite between two timed points; linear when velocities are missing.
-std::vector<double> Interpolate(const cellplan::v1::TrajectoryPoint& a,
+}  // namespace
+
+std::vector<double> InterpolateTrajectory(const cellplan::v1::TrajectoryPoint& a,
                                 const cellplan::v1::TrajectoryPoint& b, double t) {
   const double h = b.t() - a.t();
   std::vector<double> q(a.q_size());
@@ -61,8 +62,6 @@ std::vector<double> Interpolate(const cellplan::v1::TrajectoryPoint& a,
   }
   return q;
 }
-
-}  // namespace
 
 void CollectedPlan::Add(const cellplan::v1::PlanEvent& event) {
   switch (event.event_case()) {
@@ -210,7 +209,7 @@ std::string PlanToUrScript(const CollectedPlan& plan, const UrScriptOptions& o) 
     for (double t = t0 + o.servo_dt; t < t1 + 1e-9; t += o.servo_dt) {
       while (p + 2 < seg.points_size() && seg.points(p + 1).t() < t) ++p;
       const int b = std::min(p + 1, seg.points_size() - 1);
-      out += "  servoj(" + ScriptList(Interpolate(seg.points(p), seg.points(b), t)) + servo_tail;
+      out += "  servoj(" + ScriptList(InterpolateTrajectory(seg.points(p), seg.points(b), t)) + servo_tail;
     }
     // Hold the final configuration through the lookahead so the arm comes to rest on it.
     const auto qf = Vec(seg.points(seg.points_size() - 1).q());

@@ -34,6 +34,11 @@ struct CollectedPlan {
 nlohmann::json PlanToJson(const CollectedPlan& plan, const RobotInfo& robot);
 std::string PlanJsonText(const CollectedPlan& plan, const RobotInfo& robot);  // pretty, 2 spaces
 
+// The trajectory between two timed points at time t (clamped to [a.t, b.t]): cubic Hermite on q
+// and qd, linear when velocities are missing. The one interpolation of plan output (URScript, viewer).
+std::vector<double> InterpolateTrajectory(const cellplan::v1::TrajectoryPoint& a,
+                                          const cellplan::v1::TrajectoryPoint& b, double t);
+
 struct UrScriptOptions {
   double servo_dt = 0.008;       // s; the controller's servo period (CB3: 0.008, e-Series: 0.002)
   double lookahead_time = 0.1;   // s, servoj smoothing

@@ -52,6 +52,7 @@ done
 [ -x "$BIN/path_bench" ] && section "Path planning" "build/bin/path_bench $QUICK" table path_bench $QUICK
 # The roadmap planner choice (issue 5): always the quick size, the full one takes far longer.
 [ -x "$BIN/roadmap_choice_bench" ] && section "Roadmap planner choice" "build/bin/roadmap_choice_bench --quick" table roadmap_choice_bench --quick
+section "Viewer page (40 workpieces)" "tests/bench/viewer/viewer_bench.sh $QUICK" "$ROOT/tests/bench/viewer/viewer_bench.sh" $QUICK
 [ -x "$BIN/workflow_bench" ] && section "Whole workflow" "build/bin/workflow_bench $QUICK" table workflow_bench $QUICK
 
 {
