@@ -21,6 +21,8 @@
   const segs = data.segments;
   const T = data.duration_s;
   const DOF = data.robot.joint_names.length;
+  // Playback state.
+  let currentTime = 0, currentSegment = 0, playing = false, speed = 1, dirty = true;
 
   const KIND_COLORS = { approach: '#1f6feb', carry: '#e36209', 'put-back': '#bf3989', retreat: '#6e40c9', move: '#57606a' };
   const kindColor = (k) => KIND_COLORS[k] || '#57606a';
@@ -252,11 +254,17 @@
     }
     const center = box.getCenter(new THREE.Vector3());
     const size = box.getSize(new THREE.Vector3()).length() || 2;
-    controls.target.copy(center);
-    camera.position.copy(center).add(new THREE.Vector3(0.9, -1.25, 0.85).normalize().multiplyScalar(size * 0.95));
     camera.near = size / 200;
     camera.far = size * 20;
-    controls.update();
+    const frameAll = () => {
+      controls.target.copy(center);
+      camera.position.copy(center).add(new THREE.Vector3(0.9, -1.25, 0.85).normalize().multiplyScalar(size * 0.95));
+      controls.update();
+      dirty = true;
+    };
+    frameAll();
+    document.getElementById('reset-view').addEventListener('click', frameAll);
+    renderer.domElement.addEventListener('dblclick', frameAll);
   }
   controls.addEventListener('change', () => { dirty = true; });
 
@@ -319,7 +327,6 @@
     return s ? s.holding : null;
   }
 
-  let currentTime = 0, currentSegment = 0, playing = false, speed = 1, dirty = true;
   let geometryMode = 'collision';
   const m4 = new THREE.Matrix4();
 

@@ -279,7 +279,7 @@ TEST_F(ViewDataTest, BadPlansNameTheField) {
 
 TEST_F(ViewDataTest, PageInlinesEverythingAndKeepsDataInsideItsScript) {
   v1::CellModel cell = cell_.cell;
-  cell.mutable_obstacles(0)->set_name("</script><b>table</b>");
+  cell.mutable_obstacles(4)->set_name("</script><b>mast</b>");  // not in an allowed pair
   const ViewData v = BuildViewData(plan_, cell_.robot, cell, nullptr);
   const std::string page = RenderViewPage(v.doc);
   EXPECT_EQ(page.find("/*@"), std::string::npos);  // every marker filled
@@ -294,7 +294,7 @@ TEST_F(ViewDataTest, PageInlinesEverythingAndKeepsDataInsideItsScript) {
   const size_t a = page.find(open), b = page.find("</script>", a);
   ASSERT_NE(a, std::string::npos);
   const json back = json::parse(page.substr(a + open.size(), b - a - open.size()));
-  EXPECT_EQ(back["obstacles"][0]["name"], "</script><b>table</b>");
+  EXPECT_EQ(back["obstacles"][4]["name"], "</script><b>mast</b>");
   EXPECT_EQ(back["segments"].size(), 3u);
 }
 
