@@ -13,18 +13,19 @@ namespace {
 
 using nlohmann::json;
 
-// A workpiece 3 m from the robot: the plan reports it unreachable, the page marks it.
+// A workpiece at the table's far corner, 1.07 m out: the plan reports it unreachable, the page marks it.
 const char* kFarWorkpiece = R"(  - id: faraway
     symmetry: 1
     grasp_poses:
-      - [1, 0, 0, 3.0, 0, -1, 0, 0.0, 0, 0, -1, 0.04, 0, 0, 0, 1]
+      - [1, 0, 0, 0.95, 0, -1, 0, -0.5, 0, 0, -1, 0.01, 0, 0, 0, 1]
     putaway_poses:
-      - [1, 0, 0, 3.0, 0, -1, 0, 0.5, 0, 0, -1, 0.06, 0, 0, 0, 1]
+      - [1, 0, 0, 0.35, 0, -1, 0, 0.2, 0, 0, -1, 0.06, 0, 0, 0, 1]
 )";
 
 json RenderPage(const std::string& html, const std::string& out_dir) {
   const RunResult r = RunProcess({"/usr/bin/python3", SourceDir() + "/tests/e2e/viewer/render_viewer.py",
-                                  "--html", html, "--out-dir", out_dir},
+                                  "--html", html, "--out-dir", out_dir, "--hover", "camera_mast",
+                                  "--hover", "faraway"},
                                  std::chrono::seconds(120));
   EXPECT_EQ(r.exit_code, 0) << r.err;
   try {
@@ -80,6 +81,15 @@ TEST(ViewerE2E, PlanPageRendersAndPlaysInHeadlessChromium) {
   const int canvas_pixels = r["canvas_size"][0].get<int>() * r["canvas_size"][1].get<int>();
   EXPECT_GT(r["changed_pixels"].get<int>(), canvas_pixels / 200) << r.dump(1);
   EXPECT_EQ(r["state_half"]["currentRows"].get<int>(), 1);
+  // Hovering names the obstacle, and says why a workpiece is unreachable.
+  EXPECT_EQ(r["hover"]["camera_mast"], "obstacle camera_mast");
+  const std::string why = r["hover"]["faraway"].is_string() ? r["hover"]["faraway"].get<std::string>() : "";
+  EXPECT_NE(why.find("faraway: UNREACHABLE"), std::string::npos) << r["hover"].dump();
+  std::string reason;
+  for (const auto& u : plan_json["unreachable"])
+    if (u["workpiece"] == "faraway") reason = u["reason"];
+  EXPECT_FALSE(reason.empty());
+  EXPECT_NE(why.find(reason), std::string::npos) << why;
   // Clicking a row jumps to that segment and highlights it.
   EXPECT_EQ(r["state_after_click"]["segment"], r["clicked_row"]);
   EXPECT_EQ(r["state_after_click"]["currentRows"].get<int>(), 1);

@@ -4,6 +4,7 @@
 (function () {
   'use strict';
 
+  const phases = { script_start: performance.now() };
   const data = JSON.parse(document.getElementById('view-data').textContent);
   const F = data.frames.length;  // frames per sample (base .. flange, tcp)
   const TCP = F - 1;
@@ -20,6 +21,7 @@
   const points = { n: data.points.count, t: floats(data.points.t), q: floats(data.points.q), qd: floats(data.points.qd) };
   const segs = data.segments;
   const T = data.duration_s;
+  phases.data_decoded = performance.now();
   const DOF = data.robot.joint_names.length;
   // Playback state.
   let currentTime = 0, currentSegment = 0, playing = false, speed = 1, dirty = true;
@@ -122,14 +124,16 @@
   const pickables = [];  // meshes with a hover text
   function markPickable(group) { group.traverse((o) => { if (o.isMesh) pickables.push(o); }); }
 
+  const obstacleRoots = new Map();  // name -> group, for tests (projectObject)
   // Obstacles.
   const obstacleColors = [0xb8c2cc, 0xc9b99a, 0xa7c4a0, 0xb4a7d6, 0x9fc5e8, 0xd5a6bd];
   data.obstacles.forEach((o, i) => {
     const mesh = o.shapes.some((s) => s.kind === 'mesh');
-    const mat = new THREE.MeshStandardMaterial({ color: obstacleColors[i % obstacleColors.length], roughness: 0.85, metalness: 0.0,
+    const mat = new THREE.MeshPhongMaterial({ color: obstacleColors[i % obstacleColors.length], shininess: 4,
       transparent: true, opacity: mesh ? 0.9 : 0.8, flatShading: mesh });
     const g = shapesGroup(o.shapes, mat, { hover: 'obstacle ' + o.name + (mesh ? ' (mesh)' : '') });
     scene.add(g);
+    obstacleRoots.set(o.name, g);
     markPickable(g);
     const edges = new THREE.Group();
     for (const s of o.shapes) {
@@ -143,10 +147,10 @@
   });
 
   // Robot: per body, its collision shapes and (where the robot has them) its link meshes.
-  const armMat = new THREE.MeshStandardMaterial({ color: 0x8fa3b8, roughness: 0.5, metalness: 0.2 });
-  const jointMat = new THREE.MeshStandardMaterial({ color: 0x3d4b5c, roughness: 0.5, metalness: 0.2 });
-  const gripperMat = new THREE.MeshStandardMaterial({ color: 0x2f3640, roughness: 0.6, metalness: 0.1 });
-  const visualMat = new THREE.MeshStandardMaterial({ color: 0xc7ced6, roughness: 0.45, metalness: 0.3, flatShading: false });
+  const armMat = new THREE.MeshPhongMaterial({ color: 0x8fa3b8, shininess: 30 });
+  const jointMat = new THREE.MeshPhongMaterial({ color: 0x3d4b5c, shininess: 30 });
+  const gripperMat = new THREE.MeshPhongMaterial({ color: 0x2f3640, shininess: 30 });
+  const visualMat = new THREE.MeshPhongMaterial({ color: 0xc7ced6, shininess: 30, flatShading: false });
   const robotBodies = [];
   data.bodies.forEach((b, i) => {
     if (b.group === 'held') return;  // the workpieces themselves are drawn when held
@@ -168,9 +172,9 @@
   const typeByName = new Map(data.workpiece_types.map((t) => [t.name, t]));
   const heldOffset = new Map();
   for (const b of data.bodies) if (b.group === 'held') heldOffset.set(b.type, matrixOf(b.collision[0].pose));
-  const wpMat = new THREE.MeshStandardMaterial({ color: 0xf2a33a, roughness: 0.6 });
-  const wpDoneMat = new THREE.MeshStandardMaterial({ color: 0x3fa34d, roughness: 0.6 });
-  const wpBadMat = new THREE.MeshStandardMaterial({ color: 0xd1242f, roughness: 0.6, transparent: true, opacity: 0.85 });
+  const wpMat = new THREE.MeshPhongMaterial({ color: 0xf2a33a, shininess: 20 });
+  const wpDoneMat = new THREE.MeshPhongMaterial({ color: 0x3fa34d, shininess: 20 });
+  const wpBadMat = new THREE.MeshPhongMaterial({ color: 0xd1242f, shininess: 20, transparent: true, opacity: 0.85 });
   const targetMat = new THREE.MeshBasicMaterial({ color: 0x3fa34d, wireframe: true, transparent: true, opacity: 0.35 });
   const workpieces = [];
   const targets = new THREE.Group();
@@ -243,28 +247,52 @@
 
   // Camera framed on everything.
   const controls = new THREE.OrbitControls(camera, renderer.domElement);
+  let frameAll = null;  // frames the whole cell; set below, called once the canvas has its size
   controls.enableDamping = false;
   controls.screenSpacePanning = true;
   {
+    // Framed: where the work happens (the TCP's path, the workpieces, the robot's base), not every
+    // obstacle (a tall mast or a big table would make the robot small); the user zooms out for those.
     const box = new THREE.Box3();
-    scene.traverse((o) => { if (o.isMesh && o !== tcpMarker) { o.updateMatrixWorld(true); box.expandByObject(o); } });
-    for (let i = 0; i < samples.n; i += Math.max(1, samples.n >> 8)) {
-      const o = (i * F + TCP) * 7;
-      box.expandByPoint(new THREE.Vector3(samples.poses[o], samples.poses[o + 1], samples.poses[o + 2]));
+    scene.updateMatrixWorld(true);
+    for (const wp of workpieces) if (wp.root) box.expandByObject(wp.root);
+    for (let i = 0; i < samples.n; i += Math.max(1, samples.n >> 10)) {
+      for (const f of [0, 2, 3, TCP]) {
+        const o = (i * F + f) * 7;
+        box.expandByPoint(new THREE.Vector3(samples.poses[o], samples.poses[o + 1], samples.poses[o + 2]));
+      }
     }
+    if (box.isEmpty()) scene.traverse((o) => { if (o.isMesh && o !== tcpMarker) box.expandByObject(o); });
+    box.expandByScalar(0.08);
     const center = box.getCenter(new THREE.Vector3());
     const size = box.getSize(new THREE.Vector3()).length() || 2;
     camera.near = size / 200;
     camera.far = size * 20;
-    const frameAll = () => {
+    const dir = new THREE.Vector3(0.9, -1.25, 0.85).normalize();
+    const corners = [];
+    for (let i = 0; i < 8; ++i) {
+      corners.push(new THREE.Vector3(i & 1 ? box.max.x : box.min.x, i & 2 ? box.max.y : box.min.y, i & 4 ? box.max.z : box.min.z));
+    }
+    // The distance at which every corner of the cell's box is inside the view (a few fixed-point steps).
+    frameAll = () => {
       controls.target.copy(center);
-      camera.position.copy(center).add(new THREE.Vector3(0.9, -1.25, 0.85).normalize().multiplyScalar(size * 0.95));
+      let dist = size;
+      for (let it = 0; it < 8; ++it) {
+        camera.position.copy(center).addScaledVector(dir, dist);
+        camera.lookAt(center);
+        camera.updateMatrixWorld(true);
+        let m = 0;
+        for (const c of corners) {
+          const p = c.clone().project(camera);
+          m = Math.max(m, p.z > 1 ? 2 : Math.max(Math.abs(p.x), Math.abs(p.y)));
+        }
+        dist *= Math.min(2, Math.max(0.5, m / 0.95));
+      }
       controls.update();
       dirty = true;
     };
-    frameAll();
-    document.getElementById('reset-view').addEventListener('click', frameAll);
-    renderer.domElement.addEventListener('dblclick', frameAll);
+    document.getElementById('reset-view').addEventListener('click', () => frameAll());
+    renderer.domElement.addEventListener('dblclick', () => frameAll());
   }
   controls.addEventListener('change', () => { dirty = true; });
 
@@ -404,7 +432,7 @@
     badge.style.background = kindColor(s.kind);
     badge.textContent = s.kind;
     kc.append(badge);
-    td(s.planner || '–');
+    td(s.planner || '–', 'planner');
     td(fmt(s.t1 - s.t0, 2), 'num', 'motion ' + fmt(s.t1 - s.t0, 3) + ' s, then dwell ' + fmt(s.dwell_after_s, 3) + ' s');
     tr.addEventListener('click', () => { seek(s.t0); });
     tbody.append(tr);
@@ -691,18 +719,28 @@
     requestAnimationFrame(frame);
   }
 
+  phases.scene_built = performance.now();
   resize();
+  frameAll();
   onSegmentChange();
   applyTime(0);
   renderer.render(scene, camera);
+  phases.first_render = performance.now();
   drawTimeline();
   drawCharts();
+  dirty = false;
+  chartsDirty = false;
+  phases.charts_drawn = performance.now();
+  setTimeout(() => { phases.first_task = performance.now(); }, 0);
+  document.addEventListener('DOMContentLoaded', () => { phases.dom_content_loaded = performance.now(); });
+  requestAnimationFrame(() => { phases.first_frame = performance.now(); });
   requestAnimationFrame(frame);
 
   // For tests and scripts: seek, render now, read state.
   window.cellplanViewer = {
     ready: true,
     loadMs: performance.now(),
+    phases,
     duration: T,
     segmentCount: segs.length,
     errors: window.cellplanViewerErrors,
@@ -715,6 +753,17 @@
       el.dispatchEvent(new Event('change'));
       return true;
     },
+    // Client coordinates of an obstacle's or a workpiece's centre (for hover tests).
+    projectObject(name) {
+      let obj = obstacleRoots.get(name);
+      if (!obj) { const wp = workpieces.find((w) => w.w.id === name); obj = wp && wp.root; }
+      if (!obj) return null;
+      obj.updateMatrixWorld(true);
+      const c = new THREE.Box3().setFromObject(obj).getCenter(new THREE.Vector3()).project(camera);
+      const r = renderer.domElement.getBoundingClientRect();
+      return { x: r.left + (c.x + 1) / 2 * r.width, y: r.top + (1 - c.y) / 2 * r.height };
+    },
+    tooltip() { return tooltip.style.display === 'none' ? '' : tooltip.textContent; },
     canvasRect() { const r = renderer.domElement.getBoundingClientRect(); return { x: r.left, y: r.top, width: r.width, height: r.height }; },
   };
 })();

@@ -199,7 +199,12 @@ def open_page(browser, url, timeout):
     wall_ms = (time.time() - t0) * 1000
     ready = bool(browser.evaluate("!!(window.cellplanViewer && window.cellplanViewer.ready)"))
     load_ms = browser.evaluate("window.cellplanViewer ? window.cellplanViewer.loadMs : null")
-    return ready, wall_ms, load_ms
+    phases = browser.evaluate(
+        "(() => { const n = performance.getEntriesByType('navigation')[0] || {};"
+        " const p = window.cellplanViewer ? window.cellplanViewer.phases : {};"
+        " const out = {response_end: n.responseEnd, dom_interactive: n.domInteractive};"
+        " for (const k in p) out[k] = p[k]; for (const k in out) out[k] = Math.round(out[k] || 0); return out; })()")
+    return ready, wall_ms, load_ms, phases
 
 
 def main():
@@ -213,6 +218,8 @@ def main():
     ap.add_argument("--at", type=float, default=0.4, help="fraction of the plan for --screenshot")
     ap.add_argument("--repeat", type=int, default=1, help="open the page N times (load-time benchmark)")
     ap.add_argument("--timeout", type=float, default=60)
+    ap.add_argument("--hover", action="append", default=[],
+                    help="an obstacle name or workpiece id to hover over; its tooltip is reported")
     args = ap.parse_args()
 
     url = "file://" + os.path.abspath(args.html)
@@ -230,8 +237,8 @@ def main():
                      {"width": args.width, "height": args.height, "deviceScaleFactor": 1, "mobile": False})
         opens = []
         for _ in range(max(1, args.repeat)):
-            ready, wall_ms, load_ms = open_page(browser, url, args.timeout)
-            opens.append({"ready": ready, "wall_ms": round(wall_ms, 1), "load_ms": load_ms})
+            ready, wall_ms, load_ms, phases = open_page(browser, url, args.timeout)
+            opens.append({"ready": ready, "wall_ms": round(wall_ms, 1), "load_ms": load_ms, "phases_ms": phases})
         report["opens"] = opens
         report["ready"] = all(o["ready"] for o in opens)
         if report["ready"]:
@@ -267,6 +274,16 @@ def main():
             browser.evaluate("document.querySelectorAll('#segments tbody tr')[%d].click()" % k)
             report["state_after_click"] = browser.evaluate(v + ".state()")
             report["clicked_row"] = k
+            # Hover texts: obstacle names, why a workpiece is unreachable.
+            hovers = {}
+            for name in args.hover:
+                pt = browser.evaluate(v + ".projectObject(%s)" % json.dumps(name))
+                if pt:
+                    browser.send("Input.dispatchMouseEvent", {"type": "mouseMoved", "x": pt["x"], "y": pt["y"]})
+                    browser.pump(0.1)
+                hovers[name] = browser.evaluate(v + ".tooltip()") if pt else None
+            browser.send("Input.dispatchMouseEvent", {"type": "mouseMoved", "x": 0, "y": 0})
+            report["hover"] = hovers
             if args.out_dir:
                 os.makedirs(args.out_dir, exist_ok=True)
                 open(os.path.join(args.out_dir, "canvas_t0.png"), "wb").write(a_png)
