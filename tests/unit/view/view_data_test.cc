@@ -12,6 +12,7 @@
 #include "common/status/status.h"
 #include "gateway/client/plan_output.h"
 #include "gateway/client/view/view_page.h"
+#include "tests/unit/collision/test_util.h"
 
 namespace cellplan::client::view {
 namespace {
@@ -275,6 +276,50 @@ TEST_F(ViewDataTest, BadPlansNameTheField) {
   p = plan_;
   p.erase("segments");
   expect_field(p, "plan.segments");
+}
+
+TEST_F(ViewDataTest, MeshesAreEmbeddedOnceAndBounded) {
+  const collision::TriangleMesh tet = collision::testing::Tetrahedron(0.2, 0.3);
+  v1::CellModel cell = cell_.cell;
+  auto* o = cell.add_obstacles();
+  o->set_name("scanner");
+  o->mutable_shape()->mutable_mesh()->set_stl(collision::testing::BinaryStl(tet));
+  v1::RobotModel robot = cell_.robot;
+  auto* lm = robot.add_link_meshes();
+  lm->set_link(3);
+  lm->mutable_mesh()->set_stl(collision::testing::AsciiStl(tet));
+  const ViewData v = BuildViewData(plan_, robot, cell, nullptr);
+  const json& meshes = v.doc["meshes"];
+  ASSERT_EQ(meshes.size(), 2u);  // the forearm's (the checker's and the visual one) and the scanner
+  for (const auto& m : meshes) {
+    EXPECT_EQ(m["triangles"].get<int>(), 4);
+    const auto pos = Float32FromBase64(m["positions"]);
+    const auto idx = Float32FromBase64(m["indices"]);
+    EXPECT_EQ(pos.size(), 3 * m["vertices"].get<size_t>());
+    ASSERT_EQ(idx.size(), 12u);
+    for (float i : idx) EXPECT_LT(i, m["vertices"].get<float>());
+    float zmax = 0;
+    for (size_t k = 2; k < pos.size(); k += 3) zmax = std::max(zmax, pos[k]);
+    EXPECT_NEAR(zmax, 0.3, 1e-6);
+  }
+  EXPECT_TRUE(v.doc["has_visual_meshes"].get<bool>());
+  const json& scanner = v.doc["obstacles"].back();
+  EXPECT_EQ(scanner["name"], "scanner");
+  EXPECT_EQ(scanner["shapes"][0]["kind"], "mesh");
+  for (const auto& b : v.doc["bodies"]) {
+    if (b["name"] != "forearm") continue;
+    EXPECT_EQ(b["frame"], 3);
+    EXPECT_EQ(b["collision"][0]["kind"], "mesh");
+    EXPECT_EQ(b["visual"], b["collision"]);
+  }
+  ViewOptions o2;
+  o2.max_mesh_triangles = 6;
+  try {
+    BuildViewData(plan_, robot, cell, nullptr, o2);
+    ADD_FAILURE() << "8 triangles passed a bound of 6";
+  } catch (const StatusError& e) {
+    EXPECT_EQ(e.status().field, "cell.obstacles[5]") << e.status().message;
+  }
 }
 
 TEST_F(ViewDataTest, PageInlinesEverythingAndKeepsDataInsideItsScript) {
