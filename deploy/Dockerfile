@@ -1,12 +1,14 @@
 # One image with every cellplan executable: the services share most of their libraries (protobuf,
 # ZeroMQ, FCL, OMPL), so one build stage and one runtime layer serve all four and the client; each
-# compose service just runs a different command.
+# compose service just runs a different command. libjs-three is build-time only: `cellplan view`
+# embeds three.js in the binary.
 FROM debian:bookworm AS build
 RUN apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends \
       build-essential cmake ninja-build ccache pkg-config protobuf-compiler libprotobuf-dev \
       libzmq3-dev cppzmq-dev libeigen3-dev libfcl-dev libompl-dev libboost-serialization-dev \
       libboost-filesystem-dev libboost-system-dev libboost-program-options-dev libspdlog-dev \
       libfmt-dev libyaml-cpp-dev nlohmann-json3-dev libcli11-dev libassimp-dev \
+      libjs-three \
     && rm -rf /var/lib/apt/lists/*
 WORKDIR /src
 COPY . .

@@ -24,18 +24,24 @@ for n in 10 40; do
 import json, statistics, sys
 r = json.load(open(sys.argv[1])); plan = json.load(open(sys.argv[2])); n = sys.argv[3]
 opens = r["opens"]
-# The first open is cold (profile, shader compilation); the rest warm.
-wall = [o["wall_ms"] for o in opens]; load = [o["load_ms"] for o in opens]
-print("| %s | %d | %.1f s | %.2f MB | %.0f ms | %.0f ms | %.0f ms | %d | %s |" % (
+# The first open is cold (fresh profile, shaders compiled for the first time); the rest warm.
+wall = [o["wall_ms"] for o in opens]
+ready = [o["load_ms"] for o in opens]
+cpu = [o["phases_ms"]["chromium_cpu_ms"] for o in opens]
+print("| %s | %d | %.1f s | %.2f MB | %.0f ms | %.0f ms | %.0f ms | %.0f ms | %.0f ms | %s |" % (
     n, len(plan["segments"]), r.get("duration_s", 0), r["html_bytes"] / 1e6, wall[0],
-    statistics.median(wall), max(wall), len(opens), "none" if not r["errors"] else "%d" % len(r["errors"])))
+    statistics.median(ready), statistics.median(wall), max(wall), statistics.median(cpu),
+    "none" if not r["errors"] else "%d" % len(r["errors"])))
 PY
 )
 "
 done
-echo "| workpieces | segments | plan time | HTML size | first open | median open | max open | opens | console errors |"
-echo "|---|---|---|---|---|---|---|---|---|"
+echo "| workpieces | segments | plan time | HTML size | first open (cold) | median: drawn | median: open | max open | median Chromium CPU | console errors |"
+echo "|---|---|---|---|---|---|---|---|---|---|"
 printf '%s' "$rows"
 echo
-echo "Open = from Page.navigate until the page reports ready (scene, segment list and charts drawn),"
-echo "wall clock in the DevTools client; headless Chromium $(chromium --version 2>/dev/null | awk '{print $2}'), SwiftShader WebGL."
+echo "$RUNS opens each. Open = wall clock in the DevTools client from Page.navigate until the page answers"
+echo "that it is ready (scene, segment list and charts drawn, the main thread free again); drawn = the"
+echo "page's own clock from navigation start until its first frame is drawn; Chromium CPU = user + system"
+echo "time of all Chromium processes during one open (SwiftShader renders WebGL on the CPU)."
+echo "Headless Chromium $(chromium --version 2>/dev/null | awk '{print $2}'), SwiftShader WebGL; load average at the end: $(cut -d' ' -f1-3 /proc/loadavg)."

@@ -189,7 +189,28 @@ def screenshot(browser, clip=None):
     return base64.b64decode(browser.send("Page.captureScreenshot", params)["data"])
 
 
+def cpu_seconds(root_pid):
+    """User + system CPU time of a process and all its descendants (Linux /proc)."""
+    total, todo, seen = 0.0, [root_pid], set()
+    tick = os.sysconf("SC_CLK_TCK")
+    while todo:
+        pid = todo.pop()
+        if pid in seen:
+            continue
+        seen.add(pid)
+        try:
+            stat = open("/proc/%d/stat" % pid).read()
+            fields = stat[stat.rindex(")") + 2:].split()
+            total += (int(fields[11]) + int(fields[12])) / tick
+            for task in os.listdir("/proc/%d/task" % pid):
+                todo += [int(c) for c in open("/proc/%d/task/%s/children" % (pid, task)).read().split()]
+        except (OSError, ValueError):
+            pass
+    return total
+
+
 def open_page(browser, url, timeout):
+    cpu0 = cpu_seconds(browser.proc.pid)
     t0 = time.time()
     browser.send("Page.navigate", {"url": url})
     while time.time() - t0 < timeout:
@@ -204,6 +225,7 @@ def open_page(browser, url, timeout):
         " const p = window.cellplanViewer ? window.cellplanViewer.phases : {};"
         " const out = {response_end: n.responseEnd, dom_interactive: n.domInteractive};"
         " for (const k in p) out[k] = p[k]; for (const k in out) out[k] = Math.round(out[k] || 0); return out; })()")
+    phases["chromium_cpu_ms"] = round((cpu_seconds(browser.proc.pid) - cpu0) * 1000)
     return ready, wall_ms, load_ms, phases
 
 
