@@ -546,7 +546,9 @@
     const Y = (v) => Tp + (1 - (v - lo) / (hi - lo)) * (h - Tp - B);
     ctx.strokeStyle = '#eef0f2'; ctx.fillStyle = '#66717d'; ctx.lineWidth = 1;
     for (const v of niceTicks(lo, hi, 4)) { ctx.beginPath(); ctx.moveTo(L, Y(v)); ctx.lineTo(w - R, Y(v)); ctx.stroke(); ctx.fillText(v.toFixed(1), 4, Y(v) + 3); }
-    for (const t of niceTicks(r.t0, r.t1, 6)) ctx.fillText(t.toFixed(t < 10 ? 1 : 0) + 's', X(t) - 8, h - 5);
+    const tt = niceTicks(r.t0, r.t1, 6);
+    const td = tt.length > 1 ? Math.max(0, Math.ceil(-Math.log10(tt[1] - tt[0]) + 1e-9)) : 1;
+    for (const t of tt) ctx.fillText(t.toFixed(td) + ' s', X(t) - 8, h - 5);
     // Segment boundaries.
     ctx.strokeStyle = '#d5dae0';
     for (const s of segs) if (s.t0 > r.t0 && s.t0 < r.t1) { ctx.beginPath(); ctx.moveTo(X(s.t0), Tp); ctx.lineTo(X(s.t0), h - B); ctx.stroke(); }

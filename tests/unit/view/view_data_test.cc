@@ -216,8 +216,12 @@ TEST_F(ViewDataTest, BodiesAreTheCollisionModelsInTheirFrames) {
     EXPECT_NE(std::find(names.begin(), names.end(), n), names.end()) << n;
   }
   for (const auto& b : bodies) {
-    if (b["name"] == "upper_arm") EXPECT_EQ(b["collision"][0]["kind"], "capsule");
-    if (b["name"] == "base") EXPECT_EQ(b["collision"][0]["kind"], "cylinder");
+    if (b["name"] == "upper_arm") {
+      EXPECT_EQ(b["collision"][0]["kind"], "capsule");
+    }
+    if (b["name"] == "base") {
+      EXPECT_EQ(b["collision"][0]["kind"], "cylinder");
+    }
     // The fingers close when holding: 0.08 m apart open, 0.03 m closed (the demo gripper).
     if (b["name"] == "gripper.finger_left") {
       ASSERT_TRUE(b.contains("closed_pose"));
