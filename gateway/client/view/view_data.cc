@@ -515,7 +515,7 @@ ViewData BuildViewData(const json& plan, const v1::RobotModel& robot_msg, const 
   doc["meshes"] = meshes.Take();
 
   // Plan-level facts for the header.
-  json facts;
+  json facts = json::object();
   for (const char* key : {"motion_time_s", "sequence_motion_time_s"}) {
     if (plan.contains(key) && plan[key].is_number()) facts[key] = plan[key];
   }

@@ -6,6 +6,7 @@
 
   const phases = { script_start: performance.now() };
   const data = JSON.parse(document.getElementById('view-data').textContent);
+  data.plan = data.plan || {};
   const F = data.frames.length;  // frames per sample (base .. flange, tcp)
   const TCP = F - 1;
 

@@ -292,10 +292,11 @@ def main():
             report["drawn_fraction_half"] = round(drawn_fraction(b), 4)
             report["changed_pixels"] = changed_pixels(a, b)
             # Clicking a segment row jumps there and highlights it.
-            k = max(0, report["segment_count"] // 3)
-            browser.evaluate("document.querySelectorAll('#segments tbody tr')[%d].click()" % k)
-            report["state_after_click"] = browser.evaluate(v + ".state()")
-            report["clicked_row"] = k
+            if report["segment_count"] > 0:
+                k = report["segment_count"] // 3
+                browser.evaluate("document.querySelectorAll('#segments tbody tr')[%d].click()" % k)
+                report["state_after_click"] = browser.evaluate(v + ".state()")
+                report["clicked_row"] = k
             # Hover texts: obstacle names, why a workpiece is unreachable.
             hovers = {}
             for name in args.hover:

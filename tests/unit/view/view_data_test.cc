@@ -255,6 +255,20 @@ TEST_F(ViewDataTest, LongPlansStayWithinTheSampleBound) {
   EXPECT_LT(small.doc["samples"]["rate_hz"].get<double>(), 30);
 }
 
+TEST_F(ViewDataTest, AnEmptyPlanStillShowsTheCellAndWhyNothingIsPicked) {
+  plan_["segments"] = json::array();
+  plan_["picks"] = json::array();
+  const ViewData v = Build();
+  EXPECT_TRUE(v.segments.empty());
+  EXPECT_TRUE(v.samples.t.empty());
+  EXPECT_EQ(v.doc["samples"]["count"], 0);
+  EXPECT_EQ(v.doc["duration_s"], 0.0);
+  EXPECT_TRUE(v.doc["plan"].is_object());
+  EXPECT_EQ(v.doc["obstacles"].size(), 5u);
+  ASSERT_EQ(v.doc["workpieces"].size(), 1u);
+  EXPECT_FALSE(v.doc["workpieces"][0]["reachable"].get<bool>());
+}
+
 TEST_F(ViewDataTest, BadPlansNameTheField) {
   auto expect_field = [&](const json& plan, const std::string& field) {
     try {
