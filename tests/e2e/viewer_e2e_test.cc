@@ -95,5 +95,72 @@ TEST(ViewerE2E, PlanPageRendersAndPlaysInHeadlessChromium) {
   EXPECT_EQ(r["state_after_click"]["currentRows"].get<int>(), 1);
 }
 
+// An ASCII STL box of the given edges, centred at the origin (12 triangles).
+std::string BoxStl(double x, double y, double z) {
+  const double h[3] = {x / 2, y / 2, z / 2};
+  auto v = [&](int i) {
+    return std::to_string((i & 1 ? 1 : -1) * h[0]) + " " + std::to_string((i & 2 ? 1 : -1) * h[1]) + " " +
+           std::to_string((i & 4 ? 1 : -1) * h[2]);
+  };
+  const int faces[12][3] = {{0, 2, 1}, {1, 2, 3}, {4, 5, 6}, {5, 7, 6}, {0, 1, 4}, {1, 5, 4},
+                            {2, 6, 3}, {3, 6, 7}, {0, 4, 2}, {2, 4, 6}, {1, 3, 5}, {3, 7, 5}};
+  std::string s = "solid box\n";
+  for (const auto& f : faces) {
+    s += " facet normal 0 0 0\n  outer loop\n";
+    for (int k : f) s += "   vertex " + v(k) + "\n";
+    s += "  endloop\n endfacet\n";
+  }
+  return s + "endsolid box\n";
+}
+
+// The same plan viewed in the demo cell and in a copy with a link mesh for the forearm and a mesh
+// obstacle: the page draws the meshes (more of the canvas covered), and the geometry toggle, enabled
+// by the link mesh, switches without errors. (With STL link meshes the checker uses the meshes too,
+// so both settings draw the same forearm until a cell gives visual and collision geometry apart.)
+TEST(ViewerE2E, MeshesAndTheGeometryToggleRender) {
+  Cluster cluster;
+  ASSERT_TRUE(cluster.started()) << cluster.launch_log();
+  const std::string dir = MakeTempDir("cellplan-viewer-mesh");
+  const RunResult gen = cluster.Client({"gen-task", "--workpieces", "2", "--seed", "32", "--format", "yaml"});
+  ASSERT_EQ(gen.exit_code, 0) << gen.err;
+  const std::string task = dir + "/task.yaml", plan = dir + "/plan.json", html = dir + "/plan.html";
+  WriteFile(task, gen.out);
+  const std::string demo = SourceDir() + "/deploy/demo/cell.yaml";
+  const RunResult p = cluster.Client({"plan", "--cell", demo, "--task", task, "--out", plan}, std::chrono::seconds(90));
+  ASSERT_EQ(p.exit_code, 0) << p.out << p.err;
+
+  std::string cell = ReadFile(demo);
+  const auto insert_after = [&](const std::string& key, const std::string& text) {
+    const size_t at = cell.find(key);
+    ASSERT_NE(at, std::string::npos) << key;
+    cell.insert(at + key.size(), text);
+  };
+  // A fat forearm mesh (it reads well against the thin capsules) and a scanner box beside the robot.
+  insert_after("robot:\n", "  link_meshes:\n    - {link: 3, path: forearm.stl, offset: {xyz: [-0.2, 0, 0.1]}}\n");
+  insert_after("obstacles:\n", "  - name: scanner\n    mesh: {path: scanner.stl}\n    pose: {xyz: [0.05, 0.5, 0.2]}\n");
+  WriteFile(dir + "/cell.yaml", cell);
+  WriteFile(dir + "/forearm.stl", BoxStl(0.42, 0.14, 0.14));
+  WriteFile(dir + "/scanner.stl", BoxStl(0.2, 0.2, 0.4));
+  const RunResult v = cluster.Client({"view", plan, "--cell", dir + "/cell.yaml", "--task", task, "-o", html});
+  ASSERT_EQ(v.exit_code, 0) << v.err;
+  const std::string plain = dir + "/plain.html";
+  ASSERT_EQ(cluster.Client({"view", plan, "--cell", demo, "--task", task, "-o", plain}).exit_code, 0);
+
+  const json base = RenderPage(plain, BinDir() + "/../viewer_e2e_plain");
+  ASSERT_TRUE(base.value("ready", false)) << base.dump(1);
+  EXPECT_FALSE(base["visual_enabled"].get<bool>());  // no link meshes: nothing to toggle to
+  const json r = RenderPage(html, BinDir() + "/../viewer_e2e_meshes");
+  ASSERT_TRUE(r.value("ready", false)) << r.dump(1);
+  EXPECT_TRUE(r["errors"].empty()) << r["errors"].dump(1);
+  EXPECT_TRUE(r["page_errors"].empty()) << r["page_errors"].dump(1);
+  ASSERT_TRUE(r["visual_enabled"].get<bool>());
+  EXPECT_TRUE(r.contains("visual_changed_pixels"));
+  // The scanner and the fat forearm cover more of the canvas than the capsule alone (same camera:
+  // the framing follows the trajectory and the workpieces, not the obstacles).
+  EXPECT_GT(r["drawn_fraction_half"].get<double>(), base["drawn_fraction_half"].get<double>() + 0.004)
+      << r.dump(1) << base.dump(1);
+  EXPECT_GT(r["changed_pixels"].get<int>(), 300);
+}
+
 }  // namespace
 }  // namespace cellplan::e2e

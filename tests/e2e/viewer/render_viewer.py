@@ -307,6 +307,19 @@ def main():
                 hovers[name] = browser.evaluate(v + ".tooltip()") if pt else None
             browser.send("Input.dispatchMouseEvent", {"type": "mouseMoved", "x": 0, "y": 0})
             report["hover"] = hovers
+            # The link meshes instead of the collision model, where the cell has them.
+            report["visual_enabled"] = not browser.evaluate("document.getElementById('geom-visual').disabled")
+            if report["visual_enabled"]:
+                browser.evaluate(v + ".seek(%r)" % (T / 2))
+                browser.evaluate(v + ".setOption('geom-visual', true)")
+                browser.evaluate(v + ".seek(%r)" % (T / 2))
+                browser.pump(0.2)
+                c_png = screenshot(browser, clip)
+                report["visual_changed_pixels"] = changed_pixels(b, decode_png(c_png))
+                browser.evaluate(v + ".setOption('geom-collision', true)")
+                if args.out_dir:
+                    os.makedirs(args.out_dir, exist_ok=True)
+                    open(os.path.join(args.out_dir, "canvas_half_meshes.png"), "wb").write(c_png)
             if args.out_dir:
                 os.makedirs(args.out_dir, exist_ok=True)
                 open(os.path.join(args.out_dir, "canvas_t0.png"), "wb").write(a_png)
