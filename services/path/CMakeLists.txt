@@ -2,8 +2,11 @@
 add_library(cellplan_path STATIC
   lib/dense_validator.cc
   lib/roadmap.cc
+  lib/move_estimator.cc
   lib/rrt_connect.cc
   lib/smoothing.cc
+  lib/blended_path.cc
+  lib/path_velocity.cc
   lib/time_parameterization.cc
   lib/segment_planner.cc
   lib/path_service.cc

@@ -244,6 +244,57 @@ RoadmapLocation Roadmap::Locate(const PlanningSpace& space, const Joints& q,
   return out;
 }
 
+namespace {
+double CruiseTime(const PlanningSpace& space, const Joints& a, const Joints& b) {
+  return ((b - a).array().abs() / space.v_max.array()).maxCoeff();
+}
+}  // namespace
+
+std::vector<std::pair<uint32_t, double>> Roadmap::Links(const PlanningSpace& space, const Joints& q,
+                                                        int max_links,
+                                                        const DenseCheckOptions& check) const {
+  std::vector<std::pair<uint32_t, double>> out;
+  if (!Complete()) return out;
+  const uint32_t n = static_cast<uint32_t>(nodes_.size());
+  const int k = std::min<int>(options_.query_neighbors, static_cast<int>(n));
+  std::vector<std::pair<double, uint32_t>> d(n);
+  for (uint32_t j = 0; j < n; ++j) d[j] = {MotionCost(space, q, nodes_[j]), j};
+  std::partial_sort(d.begin(), d.begin() + k, d.end());
+  for (int t = 0; t < k && static_cast<int>(out.size()) < max_links; ++t) {
+    const uint32_t j = d[t].second;
+    if (CheckMotion(space, q, nodes_[j], check).valid) out.push_back({j, CruiseTime(space, q, nodes_[j])});
+  }
+  return out;
+}
+
+std::vector<double> Roadmap::CruiseTimesFrom(
+    const PlanningSpace& space, const std::vector<std::pair<uint32_t, double>>& sources) const {
+  std::vector<double> dist(nodes_.size(), std::numeric_limits<double>::infinity());
+  using Item = std::pair<double, uint32_t>;
+  std::priority_queue<Item, std::vector<Item>, std::greater<Item>> open;
+  for (const auto& [v, t] : sources) {
+    if (t < dist[v]) {
+      dist[v] = t;
+      open.push({t, v});
+    }
+  }
+  while (!open.empty()) {
+    const auto [d, u] = open.top();
+    open.pop();
+    if (d > dist[u]) continue;
+    for (uint32_t e : adjacency_[u]) {
+      if (state_[e].load(std::memory_order_relaxed) != kValid) continue;
+      const uint32_t v = edges_[e].u == u ? edges_[e].v : edges_[e].u;
+      const double nd = d + CruiseTime(space, nodes_[u], nodes_[v]);
+      if (nd < dist[v]) {
+        dist[v] = nd;
+        open.push({nd, v});
+      }
+    }
+  }
+  return dist;
+}
+
 RoadmapQueryResult Roadmap::Query(const PlanningSpace& space, const Joints& start, const Joints& goal,
                                   std::chrono::steady_clock::time_point deadline) const {
   RoadmapQueryResult result;

@@ -110,6 +110,17 @@ class Roadmap {
     return Complete() ? static_cast<uint32_t>(component_size_.size() - 1) : 0;
   }
 
+  // For move estimates (MoveEstimator), once Complete(). Links: the nodes among the
+  // query_neighbors nearest that a free straight move from q reaches (`check`), at most
+  // `max_links`, each with the move's cruise time (max over joints of travel / v_max).
+  std::vector<std::pair<uint32_t, double>> Links(const PlanningSpace& space, const Joints& q,
+                                                 int max_links,
+                                                 const DenseCheckOptions& check = kLocateCheck) const;
+  // Shortest cruise time over valid edges from `sources` (node, initial time) to every node
+  // (Dijkstra; infinity where not reached).
+  std::vector<double> CruiseTimesFrom(const PlanningSpace& space,
+                                      const std::vector<std::pair<uint32_t, double>>& sources) const;
+
   RoadmapStats Stats() const;
   const std::vector<Joints>& nodes() const { return nodes_; }
 

@@ -145,6 +145,7 @@ SegmentResult PlanOneSegment(const PlanningSpace& space, const Roadmap* roadmap,
   if (!request.skip_smoothing && smoothed.size() > 2) {
     SmoothingOptions so;
     so.seed = request.seed;
+    so.timing = request.timing;
     so.budget_ms = std::clamp(budget - out.plan_ms, 5.0, 200.0);  // within the request's budget
     smoothed = SmoothPath(space, std::move(smoothed), so);
   }
@@ -165,7 +166,7 @@ SegmentResult PlanOneSegment(const PlanningSpace& space, const Roadmap* roadmap,
     }
   }
   out.waypoints = std::move(smoothed);
-  out.trajectory = TimeParameterize(space, out.waypoints);
+  out.trajectory = TimeParameterize(space, out.waypoints, request.timing);
   out.validate_ms = MsSince(t);
   for (size_t i = 0; i + 1 < out.waypoints.size(); ++i) {
     out.path_length_rad += (out.waypoints[i + 1] - out.waypoints[i]).norm();

@@ -22,6 +22,7 @@ struct SegmentRequest {
   // (an end that links to no roadmap node keeps the whole budget), and the caller is better served
   // by an early "no path" than by the whole budget spent on a search that cannot succeed.
   double disconnected_fallback_ms = 100;
+  TimingOptions timing;  // how the path is timed, and what smoothing minimises
   std::string field = "segment";  // prefix of error fields: "segment.start", "segments[2].goal"
 };
 

@@ -62,13 +62,13 @@ void MinimiseDuration(const PlanningSpace& space, std::vector<Joints>* path_io,
   DenseCheckOptions fine = options.dense;
   fine.max_joint_step /= 2;
   fine.max_tcp_step /= 2;
-  TimingOptions timing;
+  TimingOptions timing = options.timing;
   timing.sample_period = 1e9;  // duration only
   timing.dense = fine;
   double best = TimeParameterize(space, path, timing).duration;
   auto accept_if_better = [&](std::vector<Joints> cand, size_t first_seg, size_t last_seg) {
     // Only gains worth a dense check (0.5 %): small ones cost as much to verify as big ones.
-    if (BlendedDuration(space, cand) >= best * (1 - 0.005)) return false;
+    if (BlendedDuration(space, cand, timing) >= best * (1 - 0.005)) return false;
     for (size_t k = first_seg; k <= last_seg && k + 1 < cand.size(); ++k) {
       if (!CheckMotion(space, cand[k], cand[k + 1], options.dense).valid) return false;
     }

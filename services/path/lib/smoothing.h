@@ -10,6 +10,7 @@
 
 #include "services/path/lib/dense_validator.h"
 #include "services/path/lib/planning_space.h"
+#include "services/path/lib/time_parameterization.h"
 
 namespace cellplan::path {
 
@@ -22,6 +23,9 @@ struct SmoothingOptions {
   // After the length-based passes, shortcuts and vertex moves are kept only when they shorten the
   // blended duration (BlendedDuration), which is what the arm executes.
   bool minimise_duration = true;
+  // The timing whose duration is minimised (the one the segment is executed with); its
+  // sample_period and dense check are the smoother's own.
+  TimingOptions timing;
 };
 
 struct SmoothingStats {

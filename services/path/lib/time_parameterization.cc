@@ -3,9 +3,12 @@
 #include <algorithm>
 #include <cmath>
 #include <functional>
+#include <limits>
 #include <span>
 
 #include "common/motion/motion_time.h"
+#include "services/path/lib/blended_path.h"
+#include "services/path/lib/path_velocity.h"
 
 namespace cellplan::path {
 namespace {
@@ -230,9 +233,7 @@ int FirstBadBlend(const PlanningSpace& space, const Chain& c, const TimingOption
   return -1;
 }
 
-}  // namespace
-
-double BlendedDuration(const PlanningSpace& space, const std::vector<Joints>& input) {
+double ParabolicDuration(const PlanningSpace& space, const std::vector<Joints>& input) {
   std::vector<Joints> path;
   for (const Joints& q : input) {
     if (path.empty() || (q - path.back()).cwiseAbs().maxCoeff() > 1e-12) path.push_back(q);
@@ -246,8 +247,8 @@ double BlendedDuration(const PlanningSpace& space, const std::vector<Joints>& in
   return t;
 }
 
-Trajectory TimeParameterize(const PlanningSpace& space, const std::vector<Joints>& input,
-                            const TimingOptions& options) {
+Trajectory ParabolicChains(const PlanningSpace& space, const std::vector<Joints>& input,
+                           const TimingOptions& options) {
   Trajectory traj;
   std::vector<Joints> path;
   for (const Joints& q : input) {
@@ -322,6 +323,164 @@ Trajectory TimeParameterize(const PlanningSpace& space, const std::vector<Joints
     traj.points.back().qdd.setZero();
   }
   return traj;
+}
+
+// Time-optimal single straight move: a trapezoid in arc length under the tightest joint's limits,
+// so the arm stays exactly on the segment that was checked.
+struct StraightMove {
+  Joints a, dir;
+  motion::TrapezoidProfile s;
+};
+
+StraightMove Straight(const PlanningSpace& space, const Joints& a, const Joints& b) {
+  StraightMove m;
+  m.a = a;
+  const double len = (b - a).norm();
+  m.dir = (b - a) / len;
+  double vs = std::numeric_limits<double>::infinity(), as = vs;
+  for (int j = 0; j < kDof; ++j) {
+    if (std::abs(m.dir[j]) < 1e-12) continue;
+    vs = std::min(vs, space.v_max[j] / std::abs(m.dir[j]));
+    as = std::min(as, space.a_max[j] / std::abs(m.dir[j]));
+  }
+  m.s = motion::MakeSynchronisedProfile(len, motion::JointMoveTime(len, vs, as), vs, as);
+  return m;
+}
+
+std::vector<Joints> Dedup(const std::vector<Joints>& input) {
+  std::vector<Joints> path;
+  for (const Joints& q : input) {
+    if (path.empty() || (q - path.back()).cwiseAbs().maxCoeff() > 1e-12) path.push_back(q);
+  }
+  return path;
+}
+
+// Uniform samples every `period` from t = 0, then the exact end at rest.
+template <typename EvalFn>
+void Sample(double duration, double period, const Joints& first, const Joints& last, EvalFn eval,
+            Trajectory* traj) {
+  traj->duration = duration;
+  const int n = static_cast<int>(std::floor(duration / period + 1e-9));
+  for (int k = 0; k <= n; ++k) {
+    TimedPoint p;
+    p.t = k * period;
+    eval(p.t, &p);
+    if (k == 0) {
+      p.q = first;
+      p.qd.setZero();
+    }
+    traj->points.push_back(p);
+  }
+  if (traj->points.back().t < duration - 1e-9) {
+    traj->points.push_back({duration, last, Joints::Zero(), Joints::Zero()});
+  } else {
+    traj->points.back().q = last;
+    traj->points.back().qd.setZero();
+    traj->points.back().qdd.setZero();
+  }
+}
+
+// Dense check of one blend arc: samples at most max_joint_step apart along it, the chords between
+// them checked by CheckPath (the chord's distance to the arc is below 1e-5 rad at that spacing).
+bool ArcValid(const PlanningSpace& space, const PathPiece& arc, const DenseCheckOptions& dense,
+              int* states) {
+  const int n = std::max(2, static_cast<int>(std::ceil(arc.length / dense.max_joint_step)));
+  std::vector<Joints> samples(n + 1);
+  for (int i = 0; i <= n; ++i) arc.Eval(arc.s0 + arc.length * i / n, &samples[i], nullptr, nullptr);
+  const MotionCheck mc = CheckPath(space, samples, dense);
+  *states += mc.states_checked;
+  return mc.valid;
+}
+
+// The blended path after every arc has been checked: an arc that collides is retried with a
+// quarter of its deviation, down to 1/64 of max_deviation, and then becomes a stop at its
+// waypoint.
+BlendedPath CheckedPath(const PlanningSpace& space, const std::vector<Joints>& path,
+                        const TimingOptions& options, Trajectory* traj) {
+  std::vector<double> dev(path.size(), options.blend ? options.max_deviation : 0.0);
+  dev.front() = dev.back() = 0;
+  const bool check = options.check_blends && static_cast<bool>(space.check);
+  std::vector<char> checked(path.size(), 0);
+  while (true) {
+    BlendedPath bp(path, dev);
+    if (!check) return bp;
+    bool changed = false;
+    for (size_t i = 1; i + 1 < path.size(); ++i) {
+      const int arc = bp.ArcOfWaypoint(i);
+      if (arc < 0 || checked[i]) continue;
+      if (ArcValid(space, bp.Pieces()[arc], options.dense, &traj->blend_states_checked)) {
+        checked[i] = 1;
+        continue;
+      }
+      dev[i] = dev[i] < options.max_deviation / 50 ? 0.0 : dev[i] / 4;
+      changed = true;
+    }
+    if (!changed) return bp;
+  }
+}
+
+Trajectory TimeOptimal(const PlanningSpace& space, const std::vector<Joints>& path,
+                       const TimingOptions& options) {
+  Trajectory traj;
+  if (path.size() == 2) {
+    const StraightMove m = Straight(space, path[0], path[1]);
+    Sample(m.s.duration, options.sample_period, path[0], path[1], [&](double t, TimedPoint* p) {
+      double s, v, a;
+      m.s.Sample(t, &s, &v, &a);
+      p->q = m.a + m.dir * s;
+      p->qd = m.dir * v;
+      p->qdd = m.dir * a;
+    }, &traj);
+    return traj;
+  }
+  const BlendedPath bp = CheckedPath(space, path, options, &traj);
+  traj.stops = static_cast<int>(bp.Stops().size());
+  traj.blends = static_cast<int>(path.size()) - 2 - traj.stops;
+  for (size_t i = 1; i + 1 < path.size(); ++i) {
+    const int arc = bp.ArcOfWaypoint(i);
+    if (arc < 0) continue;
+    const PathPiece& pc = bp.Pieces()[arc];
+    Joints mid;
+    pc.Eval(pc.s0 + pc.length / 2, &mid, nullptr, nullptr);
+    traj.max_deviation = std::max(traj.max_deviation, (mid - path[i]).norm());
+  }
+  const SpeedProfile prof = TimeOptimalSpeed(bp, space.v_max, space.a_max, options.speed);
+  const auto& pieces = bp.Pieces();
+  Sample(prof.duration, options.sample_period, path.front(), path.back(), [&](double t, TimedPoint* p) {
+    double s, sd, sdd;
+    size_t i;
+    prof.At(t, &s, &sd, &sdd, &i);
+    Joints dq, ddq;
+    pieces[prof.piece[i]].Eval(s, &p->q, &dq, &ddq);
+    p->qd = dq * sd;
+    p->qdd = dq * sdd + ddq * (sd * sd);
+  }, &traj);
+  return traj;
+}
+
+}  // namespace
+
+double BlendedDuration(const PlanningSpace& space, const std::vector<Joints>& input,
+                       const TimingOptions& options) {
+  if (options.method == TimingMethod::kParabolicBlends) return ParabolicDuration(space, input);
+  const std::vector<Joints> path = Dedup(input);
+  if (path.size() < 2) return 0;
+  if (path.size() == 2) return Straight(space, path[0], path[1]).s.duration;
+  std::vector<double> dev(path.size(), options.blend ? options.max_deviation : 0.0);
+  return TimeOptimalSpeed(BlendedPath(path, dev), space.v_max, space.a_max, options.speed).duration;
+}
+
+Trajectory TimeParameterize(const PlanningSpace& space, const std::vector<Joints>& input,
+                            const TimingOptions& options) {
+  if (options.method == TimingMethod::kParabolicBlends) return ParabolicChains(space, input, options);
+  const std::vector<Joints> path = Dedup(input);
+  Trajectory traj;
+  if (path.empty()) return traj;
+  if (path.size() == 1) {
+    traj.points.push_back({0, path[0], Joints::Zero(), Joints::Zero()});
+    return traj;
+  }
+  return TimeOptimal(space, path, options);
 }
 
 }  // namespace cellplan::path

@@ -30,6 +30,7 @@
 #include "services/path/lib/dense_validator.h"
 #include "services/path/lib/path_service.h"
 #include "services/path/lib/rrt_connect.h"
+#include "services/path/lib/smoothing.h"
 #include "services/path/lib/time_parameterization.h"
 #include "tests/unit/path/demo_util.h"
 
@@ -50,6 +51,20 @@ struct Stats {
   int ratio_n = 0;
   std::map<std::string, int> planners;
 };
+
+// Timing A/B on the same raw paths (the service's own planner output before smoothing): each
+// pipeline smooths them for its own timing (same seed, same moves) and times the result.
+// Sums over the pairs of one kind, in seconds.
+struct TimingAB {
+  int n = 0, detours = 0;
+  double straight = 0;
+  double lspb = 0;           // old: smoothing for the parabolic blends, parabolic blends
+  double totg_same = 0;      // the old pipeline's smoothed paths, timed time-optimally
+  double totg[3] = {0, 0, 0};  // new pipeline at max_deviation 0.1, 0.3, 1.0 rad
+  double ms_lspb = 0, ms_totg = 0;  // smoothing + timing (with the blend checks)
+  int stops_lspb = 0, stops_totg = 0;
+};
+constexpr double kDeviations[3] = {0.1, 0.3, 1.0};
 
 double Pct(std::vector<double> v, double p) {
   if (v.empty()) return 0;
@@ -243,7 +258,8 @@ int main(int argc, char** argv) {
   }
   const double build_s = std::chrono::duration<double>(Clock::now() - tb).count();
 
-  Stats ours[2], base[2];  // [0] random, [1] task-like
+  Stats ours[2], base[2], base_smoothed[2];  // [0] random, [1] task-like
+  TimingAB ab[2];
   std::fprintf(stderr, "[path_bench] %zu pairs\n", pairs.size());
   for (size_t i = 0; i < pairs.size(); ++i) {
     const Pair& p = pairs[i];
@@ -283,6 +299,42 @@ int main(int argc, char** argv) {
                        [&] { TimingOptions o; o.blend = false; o.check_blends = false;
                              return TimeParameterize(space, wp, o).duration / straight; }());
         }
+        if (resp.segment().planner() != "direct") {
+          // The same raw path through both pipelines.
+          v1::PlanSegmentRequest raw_req = req;
+          raw_req.mutable_options()->set_skip_smoothing(true);
+          const auto raw_resp = svc.PlanSegment(raw_req);
+          std::vector<Joints> raw;
+          for (const auto& w : raw_resp.segment().waypoints()) raw.push_back(kinematics::JointsFromProto(w, "w"));
+          TimingAB& t = ab[p.task];
+          ++t.n;
+          ++t.detours;
+          t.straight += straight;
+          auto pipeline = [&](const TimingOptions& to, double* ms, int* stops) {
+            const Clock::time_point t1 = Clock::now();
+            SmoothingOptions so;
+            so.seed = i;
+            so.budget_ms = 200;
+            so.timing = to;
+            std::vector<Joints> sm = SmoothPath(space, raw, so);
+            if (!CheckPath(space, sm).valid) sm = raw;
+            const Trajectory tr = TimeParameterize(space, sm, to);
+            if (ms) *ms += std::chrono::duration<double, std::milli>(Clock::now() - t1).count();
+            if (stops) *stops += tr.stops;
+            return std::make_pair(tr.duration, sm);
+          };
+          TimingOptions old_to;
+          old_to.method = TimingMethod::kParabolicBlends;
+          const auto [d_old, sm_old] = pipeline(old_to, &t.ms_lspb, &t.stops_lspb);
+          t.lspb += d_old;
+          t.totg_same += TimeParameterize(space, sm_old).duration;
+          for (int k = 0; k < 3; ++k) {
+            TimingOptions to;
+            to.max_deviation = kDeviations[k];
+            const bool dflt = kDeviations[k] == TimingOptions{}.max_deviation;
+            t.totg[k] += pipeline(to, dflt ? &t.ms_totg : nullptr, dflt ? &t.stops_totg : nullptr).first;
+          }
+        }
         if (CheckPath(space, wp).valid) {
           ++s.ok;
           s.planners[resp.segment().planner()]++;
@@ -307,14 +359,29 @@ int main(int argc, char** argv) {
       s.ms.push_back(std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
       if (r.status == RrtStatus::kFound && CheckPath(space, r.path).valid) {
         ++s.ok;
-        TimingOptions to;
-        to.check_blends = false;
-        to.blend = false;
-        const Trajectory t = TimeParameterize(space, r.path, to);
+        // Raw: OMPL's path as found, timed by our parameterisation (blends checked).
+        const Trajectory t = TimeParameterize(space, r.path);
         if (straight > 1e-6) {
           s.ratio_sum += t.duration / straight;
           ++s.ratio_n;
         }
+        // Smoothed: the same smoothing as ours (so the rows compare planners, not post-processing).
+        Stats& ss = base_smoothed[p.task];
+        SmoothingOptions so;
+        so.seed = i;
+        so.budget_ms = 200;
+        std::vector<Joints> sm = SmoothPath(space, r.path, so);
+        if (!CheckPath(space, sm).valid) sm = r.path;
+        ++ss.ok;
+        ss.ms.push_back(std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
+        if (straight > 1e-6) {
+          ss.ratio_sum += TimeParameterize(space, sm).duration / straight;
+          ++ss.ratio_n;
+        }
+      }
+      ++base_smoothed[p.task].n;
+      if (base_smoothed[p.task].ms.size() < static_cast<size_t>(base_smoothed[p.task].n)) {
+        base_smoothed[p.task].ms.push_back(std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
       }
     }
   }
@@ -337,20 +404,42 @@ int main(int argc, char** argv) {
     for (const auto& [name, c] : y.planners) m.planners[name] += c;
     return m;
   };
-  const Stats all_ours = merge(ours[0], ours[1]), all_base = merge(base[0], base[1]);
+  const Stats all_ours = merge(ours[0], ours[1]), all_base = merge(base[0], base[1]),
+              all_base_smoothed = merge(base_smoothed[0], base_smoothed[1]);
   const char* kinds[3] = {"**all pairs**", "random (joints in [-pi, pi], connected)",
                           "task-like (tray grasp <-> fixture put-down, IK)"};
+  const char* who[3] = {"cellplan-path", "OMPL RRTConnect default, raw path",
+                        "OMPL RRTConnect default + our smoothing"};
   for (int k = 0; k < 3; ++k) {
-    for (int w = 0; w < 2; ++w) {
-      const Stats& s = k == 0 ? (w == 0 ? all_ours : all_base) : w == 0 ? ours[k - 1] : base[k - 1];
+    for (int w = 0; w < 3; ++w) {
+      const Stats* pick[3][3] = {{&all_ours, &all_base, &all_base_smoothed},
+                                 {&ours[0], &base[0], &base_smoothed[0]},
+                                 {&ours[1], &base[1], &base_smoothed[1]}};
+      const Stats& s = *pick[k][w];
       std::string by;
       for (const auto& [name, c] : s.planners) by += name + ":" + std::to_string(c) + " ";
       std::printf("| %s, %s | %d | %.1f %% | %.2f | %.2f | %.2f | %.3f | %s |\n",
-                  w == 0 ? "cellplan-path" : "OMPL RRTConnect default", kinds[k], s.n,
+                  who[w], kinds[k], s.n,
                   100.0 * s.ok / std::max(1, s.n), Pct(s.ms, 0.5), Pct(s.ms, 0.95),
                   Pct(s.ms, 1.0), s.ratio_n ? s.ratio_sum / s.ratio_n : 0.0,
                   w == 0 ? by.c_str() : "-");
     }
+  }
+  std::printf("\nTime parameterisation A/B on the same raw paths (every non-direct answer: the "
+              "service's raw roadmap/RRTConnect path, smoothed by each pipeline for its own timing, "
+              "same seed; blends checked). exec / straight = sum of durations / sum of straight "
+              "joint-move times.\n\n");
+  std::printf("| pairs | detours | parabolic blends (old) | time-optimal on the old smoothed paths | "
+              "time-optimal, dev 0.1 | dev 0.3 | dev 1.0 (default) | old vs new | smoothing+timing ms/path old, new | stops old, new |\n");
+  std::printf("|---|---|---|---|---|---|---|---|---|---|\n");
+  for (int k = 0; k < 2; ++k) {
+    const TimingAB& t = ab[k];
+    const double st = std::max(1e-9, t.straight);
+    std::printf("| %s | %d | %.3f | %.3f | %.3f | %.3f | %.3f | %+.1f %% | %.1f, %.1f | %d, %d |\n",
+                kinds[k + 1], t.detours, t.lspb / st, t.totg_same / st, t.totg[0] / st,
+                t.totg[1] / st, t.totg[2] / st, 100 * (t.totg[2] / std::max(1e-9, t.lspb) - 1),
+                t.ms_lspb / std::max(1, t.n), t.ms_totg / std::max(1, t.n), t.stops_lspb,
+                t.stops_totg);
   }
   std::string cold_by_str;
   for (const auto& [name, c] : cold_by) cold_by_str += name + ":" + std::to_string(c) + " ";

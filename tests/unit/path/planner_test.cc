@@ -464,14 +464,18 @@ TEST(Timing, BlendingBeatsStoppingAndRespectsLimits) {
   EXPECT_EQ(tb.blends, 2);
   EXPECT_EQ(ts.stops, 2);
   EXPECT_LT(tb.duration, ts.duration);
-  double stop_sum = 0;
+  // Stopping at every waypoint is the chain of single straight moves; each is at least the
+  // joint-wise straight-move time (equal when the limiting joint is the same for v and a).
+  double stop_sum = 0, move_time_sum = 0;
   for (size_t i = 0; i + 1 < path.size(); ++i) {
-    stop_sum += motion::MoveTime(std::span<const double>(path[i].data(), 6),
-                                 std::span<const double>(path[i + 1].data(), 6),
-                                 std::span<const double>(s.v_max.data(), 6),
-                                 std::span<const double>(s.a_max.data(), 6));
+    stop_sum += TimeParameterize(s, {path[i], path[i + 1]}).duration;
+    move_time_sum += motion::MoveTime(std::span<const double>(path[i].data(), 6),
+                                      std::span<const double>(path[i + 1].data(), 6),
+                                      std::span<const double>(s.v_max.data(), 6),
+                                      std::span<const double>(s.a_max.data(), 6));
   }
-  EXPECT_NEAR(ts.duration, stop_sum, 1e-9);
+  EXPECT_NEAR(ts.duration, stop_sum, 0.002 * stop_sum);
+  EXPECT_GE(stop_sum, move_time_sum - 1e-9);
   for (const Trajectory* t : {&ts, &tb}) {
     for (size_t i = 1; i < t->points.size(); ++i) {
       const auto& p = t->points[i];

@@ -1,0 +1,57 @@
+#pragma once
+// Cheap execution-time estimates of many moves between a fixed set of configurations, for the
+// sequencer's cost matrix: the straight joint move when it is free, else the roadmap's shortest
+// path. Each configuration is linked to the roadmap once (a few coarse straight checks); each
+// source configuration costs one Dijkstra over the roadmap (~1500 nodes), cached; a pair then
+// costs one coarse straight check and a minimum over the target's links.
+//
+// The roadmap path's time is its cruise time D (sum over its edges of the slowest joint's travel
+// over v_max) timed as one straight move of that length: D + v/a when D >= v/a, else 2 sqrt(D v/a)
+// (v/a: the largest over joints). That ignores the corners (the time-optimal parameterisation
+// passes them at speed) and the shortening of the planner's smoothing, which roughly cancel; the
+// bench reports the estimate against the planned duration.
+//
+// Thread model: not thread-safe (it caches); one per request.
+#include <cstdint>
+#include <optional>
+#include <vector>
+
+#include "services/path/lib/planning_space.h"
+#include "services/path/lib/roadmap.h"
+
+namespace cellplan::path {
+
+enum class EstimateSource { kStraight, kRoadmap, kNoPath };
+
+struct MoveEstimate {
+  EstimateSource source = EstimateSource::kNoPath;
+  double time_s = 0;  // kNoPath: 0
+};
+
+struct MoveEstimatorOptions {
+  int links = 5;                              // roadmap nodes each configuration is linked to
+  DenseCheckOptions check = kLocateCheck;     // straight moves and links: coarse, as Locate
+};
+
+class MoveEstimator {
+ public:
+  // `roadmap` must be Complete() and outlive the estimator.
+  MoveEstimator(const PlanningSpace& space, const Roadmap& roadmap, std::vector<Joints> configs,
+                const MoveEstimatorOptions& options = {});
+  MoveEstimate Estimate(size_t from, size_t to);
+
+ private:
+  const std::vector<std::pair<uint32_t, double>>& LinksOf(size_t i);
+  const PlanningSpace& space_;
+  const Roadmap& roadmap_;
+  std::vector<Joints> configs_;
+  MoveEstimatorOptions options_;
+  std::vector<std::optional<std::vector<std::pair<uint32_t, double>>>> links_;
+  std::vector<std::vector<double>> dist_;  // per source config, empty until needed
+  double ramp_s_ = 0;                      // max over joints of v_max / a_max
+};
+
+// The time of one straight move of cruise time d (s) with ramp v/a (s).
+double CruiseToMoveTime(double cruise_s, double ramp_s);
+
+}  // namespace cellplan::path
