@@ -75,6 +75,13 @@ int main(int argc, char** argv) {
                                 ctx.deadline());
               return Status::Ok();
             });
+        server.AddUnary<v1::EstimateMovesRequest, v1::EstimateMovesResponse>(
+            "cellplan.v1.PathService/EstimateMoves",
+            [svc](rpc::CallContext& ctx, const v1::EstimateMovesRequest& req,
+                  v1::EstimateMovesResponse* resp) {
+              *resp = svc->EstimateMoves(req, ctx.deadline());
+              return Status::Ok();
+            });
         server.AddUnary<v1::LocateConfigsRequest, v1::LocateConfigsResponse>(
             "cellplan.v1.PathService/LocateConfigs",
             [svc](rpc::CallContext& ctx, const v1::LocateConfigsRequest& req,

@@ -16,6 +16,7 @@
 #include <thread>
 
 #include "common/collision/collision_model.h"
+#include "services/path/lib/move_estimator.h"
 #include "common/config/cell_file.h"
 #include "common/kinematics/forward_kinematics.h"
 #include "common/kinematics/inverse_kinematics.h"
@@ -415,6 +416,70 @@ v1::LocateConfigsResponse PathService::LocateConfigs(const v1::LocateConfigsRequ
     } else {
       out->set_status(v1::LOCATION_NOT_REACHABLE);
     }
+  }
+  return resp;
+}
+
+v1::EstimateMovesResponse PathService::EstimateMoves(const v1::EstimateMovesRequest& request,
+                                                     Clock::time_point deadline) {
+  CellEntry* c = impl_->Cell(request.robot(), request.cell());
+  impl_->CheckHolding(*c, request.holding(), "holding");
+  if (request.configs_size() > kMaxEstimateConfigs) {
+    ThrowInvalidArgument("configs", std::to_string(request.configs_size()) +
+                                        " configurations; at most " +
+                                        std::to_string(kMaxEstimateConfigs) + " per call");
+  }
+  if (request.moves_size() > kMaxEstimateMoves) {
+    ThrowInvalidArgument("moves", std::to_string(request.moves_size()) + " moves; at most " +
+                                      std::to_string(kMaxEstimateMoves) + " per call");
+  }
+  RoadmapEntry* e = impl_->Roadmap(c, request.holding());
+  std::vector<Joints> qs;
+  qs.reserve(request.configs_size());
+  for (int i = 0; i < request.configs_size(); ++i) {
+    const std::string field = "configs[" + std::to_string(i) + "]";
+    qs.push_back(kinematics::JointsFromProto(request.configs(i), field));
+    if (!e->space.WithinLimits(qs.back())) ThrowInvalidArgument(field, "outside the joint limits");
+  }
+  for (int m = 0; m < request.moves_size(); ++m) {
+    const auto& mv = request.moves(m);
+    for (const uint32_t idx : {mv.from(), mv.to()}) {
+      if (idx >= qs.size()) {
+        ThrowInvalidArgument("moves[" + std::to_string(m) + "]",
+                             "configuration index " + std::to_string(idx) + " out of range (" +
+                                 std::to_string(qs.size()) + " configs)");
+      }
+    }
+  }
+  const Roadmap* rm = e->ready.load();
+  v1::EstimateMovesResponse resp;
+  const bool complete = rm && rm->Complete();
+  resp.set_roadmap_complete(complete);
+  if (!complete) {
+    for (int m = 0; m < request.moves_size(); ++m) resp.add_estimates();  // ESTIMATE_UNKNOWN
+    return resp;
+  }
+  for (size_t i = 0; i < qs.size(); ++i) {
+    const StateCheck sc = e->space.check(qs[i]);
+    if (!sc.valid) {
+      ThrowInvalidArgument("configs[" + std::to_string(i) + "]",
+                           "in collision: " + sc.body_a + " touches " + sc.body_b);
+    }
+  }
+  MoveEstimator est(e->space, *rm, std::move(qs));
+  for (int m = 0; m < request.moves_size(); ++m) {
+    if (Clock::now() >= deadline) {
+      throw StatusError(Status{StatusCode::kDeadlineExceeded,
+                               "the request's deadline passed after " + std::to_string(m) + " of " +
+                                   std::to_string(request.moves_size()) + " moves",
+                               "moves"});
+    }
+    const MoveEstimate me = est.Estimate(request.moves(m).from(), request.moves(m).to());
+    v1::MoveTimeEstimate* out = resp.add_estimates();
+    out->set_source(me.source == EstimateSource::kStraight  ? v1::ESTIMATE_STRAIGHT
+                    : me.source == EstimateSource::kRoadmap ? v1::ESTIMATE_ROADMAP
+                                                            : v1::ESTIMATE_NO_PATH);
+    out->set_time_s(me.time_s);
   }
   return resp;
 }

@@ -26,6 +26,8 @@ struct PathServiceOptions {
 std::string DefaultCacheDir();
 
 inline constexpr int kMaxLocateConfigs = 10000;
+inline constexpr int kMaxEstimateConfigs = 10000;
+inline constexpr int kMaxEstimateMoves = 200000;
 
 class PathService {
  public:
@@ -53,6 +55,15 @@ class PathService {
   // DEADLINE_EXCEEDED once `deadline` passes between two configurations.
   v1::LocateConfigsResponse LocateConfigs(
       const v1::LocateConfigsRequest& request,
+      std::chrono::steady_clock::time_point deadline = std::chrono::steady_clock::time_point::max());
+
+  // Execution-time estimates of moves (see EstimateMovesRequest; MoveEstimator). Starts the build
+  // if need be and answers ESTIMATE_UNKNOWN until it is complete. Throws StatusError:
+  // INVALID_ARGUMENT naming the field (a bad config, an index out of range, an unknown workpiece
+  // type, more than kMaxEstimateConfigs configs or kMaxEstimateMoves moves, a config outside the
+  // limits or in collision); DEADLINE_EXCEEDED once `deadline` passes.
+  v1::EstimateMovesResponse EstimateMoves(
+      const v1::EstimateMovesRequest& request,
       std::chrono::steady_clock::time_point deadline = std::chrono::steady_clock::time_point::max());
 
   // Starts the builds of every context of the cell (empty and each workpiece type) and reports.

@@ -1,11 +1,14 @@
 // PathService on the demo cell: real collision model, small roadmaps, a temporary cache folder.
 #include <gtest/gtest.h>
 
+#include <span>
+
 #include <filesystem>
 #include <fstream>
 
 #include "common/collision/collision_model.h"
 #include "common/kinematics/forward_kinematics.h"
+#include "common/motion/motion_time.h"
 #include "services/path/lib/path_service.h"
 #include "tests/unit/path/demo_util.h"
 
@@ -245,6 +248,74 @@ TEST_F(DemoCell, LocateConfigsAnswersPerConfigAndNamesBadFields) {
     FAIL();
   } catch (const StatusError& e) {
     EXPECT_EQ(e.status().field, "holding");
+  }
+}
+
+TEST_F(DemoCell, EstimateMovesGivesStraightTimesWhenFreeAndRoadmapTimesAroundThePost) {
+  PathService svc(options_);
+  v1::EstimateMovesRequest req;
+  *req.mutable_robot() = file_.robot;
+  *req.mutable_cell() = file_.cell;
+  req.set_holding("box");
+  kinematics::JointsToProto(grasp_, req.add_configs());
+  kinematics::JointsToProto(put_, req.add_configs());
+  Joints lifted = grasp_;
+  lifted[1] -= 0.2;  // a small free move from the grasp
+  kinematics::JointsToProto(lifted, req.add_configs());
+  for (auto [a, b] : std::vector<std::pair<int, int>>{{0, 1}, {1, 0}, {0, 2}, {2, 2}}) {
+    auto* m = req.add_moves();
+    m->set_from(a);
+    m->set_to(b);
+  }
+  const v1::EstimateMovesResponse before = svc.EstimateMoves(req);
+  ASSERT_EQ(before.estimates_size(), 4);
+  ASSERT_TRUE(svc.WaitUntilBuilt(file_.robot, file_.cell, "holding:box", std::chrono::seconds(60)));
+  const v1::EstimateMovesResponse r = svc.EstimateMoves(req);
+  ASSERT_TRUE(r.roadmap_complete());
+  ASSERT_EQ(r.estimates_size(), 4);
+  auto straight = [&](const Joints& a, const Joints& b) {
+    return motion::MoveTime(std::span<const double>(a.data(), 6), std::span<const double>(b.data(), 6),
+                            std::span<const double>(robot_.v_max.data(), 6),
+                            std::span<const double>(robot_.a_max.data(), 6));
+  };
+  EXPECT_EQ(r.estimates(2).source(), v1::ESTIMATE_STRAIGHT);
+  EXPECT_NEAR(r.estimates(2).time_s(), straight(grasp_, lifted), 1e-12);
+  EXPECT_EQ(r.estimates(3).source(), v1::ESTIMATE_STRAIGHT);
+  EXPECT_EQ(r.estimates(3).time_s(), 0.0);
+  // The carry move passes the post: the straight move is blocked, the roadmap goes round it.
+  const v1::PlanSegmentResponse planned = svc.PlanSegment(Request(grasp_, put_, "box"));
+  ASSERT_NE(planned.segment().planner(), "direct");
+  for (int k : {0, 1}) {
+    EXPECT_EQ(r.estimates(k).source(), v1::ESTIMATE_ROADMAP);
+    EXPECT_GE(r.estimates(k).time_s(), straight(grasp_, put_) - 1e-9);
+    // An estimate, not a plan: within a factor two of the executed duration (this small test
+    // roadmap's detours are longer than the smoothed plan's).
+    EXPECT_LT(r.estimates(k).time_s(), 2 * planned.segment().duration_s());
+    EXPECT_GT(r.estimates(k).time_s(), 0.5 * planned.segment().duration_s());
+  }
+  auto bad = req;
+  bad.mutable_moves(1)->set_to(7);
+  try {
+    svc.EstimateMoves(bad);
+    FAIL();
+  } catch (const StatusError& e) {
+    EXPECT_EQ(e.status().code, StatusCode::kInvalidArgument);
+    EXPECT_EQ(e.status().field, "moves[1]");
+  }
+  bad = req;
+  kinematics::JointsToProto(InsidePost(), bad.add_configs());
+  try {
+    svc.EstimateMoves(bad);
+    FAIL();
+  } catch (const StatusError& e) {
+    EXPECT_EQ(e.status().field, "configs[3]");
+    EXPECT_NE(e.status().message.find("in collision"), std::string::npos);
+  }
+  try {
+    svc.EstimateMoves(req, std::chrono::steady_clock::now());
+    FAIL();
+  } catch (const StatusError& e) {
+    EXPECT_EQ(e.status().code, StatusCode::kDeadlineExceeded);
   }
 }
 
