@@ -46,7 +46,7 @@ MoveEstimate MoveEstimator::Estimate(size_t from, size_t to) {
   for (const auto& [node, t] : lb) best = std::min(best, dist_[from][node] + t);
   if (!std::isfinite(best)) return out;
   out.source = EstimateSource::kRoadmap;
-  out.time_s = CruiseToMoveTime(best, ramp_s_);
+  out.time_s = options_.roadmap_scale * CruiseToMoveTime(best, ramp_s_);
   return out;
 }
 

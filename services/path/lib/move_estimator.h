@@ -7,9 +7,9 @@
 //
 // The roadmap path's time is its cruise time D (sum over its edges of the slowest joint's travel
 // over v_max) timed as one straight move of that length: D + v/a when D >= v/a, else 2 sqrt(D v/a)
-// (v/a: the largest over joints). That ignores the corners (the time-optimal parameterisation
-// passes them at speed) and the shortening of the planner's smoothing, which roughly cancel; the
-// bench reports the estimate against the planned duration.
+// (v/a: the largest over joints), times roadmap_scale. The graph path is longer than the smoothed
+// path the planner returns; roadmap_scale = 0.8 is measured (path_bench: the unscaled estimate
+// summed to 1.25x the planned durations of 100 task-like detours).
 //
 // Thread model: not thread-safe (it caches); one per request.
 #include <cstdint>
@@ -31,6 +31,7 @@ struct MoveEstimate {
 struct MoveEstimatorOptions {
   int links = 5;                              // roadmap nodes each configuration is linked to
   DenseCheckOptions check = kLocateCheck;     // straight moves and links: coarse, as Locate
+  double roadmap_scale = 0.8;                 // planned / graph-path time, measured (see above)
 };
 
 class MoveEstimator {

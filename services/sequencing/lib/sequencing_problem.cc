@@ -92,11 +92,9 @@ void ValidateSequencingProblem(const SequencingProblem& p) {
     for (int c : cycle) text += p.workpieces[c].id + " -> ";
     ThrowInvalidArgument("precedence", "cycle " + text + p.workpieces[cycle.front()].id);
   }
-  for (size_t i = 0; i < p.forbidden.size(); ++i) {
-    const SeqForbiddenArc& arc = p.forbidden[i];
-    const std::string field = Idx("forbidden", i);
+  auto check_arc = [&](const SeqNodeRef& from, const SeqNodeRef& to, const std::string& field) {
     int wp[2] = {-1, -1};
-    const SeqNodeRef* ends[2] = {&arc.from, &arc.to};
+    const SeqNodeRef* ends[2] = {&from, &to};
     const char* names[2] = {".from", ".to"};
     for (int e = 0; e < 2; ++e) {
       const SeqNodeRef& n = *ends[e];
@@ -115,7 +113,7 @@ void ValidateSequencingProblem(const SequencingProblem& p) {
       }
     }
     using K = SeqNodeRef::Kind;
-    const K f = arc.from.kind, t = arc.to.kind;
+    const K f = from.kind, t = to.kind;
     const bool is_move = (f == K::kStart && (t == K::kGrasp || t == K::kEnd)) ||
                          (f == K::kGrasp && t == K::kPutaway && wp[0] == wp[1]) ||
                          (f == K::kPutaway && t == K::kGrasp && wp[0] != wp[1]) ||
@@ -123,6 +121,16 @@ void ValidateSequencingProblem(const SequencingProblem& p) {
     if (!is_move) {
       ThrowInvalidArgument(field, std::string("not a move of the sequencing graph (") +
                                       KindName(f) + " -> " + KindName(t) + ")");
+    }
+  };
+  for (size_t i = 0; i < p.forbidden.size(); ++i) {
+    check_arc(p.forbidden[i].from, p.forbidden[i].to, Idx("forbidden", i));
+  }
+  for (size_t i = 0; i < p.arc_costs.size(); ++i) {
+    const SeqArcCost& c = p.arc_costs[i];
+    check_arc(c.from, c.to, Idx("arc_costs", i));
+    if (!std::isfinite(c.time_s) || c.time_s < 0) {
+      ThrowInvalidArgument(Idx("arc_costs", i) + ".time_s", "must be finite and >= 0");
     }
   }
 }

@@ -29,6 +29,14 @@ struct SeqForbiddenArc {
   SeqNodeRef from, to;
 };
 
+// A move whose time the caller knows better than MoveTime: the planned duration of a detour
+// around an obstacle, or the path service's estimate of one (path-aware sequencing). Replaces
+// MoveTime for that move in the cost matrix and in the reported motion time.
+struct SeqArcCost {
+  SeqNodeRef from, to;
+  double time_s = 0;
+};
+
 struct SequencingProblem {
   Config start, end;
   std::vector<double> v_max, a_max;  // rad/s, rad/s^2, per joint
@@ -37,12 +45,14 @@ struct SequencingProblem {
   std::vector<SeqWorkpiece> workpieces;
   std::vector<std::pair<std::string, std::string>> precedence;  // (before, after) workpiece ids
   std::vector<SeqForbiddenArc> forbidden;
+  std::vector<SeqArcCost> arc_costs;
 };
 
 // Throws StatusError(INVALID_ARGUMENT) naming the field: empty or mismatched joint counts, NaN or
 // infinite values, non-positive limits, negative dwell, empty or duplicate ids, a workpiece with
 // no candidates ("workpieces[2].grasp: no candidate configuration"), unknown precedence ids,
-// precedence cycles (named by id), forbidden arcs that name unknown nodes or are not moves.
+// precedence cycles (named by id), forbidden arcs or arc costs that name unknown nodes or are not
+// moves, arc costs that are negative or not finite.
 void ValidateSequencingProblem(const SequencingProblem& problem);
 
 }  // namespace cellplan::sequencing

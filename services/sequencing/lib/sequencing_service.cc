@@ -46,6 +46,11 @@ SequencingProblem ProblemFromProto(const cellplan::v1::SequenceRequest& r, Solve
     const std::string f = "forbidden[" + std::to_string(i) + "]";
     p.forbidden.push_back({ToNode(r.forbidden(i).from(), f + ".from"), ToNode(r.forbidden(i).to(), f + ".to")});
   }
+  for (int i = 0; i < r.arc_costs_size(); ++i) {
+    const std::string f = "arc_costs[" + std::to_string(i) + "]";
+    p.arc_costs.push_back({ToNode(r.arc_costs(i).from(), f + ".from"),
+                           ToNode(r.arc_costs(i).to(), f + ".to"), r.arc_costs(i).time_s()});
+  }
   switch (r.solver()) {
     case cellplan::v1::SOLVER_AUTO: options->solver = SolverChoice::kAuto; break;
     case cellplan::v1::SOLVER_EXACT: options->solver = SolverChoice::kExact; break;

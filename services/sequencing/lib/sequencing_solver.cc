@@ -1,6 +1,7 @@
 #include "services/sequencing/lib/sequencing_solver.h"
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <limits>
@@ -60,6 +61,44 @@ class MoveTimer {
   bool uniform_ = false;
 };
 
+// The caller's move times (SequencingProblem::arc_costs), looked up by the move's two nodes.
+class ArcCosts {
+ public:
+  explicit ArcCosts(const SequencingProblem& p) {
+    if (p.arc_costs.empty()) return;
+    std::unordered_map<std::string, int> index;
+    for (size_t i = 0; i < p.workpieces.size(); ++i) index[p.workpieces[i].id] = static_cast<int>(i);
+    for (const SeqArcCost& c : p.arc_costs) {
+      const int wf = c.from.kind == K::kGrasp || c.from.kind == K::kPutaway ? index.at(c.from.workpiece) : -1;
+      const int wt = c.to.kind == K::kGrasp || c.to.kind == K::kPutaway ? index.at(c.to.workpiece) : -1;
+      map_[Key(c.from.kind, wf, c.from.candidate, c.to.kind, wt, c.to.candidate)] = c.time_s;
+    }
+  }
+  bool empty() const { return map_.empty(); }
+  // The caller's time for the move, or `fallback`.
+  double Or(double fallback, K fk, int fw, int fc, K tk, int tw, int tc) const {
+    if (map_.empty()) return fallback;
+    const auto it = map_.find(Key(fk, fw, fc, tk, tw, tc));
+    return it == map_.end() ? fallback : it->second;
+  }
+
+ private:
+  using Move6 = std::array<int, 6>;  // from kind, workpiece, candidate; to kind, workpiece, candidate
+  struct Hash {
+    size_t operator()(const Move6& m) const {
+      uint64_t h = 1469598103934665603ull;
+      for (int v : m) h = (h ^ static_cast<uint32_t>(v)) * 1099511628211ull;
+      return static_cast<size_t>(h);
+    }
+  };
+  // START and END have no workpiece or candidate.
+  static Move6 Key(K fk, int fw, int fc, K tk, int tw, int tc) {
+    const bool fe = fk == K::kStart || fk == K::kEnd, te = tk == K::kStart || tk == K::kEnd;
+    return {static_cast<int>(fk), fe ? -1 : fw, fe ? 0 : fc, static_cast<int>(tk), te ? -1 : tw, te ? 0 : tc};
+  }
+  std::unordered_map<Move6, double, Hash> map_;
+};
+
 ForbiddenSets BuildForbidden(const SequencingProblem& p, const std::vector<int>& put_offset,
                              const std::vector<int>& grasp_offset, int n_put, int n_grasp) {
   ForbiddenSets f;
@@ -107,6 +146,7 @@ Reduction Reduce(const SequencingProblem& p) {
   const int n = put_offset[nw], ng = grasp_offset[nw];
   const ForbiddenSets forb = BuildForbidden(p, put_offset, grasp_offset, n, ng);
   const MoveTimer move(p);
+  const ArcCosts given(p);
   GtspProblem& g = r.gtsp;
   g.kind = TourKind::kPath;
   g.num_nodes = n;
@@ -128,7 +168,11 @@ Reduction Reduce(const SequencingProblem& p) {
     carry[j].resize(w.grasp.size() * np);
     for (size_t a = 0; a < w.grasp.size(); ++a)
       for (size_t b = 0; b < np; ++b)
-        carry[j][a * np + b] = forb.grasp_put[j][a * np + b] ? kNoArc : move(w.grasp[a], w.putaway[b]);
+        carry[j][a * np + b] =
+            forb.grasp_put[j][a * np + b]
+                ? kNoArc
+                : given.Or(move(w.grasp[a], w.putaway[b]), K::kGrasp, j, static_cast<int>(a),
+                           K::kPutaway, j, static_cast<int>(b));
   }
   // Best grasp between a source configuration and each put-down of j.
   auto best_via_grasp = [&](int j, const std::vector<double>& to_grasp, double* cost_out,
@@ -156,21 +200,28 @@ Reduction Reduce(const SequencingProblem& p) {
     const auto& w = p.workpieces[j];
     to_grasp.resize(w.grasp.size());
     for (size_t a = 0; a < w.grasp.size(); ++a)
-      to_grasp[a] = forb.start_grasp[j][a] ? kNoArc : move(p.start, w.grasp[a]);
+      to_grasp[a] = forb.start_grasp[j][a]
+                        ? kNoArc
+                        : given.Or(move(p.start, w.grasp[a]), K::kStart, -1, 0, K::kGrasp, j,
+                                   static_cast<int>(a));
     best_via_grasp(j, to_grasp, &g.start_cost[put_offset[j]], &r.start_grasp[put_offset[j]]);
   }
   for (int i = 0; i < nw; ++i) {
     const auto& wi = p.workpieces[i];
     for (size_t b = 0; b < wi.putaway.size(); ++b) {
       const int u = put_offset[i] + static_cast<int>(b);
-      g.end_cost[u] = forb.put_end[i][b] ? kNoArc : move(wi.putaway[b], p.end);
+      g.end_cost[u] = forb.put_end[i][b] ? kNoArc
+                                         : given.Or(move(wi.putaway[b], p.end), K::kPutaway, i,
+                                                    static_cast<int>(b), K::kEnd, -1, 0);
       for (int j = 0; j < nw; ++j) {
         if (j == i) continue;
         const auto& wj = p.workpieces[j];
         to_grasp.resize(wj.grasp.size());
         for (size_t a = 0; a < wj.grasp.size(); ++a) {
           const bool no = !forb.put_grasp.empty() && forb.put_grasp[u][grasp_offset[j] + a];
-          to_grasp[a] = no ? kNoArc : move(wi.putaway[b], wj.grasp[a]);
+          to_grasp[a] = no ? kNoArc
+                           : given.Or(move(wi.putaway[b], wj.grasp[a]), K::kPutaway, i,
+                                      static_cast<int>(b), K::kGrasp, j, static_cast<int>(a));
         }
         const size_t row = static_cast<size_t>(u) * n + put_offset[j];
         best_via_grasp(j, to_grasp, &g.cost[row], &r.arc_grasp[row]);
@@ -213,7 +264,7 @@ SequencingSolution SolveEmpty(const SequencingProblem& p) {
     }
   }
   SequencingSolution s;
-  s.motion_time_s = Move(p, p.start, p.end);
+  s.motion_time_s = ArcCosts(p).Or(Move(p, p.start, p.end), K::kStart, -1, 0, K::kEnd, -1, 0);
   s.proven_optimal = true;
   s.stats.solver = "trivial";
   s.stats.lower_bound = s.motion_time_s;
@@ -279,6 +330,7 @@ double EvaluateSequence(const SequencingProblem& p, const std::vector<int>& orde
     }
     return false;
   };
+  const ArcCosts given(p);
   double total = 0;
   const Config* at = &p.start;
   K at_kind = K::kStart;
@@ -288,16 +340,18 @@ double EvaluateSequence(const SequencingProblem& p, const std::vector<int>& orde
     const auto& w = p.workpieces[i];
     if (is_forbidden(at_kind, at_w, at_c, K::kGrasp, i, grasp_index[k])) return kNoArc;
     if (is_forbidden(K::kGrasp, i, grasp_index[k], K::kPutaway, i, putaway_index[k])) return kNoArc;
-    total += Move(p, *at, w.grasp[grasp_index[k]]) +
-             Move(p, w.grasp[grasp_index[k]], w.putaway[putaway_index[k]]) + p.grasp_dwell_s +
-             p.putaway_dwell_s;
+    total += given.Or(Move(p, *at, w.grasp[grasp_index[k]]), at_kind, at_w, at_c, K::kGrasp, i,
+                      grasp_index[k]) +
+             given.Or(Move(p, w.grasp[grasp_index[k]], w.putaway[putaway_index[k]]), K::kGrasp, i,
+                      grasp_index[k], K::kPutaway, i, putaway_index[k]) +
+             p.grasp_dwell_s + p.putaway_dwell_s;
     at = &w.putaway[putaway_index[k]];
     at_kind = K::kPutaway;
     at_w = i;
     at_c = putaway_index[k];
   }
   if (is_forbidden(at_kind, at_w, at_c, K::kEnd, -1, 0)) return kNoArc;
-  return total + Move(p, *at, p.end);
+  return total + given.Or(Move(p, *at, p.end), at_kind, at_w, at_c, K::kEnd, -1, 0);
 }
 
 }  // namespace cellplan::sequencing

@@ -63,6 +63,9 @@ struct TimingAB {
   double totg[3] = {0, 0, 0};  // new pipeline at max_deviation 0.1, 0.3, 1.0 rad
   double ms_lspb = 0, ms_totg = 0;  // smoothing + timing (with the blend checks)
   int stops_lspb = 0, stops_totg = 0;
+  // EstimateMoves against the planned (executed) duration, over the pairs the service planned.
+  int est_n = 0, est_roadmap = 0;
+  double est_sum = 0, planned_sum = 0, est_abs_err = 0, est_us = 0;
 };
 constexpr double kDeviations[3] = {0.1, 0.3, 1.0};
 
@@ -299,6 +302,24 @@ int main(int argc, char** argv) {
                        [&] { TimingOptions o; o.blend = false; o.check_blends = false;
                              return TimeParameterize(space, wp, o).duration / straight; }());
         }
+        {
+          v1::EstimateMovesRequest er;
+          *er.mutable_robot() = file.robot;
+          *er.mutable_cell() = file.cell;
+          er.set_holding(p.holding);
+          kinematics::JointsToProto(p.a, er.add_configs());
+          kinematics::JointsToProto(p.b, er.add_configs());
+          er.add_moves()->set_to(1);
+          const Clock::time_point te = Clock::now();
+          const auto est = svc.EstimateMoves(er);
+          TimingAB& t = ab[p.task];
+          t.est_us += std::chrono::duration<double, std::micro>(Clock::now() - te).count();
+          ++t.est_n;
+          t.est_roadmap += est.estimates(0).source() == v1::ESTIMATE_ROADMAP;
+          t.est_sum += est.estimates(0).time_s();
+          t.planned_sum += resp.segment().duration_s();
+          t.est_abs_err += std::abs(est.estimates(0).time_s() - resp.segment().duration_s());
+        }
         if (resp.segment().planner() != "direct") {
           // The same raw path through both pipelines.
           v1::PlanSegmentRequest raw_req = req;
@@ -440,6 +461,16 @@ int main(int argc, char** argv) {
                 t.totg[1] / st, t.totg[2] / st, 100 * (t.totg[2] / std::max(1e-9, t.lspb) - 1),
                 t.ms_lspb / std::max(1, t.n), t.ms_totg / std::max(1, t.n), t.stops_lspb,
                 t.stops_totg);
+  }
+  std::printf("\nEstimateMoves (one call per pair: links both ends, one graph search) against the "
+              "planned duration of the same pairs:\n\n| pairs | n | answered by the roadmap | "
+              "sum estimate / sum planned | mean abs error / mean planned | us per call |\n"
+              "|---|---|---|---|---|---|\n");
+  for (int k = 0; k < 2; ++k) {
+    const TimingAB& t = ab[k];
+    std::printf("| %s | %d | %d | %.3f | %.3f | %.0f |\n", kinds[k + 1], t.est_n, t.est_roadmap,
+                t.est_sum / std::max(1e-9, t.planned_sum), t.est_abs_err / std::max(1e-9, t.planned_sum),
+                t.est_us / std::max(1, t.est_n));
   }
   std::string cold_by_str;
   for (const auto& [name, c] : cold_by) cold_by_str += name + ":" + std::to_string(c) + " ";

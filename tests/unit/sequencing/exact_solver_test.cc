@@ -1,6 +1,9 @@
 // The exact solver against brute-force enumeration on random small instances.
 #include <gtest/gtest.h>
 
+#include <random>
+
+#include "common/motion/motion_time.h"
 #include "common/status/status.h"
 #include "services/sequencing/lib/random_instance.h"
 #include "services/sequencing/lib/sequencing_solver.h"
@@ -115,6 +118,63 @@ TEST(ExactSolver, TooLargeForExactIsResourceExhausted) {
     EXPECT_EQ(e.status().code, StatusCode::kResourceExhausted);
     EXPECT_EQ(e.status().field, "solver");
   }
+}
+
+// Detours: a random share of the moves get a caller's time of 1.2-3x their straight time.
+void AddRandomArcCosts(SequencingProblem* p, double share, uint64_t seed) {
+  using K = SeqNodeRef::Kind;
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> u(0, 1);
+  auto maybe = [&](SeqNodeRef from, SeqNodeRef to, const Config& a, const Config& b) {
+    if (u(rng) >= share) return;
+    const double t = motion::MoveTime(a, b, p->v_max, p->a_max);
+    p->arc_costs.push_back({from, to, t * (1.2 + 1.8 * u(rng))});
+  };
+  for (const auto& wj : p->workpieces) {
+    for (int a = 0; a < static_cast<int>(wj.grasp.size()); ++a) {
+      maybe({K::kStart, "", 0}, {K::kGrasp, wj.id, a}, p->start, wj.grasp[a]);
+      for (int b = 0; b < static_cast<int>(wj.putaway.size()); ++b)
+        maybe({K::kGrasp, wj.id, a}, {K::kPutaway, wj.id, b}, wj.grasp[a], wj.putaway[b]);
+    }
+    for (int b = 0; b < static_cast<int>(wj.putaway.size()); ++b) {
+      maybe({K::kPutaway, wj.id, b}, {K::kEnd, "", 0}, wj.putaway[b], p->end);
+      for (const auto& wk : p->workpieces) {
+        if (wk.id == wj.id) continue;
+        for (int a = 0; a < static_cast<int>(wk.grasp.size()); ++a)
+          maybe({K::kPutaway, wj.id, b}, {K::kGrasp, wk.id, a}, wj.putaway[b], wk.grasp[a]);
+      }
+    }
+  }
+}
+
+TEST(ExactSolver, MatchesBruteForceWithCallerArcCosts) {
+  int changed = 0;
+  for (uint64_t seed = 500; seed < 540; ++seed) {
+    RandomInstanceSpec spec = Ur5LikeSpec(1 + seed % 3, 1, seed);
+    spec.grasp_configs = 1 + seed % 3;
+    spec.putaway_configs = 1 + (seed / 3) % 3;
+    SequencingProblem p = MakeRandomInstance(spec);
+    const double plain = SolveSequencing(p, Exact()).motion_time_s;
+    AddRandomArcCosts(&p, 0.4, seed);
+    SCOPED_TRACE("seed " + std::to_string(seed));
+    const SequencingSolution sol = SolveSequencing(p, Exact());
+    EXPECT_NEAR(sol.motion_time_s, testing::BruteForceOptimum(p), 1e-9);
+    EXPECT_NEAR(EvaluateSequence(p, sol.order, sol.grasp_index, sol.putaway_index), sol.motion_time_s, 1e-12);
+    EXPECT_GE(sol.motion_time_s, plain - 1e-9);  // costs only went up
+    changed += sol.motion_time_s > plain + 1e-9;
+  }
+  EXPECT_GT(changed, 10);
+}
+
+TEST(ExactSolver, ADetourOnTheBestFirstMoveMovesTheChoice) {
+  SequencingProblem p = MakeRandomInstance(Ur5LikeSpec(3, 2, 11));
+  const SequencingSolution first = SolveSequencing(p, Exact());
+  using K = SeqNodeRef::Kind;
+  p.arc_costs.push_back({{K::kStart, "", 0}, {K::kGrasp, first.order_ids[0], first.grasp_index[0]}, 100.0});
+  const SequencingSolution second = SolveSequencing(p, Exact());
+  EXPECT_FALSE(second.order_ids[0] == first.order_ids[0] && second.grasp_index[0] == first.grasp_index[0]);
+  EXPECT_NEAR(second.motion_time_s, testing::BruteForceOptimum(p), 1e-9);
+  EXPECT_LT(second.motion_time_s, first.motion_time_s + 100.0);
 }
 
 }  // namespace

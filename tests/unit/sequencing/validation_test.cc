@@ -33,6 +33,16 @@ void ExpectInvalid(const std::function<void(SequencingProblem&)>& edit, const st
   }
 }
 
+TEST(Validation, ArcCostsNameTheField) {
+  using K = SeqNodeRef::Kind;
+  ExpectInvalid([](auto& p) { p.arc_costs.push_back({{K::kStart, "", 0}, {K::kGrasp, "w1", 0}, -1.0}); },
+                "arc_costs[0].time_s", "finite");
+  ExpectInvalid([](auto& p) { p.arc_costs.push_back({{K::kStart, "", 0}, {K::kGrasp, "nope", 0}, 1.0}); },
+                "arc_costs[0].to.workpiece", "unknown workpiece");
+  ExpectInvalid([](auto& p) { p.arc_costs.push_back({{K::kGrasp, "w0", 0}, {K::kPutaway, "w1", 0}, 1.0}); },
+                "arc_costs[0]", "not a move");
+}
+
 TEST(Validation, NamesTheField) {
   ExpectInvalid([](auto& p) { p.workpieces[2].grasp.clear(); }, "workpieces[2].grasp", "no candidate configuration");
   ExpectInvalid([](auto& p) { p.workpieces[1].putaway.clear(); }, "workpieces[1].putaway", "no candidate configuration");
