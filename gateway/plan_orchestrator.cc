@@ -473,6 +473,22 @@ class PlanRun {
       if (!to_sent(from, f.mutable_from()) || !to_sent(a.to, f.mutable_to())) continue;
       *call.add_forbidden() = std::move(f);
     }
+    // Path-aware sequencing: every move planned so far costs its planned duration, not the
+    // straight move's (detours around the post are what the straight cost misses).
+    {
+      std::lock_guard<std::mutex> lock(mu_);
+      for (const auto& [key, r] : cache_) {
+        if (!r->done || !r->status.ok() || r->from == r->to) continue;
+        Node from = r->from;
+        if (from == at && !holding) from = Node{};  // START
+        else if (from.kind == pb::SeqNode::START || !in.count(from.wp)) continue;
+        if (r->to.kind != pb::SeqNode::END && !in.count(r->to.wp)) continue;
+        pb::ArcCost c;
+        if (!to_sent(from, c.mutable_from()) || !to_sent(r->to, c.mutable_to())) continue;
+        c.set_time_s(r->segment.duration_s());
+        *call.add_arc_costs() = std::move(c);
+      }
+    }
 
     const Clock::time_point t0 = Clock::now();
     pb::SequenceResponse response;

@@ -1,5 +1,6 @@
 #include "services/path/lib/move_estimator.h"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <span>
@@ -31,12 +32,13 @@ MoveEstimate MoveEstimator::Estimate(size_t from, size_t to) {
   const Joints& a = configs_[from];
   const Joints& b = configs_[to];
   MoveEstimate out;
+  const double straight = motion::MoveTime(std::span<const double>(a.data(), kDof),
+                                           std::span<const double>(b.data(), kDof),
+                                           std::span<const double>(space_.v_max.data(), kDof),
+                                           std::span<const double>(space_.a_max.data(), kDof));
   if (CheckMotion(space_, a, b, options_.check).valid) {
     out.source = EstimateSource::kStraight;
-    out.time_s = motion::MoveTime(std::span<const double>(a.data(), kDof),
-                                  std::span<const double>(b.data(), kDof),
-                                  std::span<const double>(space_.v_max.data(), kDof),
-                                  std::span<const double>(space_.a_max.data(), kDof));
+    out.time_s = straight;
     return out;
   }
   const auto& lb = LinksOf(to);
@@ -46,7 +48,8 @@ MoveEstimate MoveEstimator::Estimate(size_t from, size_t to) {
   for (const auto& [node, t] : lb) best = std::min(best, dist_[from][node] + t);
   if (!std::isfinite(best)) return out;
   out.source = EstimateSource::kRoadmap;
-  out.time_s = options_.roadmap_scale * CruiseToMoveTime(best, ramp_s_);
+  // Never below the straight move, which no path beats.
+  out.time_s = std::max(straight, options_.roadmap_scale * CruiseToMoveTime(best, ramp_s_));
   return out;
 }
 

@@ -60,14 +60,14 @@ struct TimingAB {
   double straight = 0;
   double lspb = 0;           // old: smoothing for the parabolic blends, parabolic blends
   double totg_same = 0;      // the old pipeline's smoothed paths, timed time-optimally
-  double totg[3] = {0, 0, 0};  // new pipeline at max_deviation 0.1, 0.3, 1.0 rad
+  double totg[3] = {0, 0, 0};  // new pipeline at max_deviation kDeviations
   double ms_lspb = 0, ms_totg = 0;  // smoothing + timing (with the blend checks)
   int stops_lspb = 0, stops_totg = 0;
   // EstimateMoves against the planned (executed) duration, over the pairs the service planned.
   int est_n = 0, est_roadmap = 0;
   double est_sum = 0, planned_sum = 0, est_abs_err = 0, est_us = 0;
 };
-constexpr double kDeviations[3] = {0.1, 0.3, 1.0};
+constexpr double kDeviations[3] = {0.3, 1.0, 3.0};
 
 double Pct(std::vector<double> v, double p) {
   if (v.empty()) return 0;
@@ -451,14 +451,14 @@ int main(int argc, char** argv) {
               "same seed; blends checked). exec / straight = sum of durations / sum of straight "
               "joint-move times.\n\n");
   std::printf("| pairs | detours | parabolic blends (old) | time-optimal on the old smoothed paths | "
-              "time-optimal, dev 0.1 | dev 0.3 | dev 1.0 (default) | old vs new | smoothing+timing ms/path old, new | stops old, new |\n");
+              "time-optimal, dev 0.3 rad | dev 1.0 (default) | dev 3.0 | old vs new (default) | smoothing+timing ms/path old, new | stops old, new |\n");
   std::printf("|---|---|---|---|---|---|---|---|---|---|\n");
   for (int k = 0; k < 2; ++k) {
     const TimingAB& t = ab[k];
     const double st = std::max(1e-9, t.straight);
     std::printf("| %s | %d | %.3f | %.3f | %.3f | %.3f | %.3f | %+.1f %% | %.1f, %.1f | %d, %d |\n",
                 kinds[k + 1], t.detours, t.lspb / st, t.totg_same / st, t.totg[0] / st,
-                t.totg[1] / st, t.totg[2] / st, 100 * (t.totg[2] / std::max(1e-9, t.lspb) - 1),
+                t.totg[1] / st, t.totg[2] / st, 100 * (t.totg[1] / std::max(1e-9, t.lspb) - 1),
                 t.ms_lspb / std::max(1, t.n), t.ms_totg / std::max(1, t.n), t.stops_lspb,
                 t.stops_totg);
   }

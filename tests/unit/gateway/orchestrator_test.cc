@@ -404,6 +404,17 @@ TEST(Orchestrator, FailedCarryMoveIsForbiddenAndTheRestResequenced) {
   EXPECT_EQ(failed_carry, 1);
   EXPECT_EQ(other_grasp, 1);
   EXPECT_EQ(second.forbidden_size(), 2);
+  // Path-aware: moves planned so far come with their planned durations, only among what is left
+  // (nothing of the finished a, not the failed carry move).
+  for (const auto& c : second.arc_costs()) {
+    EXPECT_NE(c.from().workpiece(), "a");
+    EXPECT_NE(c.to().workpiece(), "a");
+    EXPECT_GT(c.time_s(), 0);
+    EXPECT_FALSE(c.from().kind() == pb::SeqNode::GRASP && c.from().workpiece() == "b" &&
+                 c.from().candidate() == 0 && c.to().kind() == pb::SeqNode::PUTAWAY &&
+                 c.to().candidate() == 0);
+  }
+  EXPECT_TRUE(fake.seq_requests[0].arc_costs().empty());  // nothing planned before the first
   EXPECT_EQ(ev.sequences, 2);
   // b keeps its grasp and gets the other put-down; no zero-length move is streamed.
   const auto& pick_b = ev.summary.picks(1);

@@ -287,6 +287,7 @@ TEST_F(DemoCell, EstimateMovesGivesStraightTimesWhenFreeAndRoadmapTimesAroundThe
   ASSERT_NE(planned.segment().planner(), "direct");
   for (int k : {0, 1}) {
     EXPECT_EQ(r.estimates(k).source(), v1::ESTIMATE_ROADMAP);
+    EXPECT_GE(r.estimates(k).time_s(), straight(grasp_, put_) - 1e-9);
     // An estimate, not a plan: within a factor two of the executed duration (this small test
     // roadmap's detours are longer than the smoothed plan's).
     EXPECT_LT(r.estimates(k).time_s(), 2 * planned.segment().duration_s());
