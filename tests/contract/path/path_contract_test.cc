@@ -205,6 +205,41 @@ TEST_F(PathContract, LocateConfigsOverTheWire) {
   EXPECT_EQ(bad.field.rfind("configs[1]", 0), 0u) << bad.ToString();
 }
 
+TEST_F(PathContract, EstimateMovesOverTheWire) {
+  v1::EstimateMovesRequest req;
+  *req.mutable_robot() = file_.robot;
+  *req.mutable_cell() = file_.cell;
+  req.set_holding("box");
+  kinematics::JointsToProto(grasp_, req.add_configs());
+  kinematics::JointsToProto(put_, req.add_configs());
+  req.add_moves()->set_to(1);
+  auto* back = req.add_moves();
+  back->set_from(1);
+  v1::EstimateMovesResponse resp;
+  bool complete = false;
+  for (int i = 0; i < 300 && !complete; ++i) {
+    const Status s = client_->Call("cellplan.v1.PathService/EstimateMoves", req, &resp, Opts());
+    ASSERT_TRUE(s.ok()) << s.ToString();
+    ASSERT_EQ(resp.estimates_size(), 2);
+    complete = resp.roadmap_complete();
+    if (!complete) {
+      EXPECT_EQ(resp.estimates(0).source(), v1::ESTIMATE_UNKNOWN);
+      std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    }
+  }
+  ASSERT_TRUE(complete);
+  for (const auto& e : resp.estimates()) {
+    EXPECT_NE(e.source(), v1::ESTIMATE_UNKNOWN);
+    if (e.source() != v1::ESTIMATE_NO_PATH) {
+      EXPECT_GT(e.time_s(), 0);
+    }
+  }
+  req.mutable_moves(0)->set_to(5);
+  const Status bad = client_->Call("cellplan.v1.PathService/EstimateMoves", req, &resp, Opts());
+  EXPECT_EQ(bad.code, StatusCode::kInvalidArgument);
+  EXPECT_EQ(bad.field, "moves[0]") << bad.ToString();
+}
+
 TEST(PathContractWarmCell, WarmCellBuildsAndPersistsEveryContextWithoutARequest) {
   const fs::path cache =
       fs::path(::testing::TempDir()) / ("path_contract_warm_" + std::to_string(::getpid()));
