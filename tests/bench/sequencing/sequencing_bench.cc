@@ -154,19 +154,21 @@ void SequencingTable(bool quick, int only) {
                            {6, 15.175, 15.41, 15.371, 47 * 60, 12, 24.9}};
   std::printf("### Sequencing beside the thesis\n\n"
               "Gap = motion time above the proven optimum. Thesis: OR-Tools greedy descent and tabu "
-              "search (20 ms limit) against the XPress MIP optimum, C#, its hardware (2019). "
-              "x = thesis time / ours.\n\n");
+              "search (20 ms limit) against the XPress MIP optimum, C#, its hardware (2019), on its "
+              "own instances: the gaps measure the same quantity; the times differ in hardware, "
+              "language and instances, so x = thesis greedy time / ours is indicative only. "
+              "XPress proved optimality, which our exact DP also does, so its proof time is not "
+              "set beside our solve time.\n\n");
   std::printf("| workpieces x 5 | thesis greedy gap %% | thesis tabu gap %% | ours gap %% | ours proven "
-              "| thesis XPress (proof) | thesis greedy ms | thesis tabu ms | ours ms | x vs XPress "
-              "| x vs greedy |\n|---|---|---|---|---|---|---|---|---|---|---|\n");
+              "| thesis greedy ms | thesis tabu ms | ours ms | x vs greedy |\n"
+              "|---|---|---|---|---|---|---|---|---|\n");
   for (const Thesis& t : thesis) {
     const auto it = by_workpieces_x5.find(t.n);
     if (it == by_workpieces_x5.end()) continue;
     const Summary& o = it->second;
-    std::printf("| %d | %.2f | %.2f | %.3f | %d/%d | %.0f s | %.1f | %.1f | %.3f | %.0f | %.0f |\n", t.n,
+    std::printf("| %d | %.2f | %.2f | %.3f | %d/%d | %.1f | %.1f | %.3f | %.0f |\n", t.n,
                 100 * (t.greedy / t.opt - 1), 100 * (t.tabu / t.opt - 1), o.gap_pct, o.proven,
-                instances, t.xpress_s, t.greedy_ms, t.tabu_ms, o.ms, t.xpress_s * 1000 / o.ms,
-                t.greedy_ms / o.ms);
+                instances, t.greedy_ms, t.tabu_ms, o.ms, t.greedy_ms / o.ms);
   }
   if (!std::isnan(ms_40)) {
     std::printf("\nAt 40 workpieces x 10 the thesis's sequencing took 91.8 ms (its workflow table, no "
