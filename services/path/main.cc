@@ -16,6 +16,7 @@ int main(int argc, char** argv) {
   path::PathServiceOptions options;
   options.cache_dir = path::DefaultCacheDir();
   std::string warm_cell;
+  std::string timing = "time-optimal";
   std::unique_ptr<path::PathService> service;
   std::jthread warmer;  // declared after `service`: joined before the service goes away
   const rpc::ServiceDescription description{"cellplan-path", "cellplan.v1.PathService",
@@ -35,6 +36,12 @@ int main(int argc, char** argv) {
                        "cell file (YAML) whose roadmaps are loaded or built in the background at "
                        "start-up, so that the first requests for that cell find them")
             ->envname("CELLPLAN_PATH_WARM_CELL");
+        app.add_option("--timing", timing,
+                       "segment timing: time-optimal (circular blends, the default) or parabolic "
+                       "(the former blend chains, for A/B benchmarks)")
+            ->envname("CELLPLAN_PATH_TIMING")
+            ->check(CLI::IsMember({"time-optimal", "parabolic"}))
+            ->capture_default_str();
         app.add_option("--segment-workers", options.segment_workers,
                        "segments of one PlanSegments request planned at once")
             ->envname("CELLPLAN_PATH_SEGMENT_WORKERS")
@@ -42,6 +49,8 @@ int main(int argc, char** argv) {
             ->capture_default_str();
       },
       [&](rpc::Server& server) {
+        options.timing = timing == "parabolic" ? path::TimingMethod::kParabolicBlends
+                                               : path::TimingMethod::kTimeOptimal;
         service = std::make_unique<path::PathService>(options);
         path::PathService* svc = service.get();
         if (!warm_cell.empty()) {

@@ -288,6 +288,7 @@ struct PathService::Impl {
     req.goal = kinematics::JointsFromProto(spec.goal(), field + ".goal");
     req.seed = opt.seed() + spec.index();
     req.skip_smoothing = opt.skip_smoothing();
+    req.timing.method = options.timing;
     req.field = field;
     double budget = opt.time_budget_ms() > 0 ? opt.time_budget_ms() : kDefaultBudgetMs;
     if (deadline != Clock::time_point::max()) {

@@ -10,6 +10,7 @@
 #include "cellplan/v1/path.pb.h"
 #include "common/status/status.h"
 #include "services/path/lib/roadmap.h"
+#include "services/path/lib/time_parameterization.h"
 
 namespace cellplan::path {
 
@@ -19,6 +20,9 @@ struct PathServiceOptions {
   bool task_seeds = true;
   int max_task_seeds = 600;
   int segment_workers = 2;  // PlanSegments: segments planned at once per request
+  // How segments are timed (and what smoothing minimises); the parabolic blends are kept for A/B
+  // benchmarks (cellplan-path --timing parabolic).
+  TimingMethod timing = TimingMethod::kTimeOptimal;
 };
 
 // Default cache folder: $CELLPLAN_PATH_CACHE_DIR, else $XDG_CACHE_HOME/cellplan/roadmaps, else
