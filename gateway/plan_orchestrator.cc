@@ -142,6 +142,7 @@ Status PlanPicks(const PlanContext& ctx, const PickGraph& graph, const PlanInput
       base.remaining = remaining;
       base.round = round;
       base.held = stream.holding();
+      base.planned = dispatcher.KnownDurations();
       SequenceChoice choice;
       const auto choose = [&] {
         return ChooseSequence(ctx, graph, input,

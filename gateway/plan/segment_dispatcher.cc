@@ -97,4 +97,20 @@ std::vector<Arc> SegmentDispatcher::KnownFailures() const {
   return out;
 }
 
+std::vector<std::pair<Arc, double>> SegmentDispatcher::KnownDurations() const {
+  std::lock_guard<std::mutex> lock(mu_);
+  std::vector<std::pair<Arc, double>> out;
+  for (const auto& [move, r] : cache_) {
+    if (!r->done || !r->status.ok()) continue;
+    out.emplace_back(move, r->segment.duration_s());
+  }
+  const auto key = [](const std::pair<Arc, double>& p) {
+    const Arc& a = p.first;
+    return std::make_tuple(a.from.kind, a.from.workpiece, a.from.candidate, a.to.kind,
+                           a.to.workpiece, a.to.candidate);
+  };
+  std::sort(out.begin(), out.end(), [&](const auto& a, const auto& b) { return key(a) < key(b); });
+  return out;
+}
+
 }  // namespace cellplan::gateway::plan

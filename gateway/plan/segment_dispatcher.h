@@ -44,6 +44,8 @@ class SegmentDispatcher {
   bool Covered(const Arc& move) const;
   // Every move known to have no path (failed, not fatally), in no particular order.
   std::vector<Arc> KnownFailures() const;
+  // Every move planned so far with its planned duration, in the same fixed order.
+  std::vector<std::pair<Arc, double>> KnownDurations() const;
   Clock::time_point deadline() const { return ctx_.deadline; }
 
  private:

@@ -93,6 +93,18 @@ SequenceCall BuildSequenceRequest(const PlanContext& ctx, const PickGraph& graph
       continue;
     *call.add_forbidden() = std::move(f);
   }
+  for (const auto& [a, time_s] : q.planned) {
+    if (a.from == a.to) continue;
+    NodeId from = a.from;
+    if (from == q.at && !out.holding) from = NodeId::Start();
+    else if (!from.IsCandidate() || !in.count(from.workpiece)) continue;
+    if (a.to.kind != pb::SeqNode::END && !in.count(a.to.workpiece)) continue;
+    pb::ArcCost c;
+    if (!ToSent(out, graph, from, c.mutable_from()) || !ToSent(out, graph, a.to, c.mutable_to()))
+      continue;
+    c.set_time_s(time_s);
+    *call.add_arc_costs() = std::move(c);
+  }
   return out;
 }
 

@@ -23,6 +23,9 @@ struct SequenceQuery {
   std::optional<NodeId> first;  // a grasp the order must begin with (a committed first pick)
   std::vector<Arc> forbidden;   // moves ruled out (no path; between roadmap components)
   NodeSet excluded;             // candidates left out (outside the start's component)
+  // Moves already planned, with their planned durations: the sequencer costs them by what will be
+  // executed, not by the straight move (path-aware sequencing; detours around obstacles).
+  std::vector<std::pair<Arc, double>> planned;
 };
 
 struct SequenceChoice {
