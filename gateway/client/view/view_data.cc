@@ -282,7 +282,7 @@ ViewData BuildViewData(const json& plan, const v1::RobotModel& robot_msg, const 
   doc["format"] = "cellplan.view/1";
   doc["title"] = options.title.empty() ? (cell.name.empty() ? "cellplan" : cell.name) : options.title;
   doc["status"] = plan.contains("status") && plan["status"].is_string() ? plan["status"] : json("OK");
-  doc["frames"] = {"base", "shoulder", "upper_arm", "forearm", "wrist1", "wrist2", "flange", "tcp"};
+  doc["frames"] = {"base", "shoulder", "upper_arm", "forearm", "wrist1", "wrist2", "wrist3", "flange", "tcp"};
 
   json jr;
   jr["model"] = robot.model;
@@ -464,13 +464,13 @@ ViewData BuildViewData(const json& plan, const v1::RobotModel& robot_msg, const 
         const double t = k > 0 ? segs[k - 1].points.back().t() : segs[k].points.front().t();
         events.push_back({{"t", t}, {"held", true}});
       } else if (!holds && held) {
-        const Eigen::Isometry3d tcp = kinematics::LinkFrames(robot, PointJoints(segs[k - 1].points.back()))[7];
+        const Eigen::Isometry3d tcp = kinematics::LinkFrames(robot, PointJoints(segs[k - 1].points.back()))[kinematics::kTcpFrame];
         events.push_back({{"t", segs[k - 1].points.back().t()}, {"held", false}, {"pose", PoseJson(tcp * offset)}});
       }
       held = holds;
     }
     if (held) {
-      const Eigen::Isometry3d tcp = kinematics::LinkFrames(robot, PointJoints(segs.back().points.back()))[7];
+      const Eigen::Isometry3d tcp = kinematics::LinkFrames(robot, PointJoints(segs.back().points.back()))[kinematics::kTcpFrame];
       events.push_back({{"t", segs.back().points.back().t()}, {"held", false}, {"pose", PoseJson(tcp * offset)}});
     }
     wps.push_back({{"id", id},

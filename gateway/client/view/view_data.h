@@ -16,8 +16,9 @@
 
 namespace cellplan::client::view {
 
-// Frames the samples carry: LinkFrames order, [0] base .. [6] flange, [7] TCP.
-inline constexpr int kViewFrames = kinematics::kDof + 2;
+// Frames the samples carry: LinkFrames order, [0] root link, [1..6] the links after joints 1..6,
+// [7] flange, [8] TCP.
+inline constexpr int kViewFrames = kinematics::kDof + 3;
 
 struct ViewOptions {
   double sample_rate_hz = 30;  // link poses per second of motion (segment ends always sampled)

@@ -61,7 +61,7 @@ void MeasureCapsule(const CollisionModel::ArmPrimitive& c, const TriangleMesh& m
       *padding = std::max(*padding, DistanceToSurface(mesh, p));
     }
   }
-  for (const Eigen::Vector3d& cap : {p0 - c.radius * axis, p1 + c.radius * axis}) {
+  for (const Eigen::Vector3d& cap : {Eigen::Vector3d(p0 - c.radius * axis), Eigen::Vector3d(p1 + c.radius * axis)}) {
     if (!c.capsule || InsideMesh(mesh, cap)) continue;
     *padding = std::max(*padding, DistanceToSurface(mesh, cap));
   }

@@ -154,7 +154,7 @@ TEST_F(ViewDataTest, EmbeddedPosesAreTheCppForwardKinematics) {
     }
   }
   // The TCP frame at the grasp is the plan's grasp pose.
-  const auto& tcp = v.samples.frames[v.segments[0].first_sample + v.segments[0].sample_count - 1][7];
+  const auto& tcp = v.samples.frames[v.segments[0].first_sample + v.segments[0].sample_count - 1][kinematics::kTcpFrame];
   EXPECT_LT((tcp.translation() - kinematics::ForwardKinematics(robot_, grasp_).translation()).norm(), 1e-12);
 }
 
