@@ -229,7 +229,7 @@ int main(int argc, char** argv) {
   bool quick = false;
   int only = 0;       // --only W: just the rows with W workpieces (for tuning)
   bool gtsp = true;
-  std::string dir = "/work/shared/gtsplib";
+  std::string dir = std::string(CELLPLAN_SOURCE_DIR) + "/tests/data/gtsplib";
   for (int i = 1; i < argc; ++i) {
     if (std::strcmp(argv[i], "--quick") == 0) quick = true;
     else if (std::strcmp(argv[i], "--gtsp-dir") == 0 && i + 1 < argc) dir = argv[++i];

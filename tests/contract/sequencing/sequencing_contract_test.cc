@@ -172,7 +172,7 @@ TEST(SeqCli, BadJsonNamesFieldAndExits2) {
 
 TEST(SeqCli, SolvesGtspFileAndRejectsBadOne) {
   std::string out, err;
-  ASSERT_EQ(RunCli("--solve-gtsp /work/shared/gtsplib/4br17.gtsp", &out, &err), 0) << err;
+  ASSERT_EQ(RunCli(std::string("--solve-gtsp ") + CELLPLAN_SOURCE_DIR + "/tests/data/gtsplib/4br17.gtsp", &out, &err), 0) << err;
   const auto j = nlohmann::json::parse(out);
   EXPECT_EQ(j["cost"].get<double>(), 31);
   EXPECT_EQ(j["tour"].size(), 4u);

@@ -10,7 +10,7 @@
 namespace cellplan::sequencing {
 namespace {
 
-const std::string kLib = "/work/shared/gtsplib/";
+const std::string kLib = std::string(CELLPLAN_SOURCE_DIR) + "/tests/data/gtsplib/";
 
 // Corner points of a 3 x 4 rectangle plus (1, 1).
 const char* kSmall = R"(NAME : small
@@ -107,6 +107,40 @@ TEST(GtspFile, LibraryInstancesReachKnownOptimum) {
   }
 }
 
+TEST(GtspFile, HeaderLinesAsLkhReadsThem) {
+  // The same small instance with the header written three ways the reference reader accepts:
+  // keyword and value without a colon, a remark after the value, lower-case keywords and '='.
+  const std::string body = "GTSP_SET_SECTION\n1 1 -1\n2 2 -1\n3 3 -1\nEOF\n";
+  const std::string weights = "EDGE_WEIGHT_SECTION\n0 7 9\n7 0 4\n9 4 0\n";
+  const GtspFile colon = ParseGtsp("NAME : m\nTYPE : AGTSP\nDIMENSION : 3\nGTSP_SETS : 3\n"
+                                   "EDGE_WEIGHT_TYPE : EXPLICIT\nEDGE_WEIGHT_FORMAT : FULL_MATRIX\n" +
+                                       weights + body, "colon.gtsp");
+  const GtspFile no_colon = ParseGtsp("NAME m\nTYPE  AGTSP\nDIMENSION 3\nGTSP_SETS\t3\n"
+                                      "EDGE_WEIGHT_TYPE EXPLICIT\nEDGE_WEIGHT_FORMAT FULL_MATRIX\n" +
+                                          weights + body, "no-colon.gtsp");
+  const GtspFile remark = ParseGtsp("NAME : m\nTYPE : GTSP (M.~Hofmeister)\nDIMENSION : 3 nodes\n"
+                                    "GTSP_SETS : 3\nedge_weight_type = explicit\n"
+                                    "EDGE_WEIGHT_FORMAT: FULL_MATRIX\n" + weights + body, "remark.gtsp");
+  EXPECT_EQ(no_colon.type, "AGTSP");
+  EXPECT_EQ(remark.type, "GTSP");
+  EXPECT_EQ(no_colon.name, "m");
+  EXPECT_EQ(colon.problem.cost, no_colon.problem.cost);
+  EXPECT_EQ(colon.problem.cost, remark.problem.cost);
+  EXPECT_EQ(colon.problem.clusters, remark.problem.clusters);
+  EXPECT_EQ(remark.problem.Cost(0, 2), 9);
+}
+
+TEST(GtspFile, OversizedDimensionIsResourceExhausted) {
+  try {
+    ParseGtsp("TYPE : GTSP\nDIMENSION : 1000000\n", "big.gtsp");
+    FAIL();
+  } catch (const StatusError& e) {
+    EXPECT_EQ(e.status().code, StatusCode::kResourceExhausted);
+    EXPECT_EQ(e.status().field, "big.gtsp:2");
+    EXPECT_NE(e.status().message.find("5000"), std::string::npos) << e.what();
+  }
+}
+
 void ExpectBadFile(const std::string& text, const std::string& field, const std::string& words) {
   try {
     ParseGtsp(text, "bad.gtsp");
@@ -125,6 +159,10 @@ TEST(GtspFile, BadFilesNameTheLine) {
   ExpectBadFile(head + "NODE_COORD_SECTION\n1 0 0\n2 1 1\nGTSP_SET_SECTION\n1 1 -1\n2 3 -1\n", "bad.gtsp:10", "out of range");
   ExpectBadFile("TYPE : GTSP\nDIMENSION : two\n", "bad.gtsp:2", "positive integer");
   ExpectBadFile("TYPE : GTSP\nFOO : 1\n", "bad.gtsp:2", "unknown keyword");
+  ExpectBadFile("TYPE : GTSP\nFOO 1\n", "bad.gtsp:2", "unknown keyword");
+  ExpectBadFile("TYPE\n", "bad.gtsp:1", "TYPE needs a value");
+  ExpectBadFile("NAME : x\nTYPE  CVRP\n", "bad.gtsp:2", "TYPE must be GTSP");
+  ExpectBadFile("TYPE : GTSP\nDIMENSION : -3 (nodes)\n", "bad.gtsp:2", "positive integer");
   ExpectBadFile(head + "NODE_COORD_SECTION\n1 0 0\n2 1 1\n", "bad.gtsp:7", "GTSP_SET_SECTION missing");
   ExpectBadFile(head + "NODE_COORD_SECTION\n1 0 0\n", "bad.gtsp:6", "file ended");
 }
