@@ -1,5 +1,6 @@
 #include "services/sequencing/lib/gtsp_file.h"
 
+#include <cctype>
 #include <cmath>
 #include <cstdlib>
 #include <fstream>
@@ -26,6 +27,36 @@ std::string Trim(const std::string& s) {
   if (a == std::string::npos) return "";
   const size_t b = s.find_last_not_of(" \t\r\n");
   return s.substr(a, b - a + 1);
+}
+
+// A header line the way LKH's TSPLIB reader splits it (ReadProblem.c: strtok with the delimiters
+// " :=\t..."): the keyword is the first token, case-insensitive; the value is the next token, so a
+// colon (or '=') between them is optional ("TYPE  AGTSP") and anything after the value is a
+// remark ("TYPE : GTSP (M.~Hofmeister)"). `rest` keeps the whole text after the keyword, for NAME
+// and COMMENT.
+struct HeaderLine {
+  std::string key, value, rest;
+};
+
+HeaderLine SplitHeaderLine(const std::string& line) {
+  auto delim = [](char c) { return c == ' ' || c == '\t' || c == ':' || c == '=' || c == '\r' || c == '\f' || c == '\v'; };
+  HeaderLine h;
+  size_t i = 0;
+  // A UTF-8 byte order mark is skipped like the reader does.
+  if (line.compare(0, 3, "\xef\xbb\xbf") == 0) i = 3;
+  while (i < line.size() && delim(line[i])) ++i;
+  const size_t k0 = i;
+  while (i < line.size() && !delim(line[i])) ++i;
+  h.key = line.substr(k0, i - k0);
+  for (char& c : h.key) c = static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
+  while (i < line.size() && delim(line[i])) ++i;
+  h.rest = Trim(line.substr(i));
+  const size_t v0 = i;
+  while (i < line.size() && !delim(line[i])) ++i;
+  h.value = line.substr(v0, i - v0);
+  // Enumerated values are case-insensitive too (the reader upper-cases TYPE, EDGE_WEIGHT_*).
+  for (char& c : h.value) c = static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
+  return h;
 }
 
 // Whitespace tokens with their line numbers, read on demand across lines.
@@ -119,15 +150,15 @@ GtspFile ParseGtsp(const std::string& text, const std::string& source) {
   };
   while (line < lines.size()) {
     const size_t ln = ++line;  // 1-based number of the line being read
-    const std::string raw = Trim(lines[ln - 1]);
-    if (raw.empty()) continue;
-    const size_t colon = raw.find(':');
-    const std::string key = Trim(colon == std::string::npos ? raw : raw.substr(0, colon));
-    const std::string value = colon == std::string::npos ? "" : Trim(raw.substr(colon + 1));
+    const HeaderLine h = SplitHeaderLine(lines[ln - 1]);
+    if (h.key.empty()) continue;
+    const std::string& key = h.key;
+    const std::string& value = h.value;
     if (key == "EOF") break;
     if (key == "NAME") {
-      out.name = value;
+      out.name = h.rest;
     } else if (key == "TYPE") {
+      if (value.empty()) fail_at(ln, "TYPE needs a value");
       if (value != "GTSP" && value != "AGTSP" && value != "TSP" && value != "ATSP") {
         fail_at(ln, "TYPE must be GTSP or AGTSP, got \"" + value + "\"");
       }
@@ -136,13 +167,22 @@ GtspFile ParseGtsp(const std::string& text, const std::string& source) {
     } else if (key == "DIMENSION" || key == "GTSP_SETS") {
       char* end = nullptr;
       const long v = std::strtol(value.c_str(), &end, 10);
-      if (end == value.c_str() || *end != '\0' || v <= 0 || v > 1000000) {
+      if (end == value.c_str() || *end != '\0' || v <= 0) {
         fail_at(ln, key + " must be a positive integer, got \"" + value + "\"");
+      }
+      if (v > kMaxGtspNodes) {
+        // The cost matrix is DIMENSION^2 doubles.
+        throw StatusError(Status{StatusCode::kResourceExhausted,
+                                 key + " " + value + " is above the reader's cap of " +
+                                     std::to_string(kMaxGtspNodes) + " nodes",
+                                 source + ":" + std::to_string(ln)});
       }
       (key == "DIMENSION" ? dim : sets) = static_cast<int>(v);
     } else if (key == "EDGE_WEIGHT_TYPE") {
+      if (value.empty()) fail_at(ln, "EDGE_WEIGHT_TYPE needs a value");
       weight_type = value;
     } else if (key == "EDGE_WEIGHT_FORMAT") {
+      if (value.empty()) fail_at(ln, "EDGE_WEIGHT_FORMAT needs a value");
       weight_format = value;
     } else if (key == "NODE_COORD_SECTION") {
       if (dim <= 0) fail_at(ln, "NODE_COORD_SECTION before DIMENSION");

@@ -4,11 +4,18 @@
 // NODE_COORD_SECTION or EDGE_WEIGHT_SECTION and GTSP_SET_SECTION ("set node node ... -1").
 // Distances follow TSPLIB exactly: nint for EUC_2D/EUC_3D/MAN_2D/MAX_2D, ceiling for CEIL_2D,
 // the pseudo-Euclidean ATT rule and the GEO great-circle rule (degrees.minutes, truncated).
+// Header lines are split the way LKH's TSPLIB reader splits them: keyword first (any case), then
+// the value, with or without a ':' (or '=') between them, and the rest of the line a remark:
+// "TYPE : GTSP", "TYPE  AGTSP" and "TYPE : GTSP (M.~Hofmeister)" all read as the type. Anything
+// else (an unknown keyword, a missing or unsupported value) is refused naming "<source>:<line>".
 #include <string>
 
 #include "services/sequencing/lib/gtsp_problem.h"
 
 namespace cellplan::sequencing {
+
+// DIMENSION cap: the cost matrix is DIMENSION^2 doubles (200 MB here). Above: RESOURCE_EXHAUSTED.
+inline constexpr int kMaxGtspNodes = 5000;
 
 struct GtspFile {
   std::string name;
