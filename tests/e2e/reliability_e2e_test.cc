@@ -8,6 +8,8 @@
 #include <nlohmann/json.hpp>
 #include <thread>
 
+#include "cellplan/v1/health.pb.h"
+#include "common/rpc/client.h"
 #include "tests/e2e/cluster.h"
 #include "tests/e2e/plan_checks.h"
 
@@ -31,6 +33,21 @@ std::vector<std::string> PlanArgs(const std::string& task, const std::string& ou
           "--deadline-ms", std::to_string(deadline_ms)};
 }
 
+// Polls a service's Health until it reports at least one call in flight (Health itself is served
+// on the I/O thread and is not counted); false when none is seen before `timeout`.
+bool WaitForWorkInFlight(const std::string& endpoint, std::chrono::milliseconds timeout) {
+  rpc::Client client({.endpoints = {endpoint}});
+  const auto until = std::chrono::steady_clock::now() + timeout;
+  while (std::chrono::steady_clock::now() < until) {
+    v1::HealthResponse health;
+    const Status s = client.Call("cellplan.v1.PathService/Health", v1::HealthRequest(), &health,
+                                 {.deadline = 1000ms, .idempotent = true});
+    if (s.ok() && health.in_flight() > 0) return true;
+    std::this_thread::sleep_for(5ms);
+  }
+  return false;
+}
+
 void ExpectValidPlan(const std::string& task_path, const std::string& plan_path) {
   const std::string text = ReadFile(plan_path);
   ASSERT_FALSE(text.empty()) << "no plan written to " << plan_path;
@@ -47,9 +64,11 @@ TEST(Reliability, PathReplicaKilledMidPlanTheOthersFinishIt) {
                    SourceDir() + "/deploy/demo/cell.yaml", "--task", task, "--out", out,
                    "--gateway", cluster.gateway(), "--deadline-ms", "60000"},
                   {});
-  std::this_thread::sleep_for(150ms);
   const int victim = cluster.pid("path-1");
   ASSERT_GT(victim, 0);
+  // Kill it only while it holds work of this plan, so the others must take that work over.
+  ASSERT_TRUE(WaitForWorkInFlight(cluster.endpoint("path-1"), 30s))
+      << "path-1 never had a call in flight during the plan";
   kill(victim, SIGKILL);
   const int rc = plan.Wait(90s);
   EXPECT_EQ(rc, 0) << plan.ReadStdout();

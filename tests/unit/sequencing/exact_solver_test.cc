@@ -1,6 +1,9 @@
 // The exact solver against brute-force enumeration on random small instances.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
+
 #include "common/status/status.h"
 #include "services/sequencing/lib/random_instance.h"
 #include "services/sequencing/lib/sequencing_solver.h"
@@ -14,6 +17,43 @@ SolveOptions Exact() {
   o.solver = SolverChoice::kExact;
   o.time_budget_ms = 10000;
   return o;
+}
+
+// Shortest time for one joint to cover `d` rad from rest to rest under v_max and a_max, found by
+// bisection on the duration T over the distance a rest-to-rest move can cover in T (a*T^2/4 while
+// the peak speed a*T/2 stays below v_max, v_max*(T - v_max/a_max) after): independent of
+// motion::JointMoveTime's closed form.
+double JointTimeByBisection(double d, double v, double a) {
+  d = std::abs(d);
+  if (d == 0) return 0;
+  auto reach = [&](double t) { return a * t / 2 <= v ? a * t * t / 4 : v * (t - v / a); };
+  double lo = 0, hi = 1;
+  while (reach(hi) < d) hi *= 2;
+  for (int i = 0; i < 200; ++i) {
+    const double mid = 0.5 * (lo + hi);
+    (reach(mid) < d ? lo : hi) = mid;
+  }
+  return hi;
+}
+
+// The motion time of a solution, walked move by move in the test (no solver code involved):
+// every move lasts as long as its slowest joint, plus both dwells per workpiece.
+double IndependentMotionTime(const SequencingProblem& p, const SequencingSolution& s) {
+  auto move = [&](const Config& a, const Config& b) {
+    double t = 0;
+    for (size_t j = 0; j < a.size(); ++j) t = std::max(t, JointTimeByBisection(b[j] - a[j], p.v_max[j], p.a_max[j]));
+    return t;
+  };
+  double total = 0;
+  const Config* at = &p.start;
+  for (size_t k = 0; k < s.order.size(); ++k) {
+    const SeqWorkpiece& w = p.workpieces[s.order[k]];
+    const Config& g = w.grasp[s.grasp_index[k]];
+    const Config& q = w.putaway[s.putaway_index[k]];
+    total += move(*at, g) + move(g, q) + p.grasp_dwell_s + p.putaway_dwell_s;
+    at = &q;
+  }
+  return total + move(*at, p.end);
 }
 
 struct Case {
@@ -49,7 +89,7 @@ void CheckAgainstBruteForce(const Case& c, int instances, uint64_t seed0) {
     EXPECT_TRUE(sol.proven_optimal);
     EXPECT_EQ(sol.stats.solver, "exact-dp");
     EXPECT_NEAR(sol.motion_time_s, reference, 1e-9);
-    EXPECT_NEAR(EvaluateSequence(p, sol.order, sol.grasp_index, sol.putaway_index), sol.motion_time_s, 1e-12);
+    EXPECT_NEAR(IndependentMotionTime(p, sol), sol.motion_time_s, 1e-9);
     EXPECT_TRUE(testing::OrderHonoursPrecedence(p, sol.order));
   }
   EXPECT_GT(feasible, instances / 2);
@@ -91,7 +131,8 @@ TEST(ExactSolver, NoWorkpiecesIsStartToEnd) {
   const SequencingSolution s = SolveSequencing(p, Exact());
   EXPECT_TRUE(s.order.empty());
   EXPECT_TRUE(s.proven_optimal);
-  EXPECT_NEAR(s.motion_time_s, EvaluateSequence(p, {}, {}, {}), 1e-12);
+  EXPECT_NEAR(s.motion_time_s, IndependentMotionTime(p, s), 1e-9);
+  EXPECT_GT(s.motion_time_s, 0);
 }
 
 TEST(ExactSolver, ForbiddenArcIsAvoided) {
