@@ -5,8 +5,9 @@ add_library(cellplan_rpc STATIC
   server.cc
   client.cc
   service_main.cc
+  curve.cc
 )
 target_include_directories(cellplan_rpc PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(cellplan_rpc
-  PUBLIC proto cellplan_status cppzmq Threads::Threads
+  PUBLIC proto cellplan_status cellplan_limits cppzmq Threads::Threads
   PRIVATE spdlog::spdlog CLI11::CLI11)

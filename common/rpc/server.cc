@@ -21,6 +21,7 @@
 #include <zmq_addon.hpp>
 
 #include "cellplan/v1/health.pb.h"
+#include "common/rpc/curve.h"
 #include "common/rpc/envelope.h"
 #include "common/rpc/signal_block.h"
 
@@ -52,6 +53,7 @@ struct Task {
   Clock::time_point deadline = Clock::time_point::max();
   uint32_t deadline_ms = 0;
   const Method* handler = nullptr;
+  limits::Reservation memory;  // the request-size estimate, held until the reply is sent
 };
 
 struct Outgoing {
@@ -134,6 +136,8 @@ class ContextImpl final : public CallContext {
   uint64_t request_id() const override { return task_.id; }
   const std::string& method() const override { return task_.method; }
   Clock::time_point deadline() const override { return task_.deadline; }
+  limits::MemoryBudget& memory() const override { return *core_.options.memory_budget; }
+  size_t max_payload_bytes() const override { return core_.options.max_payload_bytes; }
   void Write(const google::protobuf::Message& item) override {
     if (!streaming_) {
       throw StatusError({StatusCode::kInternal,
@@ -258,6 +262,16 @@ void HandleIncoming(Core& core, std::vector<std::string>& frames) {
            "", t.handler->streaming);
     return;
   }
+  {
+    const uint64_t estimate = limits::SatMul(t.payload.size(), kRequestMemoryFactor);
+    Status admitted = core.options.memory_budget->TryReserve(
+        estimate, "a request of " + std::to_string(t.payload.size()) + " bytes", &t.memory);
+    if (!admitted.ok()) {
+      admitted.field = "payload";
+      Finish(core, t, admitted, "", t.handler->streaming);
+      return;
+    }
+  }
   core.in_flight.fetch_add(1);
   {
     std::lock_guard lk(core.task_mu);
@@ -339,6 +353,7 @@ void IoLoop(std::shared_ptr<Core> core, zmq::socket_t router) {
 struct Server::Impl {
   std::shared_ptr<Core> core = std::make_shared<Core>();
   std::unique_ptr<zmq::context_t> ctx;
+  std::unique_ptr<ZapAllowList> zap;  // before ctx is reset: its socket belongs to ctx
   std::thread io;
   std::vector<std::thread> workers;
   std::string bound;
@@ -348,6 +363,8 @@ struct Server::Impl {
 
 Server::Server(ServerOptions options) : impl_(std::make_unique<Impl>()) {
   impl_->core->options = std::move(options);
+  if (!impl_->core->options.memory_budget)
+    impl_->core->options.memory_budget = std::make_shared<limits::MemoryBudget>();
   Core* core = impl_->core.get();
   const std::string health = core->options.service_name + "/Health";
   AddUnary<cellplan::v1::HealthRequest, cellplan::v1::HealthResponse>(
@@ -391,6 +408,19 @@ void Server::Start() {
   SignalBlock block;
   impl_->ctx = std::make_unique<zmq::context_t>(1);
   zmq::socket_t router(*impl_->ctx, zmq::socket_type::router);
+  if (!core.options.curve_secret_key_file.empty()) {
+    // CurveZMQ: encrypted, and only the listed client keys get past the handshake (ZAP).
+    if (core.options.curve_allow_file.empty()) {
+      throw std::runtime_error("rpc: " + core.options.service_name +
+                               ": a CURVE secret key needs an allow file of client public keys");
+    }
+    const CurveKeyPair keys = LoadSecretKeyFile(core.options.curve_secret_key_file);
+    impl_->zap = std::make_unique<ZapAllowList>(*impl_->ctx, LoadAllowFile(core.options.curve_allow_file));
+    router.set(zmq::sockopt::curve_server, true);
+    router.set(zmq::sockopt::curve_secretkey, keys.secret_key);
+    router.set(zmq::sockopt::zap_domain, "cellplan");
+    spdlog::info("rpc: {} requires CURVE (server key {})", core.options.service_name, keys.public_key);
+  }
   router.set(zmq::sockopt::maxmsgsize, MaxMessageSize(core.options.max_payload_bytes));
   router.set(zmq::sockopt::linger, 1000);
   router.set(zmq::sockopt::sndhwm, 100000);
@@ -445,6 +475,7 @@ void Server::Shutdown() {
     for (auto& w : impl_->workers) w.join();
   }
   impl_->workers.clear();
+  impl_->zap.reset();
   impl_->ctx.reset();
 }
 
@@ -499,5 +530,9 @@ int Server::RunUntilSignalled() {
 std::string Server::bound_endpoint() const { return impl_->bound; }
 
 uint32_t Server::in_flight() const { return impl_->core->in_flight.load(); }
+
+const std::shared_ptr<limits::MemoryBudget>& Server::memory_budget() const {
+  return impl_->core->options.memory_budget;
+}
 
 }  // namespace cellplan::rpc

@@ -10,6 +10,7 @@
 #include <memory>
 #include <string>
 
+#include "common/limits/memory_budget.h"
 #include "common/status/status.h"
 
 namespace cellplan::rpc {
@@ -21,7 +22,18 @@ struct ServerOptions {
   size_t max_payload_bytes = 64u << 20;
   std::chrono::milliseconds drain_timeout{5000};  // bound on finishing in-flight work at shutdown
   std::string version = "0.1.0";
+  // The process's memory budget (null = an unlimited one). Every request queued or running holds
+  // kRequestMemoryFactor x its payload size against it (the payload, its parsed form and working
+  // copies); one that does not fit is answered RESOURCE_EXHAUSTED without running the handler.
+  // Handlers reserve their own larger estimates through CallContext::memory().
+  std::shared_ptr<limits::MemoryBudget> memory_budget;
+  // CurveZMQ (common/rpc/curve.h): both set = encrypted, and only clients whose public key is in
+  // the allow file get a connection; both empty = plain (the loopback default).
+  std::string curve_secret_key_file;
+  std::string curve_allow_file;
 };
+
+inline constexpr uint64_t kRequestMemoryFactor = 4;
 
 // What a handler knows about the call it serves.
 class CallContext {
@@ -34,6 +46,10 @@ class CallContext {
   bool DeadlineExpired() const { return std::chrono::steady_clock::now() >= deadline(); }
   // Milliseconds left; a large number when there is no deadline.
   double RemainingMs() const;
+  // The process's memory budget, for estimates of what the handler is about to allocate.
+  virtual limits::MemoryBudget& memory() const = 0;
+  // The largest reply payload the server sends (ServerOptions::max_payload_bytes).
+  virtual size_t max_payload_bytes() const = 0;
   // Streaming methods only: sends one item now. Thread-safe.
   virtual void Write(const google::protobuf::Message& item) = 0;
 };
@@ -94,6 +110,8 @@ class Server {
   // The endpoint actually bound (resolves port 0).
   std::string bound_endpoint() const;
   uint32_t in_flight() const;
+  // The budget requests are admitted against (shared with long-lived state such as caches).
+  const std::shared_ptr<limits::MemoryBudget>& memory_budget() const;
 
  private:
   struct Impl;

@@ -19,6 +19,8 @@ int RunService(int argc, char** argv, const ServiceDescription& description,
   std::string log_level = "info";
   double max_payload_mb = 64;
   int drain_ms = 5000;
+  double max_memory_mb = 0;
+  std::string curve_secret_key_file, curve_allow_file;
   // envname(): the variable is read only when the flag is absent, so flags win.
   app.add_option("--endpoint", endpoint, "ZeroMQ endpoint to bind (port 0 = ephemeral)")
       ->envname(prefix + "_ENDPOINT")
@@ -39,6 +41,20 @@ int RunService(int argc, char** argv, const ServiceDescription& description,
       ->envname(prefix + "_DRAIN_TIMEOUT_MS")
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
+  app.add_option("--max-memory-mb", max_memory_mb,
+                 "memory budget, MiB, for the large allocations the service plans (requests, cost "
+                 "matrices, replies, roadmaps, caches); work over it is refused with "
+                 "RESOURCE_EXHAUSTED (0 = unlimited)")
+      ->envname(prefix + "_MAX_MEMORY_MB")
+      ->check(CLI::Range(0.0, 1048576.0))
+      ->capture_default_str();
+  app.add_option("--curve-secret-key-file", curve_secret_key_file,
+                 "CurveZMQ: this server's secret key file (Z85); with --curve-allow-file only the "
+                 "listed client keys may connect (empty = plain ZeroMQ, the loopback default)")
+      ->envname(prefix + "_CURVE_SECRET_KEY_FILE");
+  app.add_option("--curve-allow-file", curve_allow_file,
+                 "CurveZMQ: file of the client public keys allowed to connect, one Z85 key a line")
+      ->envname(prefix + "_CURVE_ALLOW_FILE");
   if (add_flags) add_flags(app);
   try {
     app.parse(argc, argv);
@@ -58,6 +74,11 @@ int RunService(int argc, char** argv, const ServiceDescription& description,
     options.workers = workers;
     options.max_payload_bytes = static_cast<size_t>(max_payload_mb * (1 << 20));
     options.drain_timeout = std::chrono::milliseconds(drain_ms);
+    options.memory_budget = std::make_shared<limits::MemoryBudget>(
+        static_cast<uint64_t>(max_memory_mb * (1 << 20)),
+        prefix + "_MAX_MEMORY_MB (--max-memory-mb)");
+    options.curve_secret_key_file = curve_secret_key_file;
+    options.curve_allow_file = curve_allow_file;
     Server server(options);
     if (register_methods) register_methods(server);
     return server.RunUntilSignalled();
