@@ -54,6 +54,13 @@ int main(int argc, char** argv) {
     app.add_option("--sequencing-budget-ms", options.default_sequencing_budget_ms,
                    "sequencer time budget when the request gives none")
         ->envname("CELLPLAN_GATEWAY_SEQUENCING_BUDGET_MS")->check(CLI::Range(1.0, 60000.0));
+    app.add_option("--services-curve-secret-key-file", endpoints.curve_secret_key_file,
+                   "CurveZMQ towards ik, seq and path: the gateway's secret key file (the services "
+                   "list its public key in their allow file)")
+        ->envname("CELLPLAN_GATEWAY_SERVICES_CURVE_SECRET_KEY_FILE");
+    app.add_option("--services-curve-server-key-file", endpoints.curve_server_key_file,
+                   "CurveZMQ towards ik, seq and path: the services' public key file")
+        ->envname("CELLPLAN_GATEWAY_SERVICES_CURVE_SERVER_KEY_FILE");
   };
   auto register_methods = [&](rpc::Server& server) {
     backends = std::make_unique<gateway::RpcBackends>(endpoints);

@@ -3,9 +3,12 @@
 namespace cellplan::gateway {
 namespace {
 
-std::unique_ptr<rpc::Client> MakeClient(const std::vector<std::string>& endpoints) {
+std::unique_ptr<rpc::Client> MakeClient(const std::vector<std::string>& endpoints,
+                                        const RpcBackendEndpoints& e) {
   rpc::ClientOptions o;
   o.endpoints = endpoints;
+  o.curve_secret_key_file = e.curve_secret_key_file;
+  o.curve_server_key_file = e.curve_server_key_file;
   return std::make_unique<rpc::Client>(o);
 }
 
@@ -25,7 +28,7 @@ std::chrono::milliseconds Remaining(Clock::time_point deadline) {
 }
 
 RpcBackends::RpcBackends(const RpcBackendEndpoints& e)
-    : ik_(MakeClient(e.ik)), seq_(MakeClient(e.seq)), path_(MakeClient(e.path)) {}
+    : ik_(MakeClient(e.ik, e)), seq_(MakeClient(e.seq, e)), path_(MakeClient(e.path, e)) {}
 
 Status RpcBackends::SolveWorkpieces(const cellplan::v1::SolveWorkpiecesRequest& request,
                                     cellplan::v1::SolveWorkpiecesResponse* response,

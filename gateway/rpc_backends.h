@@ -12,6 +12,8 @@ namespace cellplan::gateway {
 
 struct RpcBackendEndpoints {
   std::vector<std::string> ik, seq, path;  // each entry may itself be a comma-separated list
+  // CurveZMQ towards the services: the gateway's secret key and the services' public key.
+  std::string curve_secret_key_file, curve_server_key_file;
 };
 
 class RpcBackends : public Backends {

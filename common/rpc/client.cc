@@ -6,6 +6,8 @@
 
 #include <algorithm>
 #include <atomic>
+#include <optional>
+#include <stdexcept>
 #include <condition_variable>
 #include <deque>
 #include <limits>
@@ -17,6 +19,7 @@
 #include <zmq_addon.hpp>
 
 #include "common/rpc/endpoints.h"
+#include "common/rpc/curve.h"
 #include "common/rpc/envelope.h"
 #include "common/rpc/signal_block.h"
 
@@ -74,8 +77,14 @@ struct Replica {
 
 }  // namespace
 
+struct CurveClientKeys {
+  CurveKeyPair keys;
+  std::string server_key;
+};
+
 struct Client::Impl {
   ClientOptions opt;
+  std::optional<CurveClientKeys> curve;  // set from opt before the first replica is added
   zmq::context_t ctx{1};
   int wake_fd = eventfd(0, EFD_NONBLOCK | EFD_CLOEXEC);
   std::atomic<uint64_t> next_id{1};
@@ -132,11 +141,17 @@ void Client::Impl::AddReplica(const std::string& endpoint) {
   r->dealer->set(zmq::sockopt::reconnect_ivl, 100);
   r->dealer->set(zmq::sockopt::reconnect_ivl_max, 1000);
   r->dealer->set(zmq::sockopt::sndhwm, 100000);
+  if (curve) {
+    r->dealer->set(zmq::sockopt::curve_serverkey, curve->server_key);
+    r->dealer->set(zmq::sockopt::curve_publickey, curve->keys.public_key);
+    r->dealer->set(zmq::sockopt::curve_secretkey, curve->keys.secret_key);
+  }
   const std::string mon = "inproc://cellplan-rpc-monitor-" +
                           std::to_string(reinterpret_cast<uintptr_t>(this)) + "-" +
                           std::to_string(index);
   zmq_socket_monitor(r->dealer->handle(), mon.c_str(),
-                     ZMQ_EVENT_HANDSHAKE_SUCCEEDED | ZMQ_EVENT_DISCONNECTED);
+                     ZMQ_EVENT_HANDSHAKE_SUCCEEDED | ZMQ_EVENT_DISCONNECTED |
+                         ZMQ_EVENT_HANDSHAKE_FAILED_AUTH | ZMQ_EVENT_HANDSHAKE_FAILED_PROTOCOL);
   r->monitor = std::make_unique<zmq::socket_t>(ctx, zmq::socket_type::pair);
   r->monitor->connect(mon);
   try {
@@ -353,6 +368,17 @@ void Client::Impl::OnMonitorEvent(Replica& r) {
       }
       spdlog::debug("rpc client: disconnected from {}", r.endpoint);
       FailReplica(r, {StatusCode::kUnavailable, "connection to " + r.endpoint + " lost", ""});
+    } else if (event == ZMQ_EVENT_HANDSHAKE_FAILED_AUTH || event == ZMQ_EVENT_HANDSHAKE_FAILED_PROTOCOL) {
+      // The server's ZAP handler refused our CURVE key (or the security mechanisms differ):
+      // retrying cannot help, so the calls waiting for this replica end now.
+      spdlog::warn("rpc client: {} refused the handshake ({})", r.endpoint,
+                   event == ZMQ_EVENT_HANDSHAKE_FAILED_AUTH ? "client key not allowed" : "security mismatch");
+      FailReplica(r, {StatusCode::kUnauthenticated,
+                      r.endpoint + " refused this client's CURVE handshake (" +
+                          (event == ZMQ_EVENT_HANDSHAKE_FAILED_AUTH ? std::string("key not allowed")
+                                                                     : std::string("security mismatch")) +
+                          ")",
+                      ""});
     }
   }
 }
@@ -564,6 +590,13 @@ void Client::Impl::IoLoop() {
 
 Client::Client(ClientOptions options) : impl_(std::make_unique<Impl>()) {
   impl_->opt = std::move(options);
+  if (!impl_->opt.curve_secret_key_file.empty() || !impl_->opt.curve_server_key_file.empty()) {
+    if (impl_->opt.curve_secret_key_file.empty() || impl_->opt.curve_server_key_file.empty()) {
+      throw std::runtime_error("rpc client: CURVE needs both a secret key file and the server's public key file");
+    }
+    impl_->curve = CurveClientKeys{LoadSecretKeyFile(impl_->opt.curve_secret_key_file),
+                                   LoadPublicKeyFile(impl_->opt.curve_server_key_file)};
+  }
   SignalBlock block;  // libzmq's threads and ours leave SIGINT/SIGTERM to the main thread
   for (const auto& e : SplitEndpoints(impl_->opt.endpoints)) impl_->any_named |= NeedsResolution(e);
   {

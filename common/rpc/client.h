@@ -27,6 +27,11 @@ struct ClientOptions {
   // Host names are looked up again this often (0 = never), so replicas added or removed by
   // docker compose --scale are picked up.
   std::chrono::milliseconds re_resolve_interval{5000};
+  // CurveZMQ: this client's secret key file and the server's public key file (both, or neither).
+  // A server that does not list this client's key refuses the handshake: calls then end
+  // UNAUTHENTICATED.
+  std::string curve_secret_key_file;
+  std::string curve_server_key_file;
 };
 
 struct CallOptions {

@@ -3,7 +3,11 @@
 //                 [--gateway ENDPOINT] [--deadline-ms N]
 //   cellplan gen-task --workpieces N --seed S [--format yaml|txt] [--out FILE]
 //   cellplan health ENDPOINT [--service NAME]
-// Exit codes: 0 complete, 3 PARTIAL, 2 bad input, 4 unavailable or deadline passed, 1 other errors.
+//   cellplan keygen PREFIX                 (a CurveZMQ key pair: PREFIX.key, PREFIX.pub)
+// plan and health take --curve-secret-key-file / --curve-server-key-file for a CURVE server.
+// Exit codes: 0 complete, 3 PARTIAL, 2 bad input, 4 unavailable or deadline passed, 5 request over
+// a documented cap or a service's memory budget (RESOURCE_EXHAUSTED), 1 other errors.
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
@@ -11,12 +15,14 @@
 #include <cstdio>
 #include <fstream>
 #include <iostream>
+#include <memory>
 #include <sstream>
 
 #include "cellplan/v1/health.pb.h"
 #include "common/config/cell_file.h"
 #include "common/kinematics/robot_proto.h"
 #include "common/rpc/client.h"
+#include "common/rpc/curve.h"
 #include "gateway/client/gen_task.h"
 #include "gateway/client/plan_output.h"
 #include "gateway/client/task_file.h"
@@ -25,12 +31,13 @@ namespace cellplan::client {
 namespace {
 
 constexpr int kExitOk = 0, kExitOther = 1, kExitBadInput = 2, kExitPartial = 3,
-              kExitUnavailable = 4;
+              kExitUnavailable = 4, kExitTooLarge = 5;
 
 int ExitCodeFor(const Status& s) {
   switch (s.code) {
     case StatusCode::kOk: return kExitOk;
     case StatusCode::kInvalidArgument: return kExitBadInput;
+    case StatusCode::kResourceExhausted: return kExitTooLarge;
     case StatusCode::kUnavailable:
     case StatusCode::kDeadlineExceeded: return kExitUnavailable;
     default: return kExitOther;
@@ -168,9 +175,26 @@ void PrintSummary(const CollectedPlan& plan) {
     std::printf("  unreachable %-16s %s\n", u.workpiece().c_str(), u.reason().c_str());
 }
 
+// CurveZMQ towards the gateway (or the probed service): this client's secret key and the
+// server's public key; both empty = plain ZeroMQ.
+struct CurveArgs {
+  std::string secret_key_file, server_key_file;
+  void Apply(rpc::ClientOptions* o) const {
+    o->curve_secret_key_file = secret_key_file;
+    o->curve_server_key_file = server_key_file;
+  }
+  void AddTo(CLI::App* app) {
+    app->add_option("--curve-secret-key-file", secret_key_file, "CurveZMQ: this client's secret key file")
+        ->envname("CELLPLAN_CURVE_SECRET_KEY_FILE");
+    app->add_option("--curve-server-key-file", server_key_file, "CurveZMQ: the server's public key file")
+        ->envname("CELLPLAN_CURVE_SERVER_KEY_FILE");
+  }
+};
+
 struct PlanArgs {
   std::string cell, task, out, urscript, gateway = "tcp://127.0.0.1:5600";
   int deadline_ms = 60000;
+  CurveArgs curve;
 };
 
 int RunPlanCommand(const PlanArgs& a) {
@@ -196,7 +220,15 @@ int RunPlanCommand(const PlanArgs& a) {
   rpc::ClientOptions co;
   co.endpoints = {a.gateway};
   co.max_attempts = 1;
-  rpc::Client client(co);
+  a.curve.Apply(&co);
+  std::unique_ptr<rpc::Client> client_ptr;
+  try {
+    client_ptr = std::make_unique<rpc::Client>(co);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "cellplan: error: %s\n", e.what());
+    return kExitBadInput;
+  }
+  rpc::Client& client = *client_ptr;
   rpc::CallOptions call;
   call.deadline = std::chrono::milliseconds(a.deadline_ms);
   Progress progress;
@@ -240,7 +272,48 @@ int RunGenTask(int n, uint64_t seed, const std::string& format, const std::strin
   }
 }
 
-int RunHealth(const std::string& endpoint, const std::string& service, int timeout_ms) {
+// Writes <prefix>.key (secret, mode 0600) and <prefix>.pub (public), Z85.
+int RunKeygen(const std::string& prefix) {
+  try {
+    const rpc::CurveKeyPair k = rpc::GenerateKeyPair();
+    if (!WriteFile(prefix + ".key", "# cellplan CurveZMQ secret key (keep private)\n" + k.secret_key + "\n") ||
+        !WriteFile(prefix + ".pub", k.public_key + "\n"))
+      return kExitOther;
+    ::chmod((prefix + ".key").c_str(), 0600);
+    std::printf("%s\n", k.public_key.c_str());
+    return kExitOk;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "cellplan: keygen: %s\n", e.what());
+    return kExitOther;
+  }
+}
+
+// The key set of a deployment (deploy/docker-compose.yml), made once; existing files are kept:
+// gateway, services, probe and client key pairs; gateway.allow lists the client and probe keys
+// (who may call the gateway), services.allow the gateway and probe keys (who may call ik, seq,
+// path). The probe key is the operator's: the health checks use it.
+int RunKeygenDir(const std::string& dir) {
+  const auto exists = [](const std::string& p) { return ::access(p.c_str(), F_OK) == 0; };
+  for (const char* name : {"gateway", "services", "probe", "client"}) {
+    const std::string prefix = dir + "/" + name;
+    if (exists(prefix + ".key") && exists(prefix + ".pub")) continue;
+    if (RunKeygen(prefix) != kExitOk) return kExitOther;
+  }
+  try {
+    const auto pub = [&](const char* name) { return rpc::LoadPublicKeyFile(dir + "/" + name + ".pub") + "\n"; };
+    if (!exists(dir + "/gateway.allow") && !WriteFile(dir + "/gateway.allow", pub("client") + pub("probe")))
+      return kExitOther;
+    if (!exists(dir + "/services.allow") && !WriteFile(dir + "/services.allow", pub("gateway") + pub("probe")))
+      return kExitOther;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "cellplan: keygen: %s\n", e.what());
+    return kExitOther;
+  }
+  return kExitOk;
+}
+
+int RunHealth(const std::string& endpoint, const std::string& service, int timeout_ms,
+              const CurveArgs& curve) {
   std::vector<std::string> names;
   if (service.empty()) {
     names = {"cellplan.v1.Gateway", "cellplan.v1.IkService", "cellplan.v1.SequencingService",
@@ -252,6 +325,7 @@ int RunHealth(const std::string& endpoint, const std::string& service, int timeo
   co.endpoints = {endpoint};
   co.max_attempts = 1;
   co.unavailable_after = std::chrono::milliseconds(timeout_ms);
+  curve.Apply(&co);
   try {
     rpc::Client client(co);
     Status last;
@@ -294,6 +368,7 @@ int main(int argc, char** argv) {
   p->add_option("--gateway", plan.gateway, "gateway endpoint");
   p->add_option("--deadline-ms", plan.deadline_ms, "deadline for the whole plan")
       ->check(CLI::Range(1, 3600000));
+  plan.curve.AddTo(p);
 
   int n = 10;
   uint64_t seed = 1;
@@ -311,6 +386,15 @@ int main(int argc, char** argv) {
   h->add_option("--service", service,
                 "cellplan.v1.Gateway, IkService, SequencingService or PathService (default: try all)");
   h->add_option("--timeout-ms", timeout_ms, "per probe")->check(CLI::Range(1, 60000));
+  CurveArgs health_curve;
+  health_curve.AddTo(h);
+
+  std::string key_prefix, key_dir;
+  auto* k = app.add_subcommand("keygen", "write a CurveZMQ key pair: PREFIX.key (secret), PREFIX.pub");
+  k->add_option("prefix", key_prefix, "e.g. deploy/keys/alice");
+  k->add_option("--dir", key_dir,
+                "instead: the whole key set of a deployment in DIR (gateway, services, probe, "
+                "client; gateway.allow, services.allow), keeping files that exist");
 
   try {
     app.parse(argc, argv);
@@ -320,5 +404,12 @@ int main(int argc, char** argv) {
   }
   if (*p) return RunPlanCommand(plan);
   if (*g) return RunGenTask(n, seed, format, gen_out);
-  return RunHealth(endpoint, service, timeout_ms);
+  if (*k) {
+    if (key_dir.empty() == key_prefix.empty()) {
+      std::fprintf(stderr, "cellplan: keygen: give a PREFIX or --dir DIR\n");
+      return kExitBadInput;
+    }
+    return key_dir.empty() ? RunKeygen(key_prefix) : RunKeygenDir(key_dir);
+  }
+  return RunHealth(endpoint, service, timeout_ms, health_curve);
 }

@@ -6,6 +6,7 @@
 #include <unistd.h>
 #include <yaml-cpp/yaml.h>
 
+#include <cctype>
 #include <fstream>
 #include <regex>
 #include <set>
@@ -116,6 +117,39 @@ TEST_F(Compose, EveryCommandVariableAndProbeExistsInTheBuild) {
   }
 }
 
+// "1g", "768m", "512M" -> MiB.
+double MiBOf(std::string v) {
+  double scale = 1.0 / (1 << 20);  // plain bytes
+  const char unit = static_cast<char>(std::tolower(static_cast<unsigned char>(v.back())));
+  if (unit == 'k') scale = 1.0 / 1024;
+  if (unit == 'm') scale = 1;
+  if (unit == 'g') scale = 1024;
+  if (std::isalpha(static_cast<unsigned char>(v.back()))) v.pop_back();
+  return std::stod(v) * scale;
+}
+
+TEST_F(Compose, EveryServiceHasAMemLimitAndABudgetBelowIt) {
+  for (const auto& kv : root_["services"]) {
+    const std::string name = kv.first.as<std::string>();
+    SCOPED_TRACE(name);
+    const YAML::Node svc = Merged(kv.second);
+    ASSERT_TRUE(svc["mem_limit"]) << "no mem_limit";
+    const double limit_mib = MiBOf(svc["mem_limit"].as<std::string>());
+    std::string prefix;
+    for (const auto& e : svc["environment"]) {
+      const std::string var = e.first.as<std::string>();
+      if (var.size() > 9 && var.compare(var.size() - 9, 9, "_ENDPOINT") == 0) prefix = var.substr(0, var.size() - 9);
+    }
+    ASSERT_FALSE(prefix.empty());
+    const YAML::Node budget = svc["environment"][prefix + "_MAX_MEMORY_MB"];
+    ASSERT_TRUE(budget) << prefix << "_MAX_MEMORY_MB is not set with mem_limit";
+    const double budget_mib = std::stod(budget.as<std::string>());
+    EXPECT_GT(budget_mib, 0);
+    // Headroom for what is not accounted (code, stacks, allocator slack).
+    EXPECT_LE(budget_mib, 0.8 * limit_mib) << "budget " << budget_mib << " MiB, mem_limit " << limit_mib;
+  }
+}
+
 TEST_F(Compose, EachBackendServicePassesItsOwnProbeWithTheComposeEnvironment) {
   for (const char* name : {"ik", "sequencing", "path"}) {
     SCOPED_TRACE(name);
@@ -124,23 +158,32 @@ TEST_F(Compose, EachBackendServicePassesItsOwnProbeWithTheComposeEnvironment) {
     std::map<std::string, std::string> env = env_file_;
     const std::string port = std::to_string(testing::FreePort());
     const std::string cache = MakeTempDir("cellplan-compose");
-    for (const auto& e : svc["environment"]) {
-      std::string value = e.second.as<std::string>();
+    // The key set the compose file mounts at /etc/cellplan/keys, made the documented way.
+    const std::string keys = MakeTempDir("cellplan-compose-keys");
+    ASSERT_EQ(RunProcess({kBin + "/cellplan", "keygen", "--dir", keys}, 10s).exit_code, 0);
+    const auto local = [&](std::string value) {
       value = std::regex_replace(value, std::regex("tcp://0\\.0\\.0\\.0:[0-9]+"), "tcp://127.0.0.1:" + port);
       value = std::regex_replace(value, std::regex("^/var/cache/cellplan"), cache);
-      env[e.first.as<std::string>()] = value;
-    }
+      return std::regex_replace(value, std::regex("^/etc/cellplan/keys"), keys);
+    };
+    for (const auto& e : svc["environment"]) env[e.first.as<std::string>()] = local(e.second.as<std::string>());
     Background service({kBin + "/" + command[0]}, env);
     auto probe = svc["healthcheck"]["test"].as<std::vector<std::string>>();
     probe.erase(probe.begin());
     probe[0] = kBin + "/" + probe[0];
     probe[2] = std::regex_replace(probe[2], std::regex(":[0-9]+$"), ":" + port);
+    for (std::string& arg : probe) arg = local(arg);
     bool healthy = false;
     for (int i = 0; i < 100 && !healthy; ++i) {
       healthy = RunProcess(probe, 5s).exit_code == 0;
       if (!healthy) usleep(100 * 1000);
     }
     EXPECT_TRUE(healthy) << "the probe never passed";
+    // CURVE is on: a probe without the keys gets no answer.
+    std::vector<std::string> plain(probe.begin(), probe.begin() + 5);  // cellplan health EP --service NAME
+    plain.push_back("--timeout-ms");
+    plain.push_back("500");
+    EXPECT_NE(RunProcess(plain, 5s).exit_code, 0) << "a plain client was served";
   }
 }
 

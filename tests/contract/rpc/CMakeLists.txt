@@ -14,3 +14,7 @@ cellplan_add_test(rpc_contract_test LABEL contract
   SOURCES rpc_contract_test.cc
   LIBS cellplan_rpc cellplan_echo_proto cellplan_test_support)
 add_dependencies(rpc_contract_test cellplan-echo-server)
+cellplan_add_test(curve_contract_test LABEL contract
+  SOURCES curve_contract_test.cc
+  LIBS cellplan_rpc cellplan_echo_proto cellplan_test_support)
+add_dependencies(curve_contract_test cellplan-echo-server)
