@@ -18,7 +18,7 @@ add_library(cellplan_sequencing STATIC
 )
 target_include_directories(cellplan_sequencing PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(cellplan_sequencing
-  PUBLIC cellplan_status cellplan_motion proto nlohmann_json::nlohmann_json)
+  PUBLIC cellplan_status cellplan_limits cellplan_motion proto nlohmann_json::nlohmann_json)
 
 add_executable(cellplan-seq main.cc)
-target_link_libraries(cellplan-seq PRIVATE cellplan_sequencing cellplan_rpc)
+target_link_libraries(cellplan-seq PRIVATE cellplan_sequencing cellplan_rpc CLI11::CLI11)

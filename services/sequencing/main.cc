@@ -11,6 +11,9 @@
 #include <sstream>
 #include <string>
 
+#include <CLI/CLI.hpp>
+
+#include "common/limits/budget_check.h"
 #include "common/rpc/service_main.h"
 #include "services/sequencing/lib/gtsp_file.h"
 #include "services/sequencing/lib/gtsp_solver.h"
@@ -45,7 +48,12 @@ int Offline(int argc, char** argv) {
     if (a == "--solve") json_path = value("--solve");
     else if (a == "--solve-gtsp") gtsp_path = value("--solve-gtsp");
     else if (a == "--solver") flags.solver = ParseSolverChoice(value("--solver"), "--solver"), solver_flag = true;
-    else if (a == "--time-budget-ms") flags.time_budget_ms = std::stod(value("--time-budget-ms")), budget_flag = true;
+    else if (a == "--time-budget-ms") {
+      const double ms = std::stod(value("--time-budget-ms"));
+      if (Status st = limits::CheckBudgetMs(ms, "--time-budget-ms"); !st.ok()) throw StatusError(st);
+      flags.time_budget_ms = ms;
+      budget_flag = ms > 0;  // 0 = the mode's default
+    }
     else if (a == "--seed") flags.seed = std::stoull(value("--seed")), seed_flag = true;
     else throw std::runtime_error("unknown flag in offline mode: " + a);
   }
@@ -90,20 +98,21 @@ int main(int argc, char** argv) {
   }
   rpc::ServiceDescription description{"cellplan-seq", "cellplan.v1.SequencingService",
                                       "tcp://127.0.0.1:5602", "CELLPLAN_SEQ"};
-  return rpc::RunService(argc, argv, description, nullptr, [](rpc::Server& server) {
+  const auto offline_help = [](CLI::App& app) {
+    app.footer(
+        "Offline modes (no server; JSON on stdout, exit 0; an error on stderr, exit 2):\n"
+        "  cellplan-seq --solve instance.json       solve a sequencing instance (JSON, see\n"
+        "                                           services/sequencing/lib/instance_json.h)\n"
+        "  cellplan-seq --solve-gtsp file.gtsp      solve a TSPLIB-style GTSP file\n"
+        "  options for both: --solver auto|exact|heuristic, --time-budget-ms X (0 < X <= 600000;\n"
+        "                    default 2000, 10000 for --solve-gtsp), --seed N");
+  };
+  return rpc::RunService(argc, argv, description, offline_help, [](rpc::Server& server) {
     server.AddUnary<cellplan::v1::SequenceRequest, cellplan::v1::SequenceResponse>(
         "cellplan.v1.SequencingService/Sequence",
         [](rpc::CallContext& ctx, const cellplan::v1::SequenceRequest& req,
            cellplan::v1::SequenceResponse* resp) {
-          // Finish inside the caller's deadline: cap the solver budget at 90 % of what is left.
-          const double budget = req.time_budget_ms() > 0 ? req.time_budget_ms() : kDefaultTimeBudgetMs;
-          const double left = ctx.RemainingMs();
-          if (left < budget / 0.9) {
-            cellplan::v1::SequenceRequest capped = req;
-            capped.set_time_budget_ms(std::max(1.0, 0.9 * left));
-            return HandleSequence(capped, resp);
-          }
-          return HandleSequence(req, resp);
+          return HandleSequence(req, resp, ctx.deadline(), &ctx.memory());
         });
   });
 }

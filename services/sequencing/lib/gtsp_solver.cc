@@ -34,11 +34,29 @@ GtspSolution SolveGtsp(const GtspProblem& problem, const SolveOptions& options) 
   const auto budget = std::chrono::duration_cast<Clock::duration>(
       std::chrono::duration<double, std::milli>(options.time_budget_ms));
   const Clock::time_point deadline = t0 + budget;
+  limits::Reservation graph_memory, exact_memory;
+  if (options.memory) {
+    // The solver's graph: cost and its transpose over n + 1 nodes, and the precedence closure.
+    const uint64_t n = static_cast<uint64_t>(problem.num_nodes) + 1, m = problem.clusters.size() + 1;
+    const uint64_t bytes = limits::SatAdd(limits::SatMul(limits::SatMul(n, n), 2 * sizeof(double)),
+                                          limits::SatMul(m, m));
+    graph_memory = options.memory->Reserve(bytes, "the solver graph of " + std::to_string(n - 1) + " nodes");
+  }
   const ClusterGraph g = BuildClusterGraph(problem);
 
   GtspSolution out;
-  const bool fits_memory = g.m - 1 <= kExactMaxClusters &&
-                           EstimateExactBytes(g) <= options.exact_max_bytes;
+  bool fits_memory = g.m - 1 <= kExactMaxClusters && EstimateExactBytes(g) <= options.exact_max_bytes;
+  if (fits_memory && options.memory) {
+    const bool wanted = options.solver == SolverChoice::kExact || options.solver == SolverChoice::kAuto;
+    if (wanted) {
+      const Status s = options.memory->TryReserve(static_cast<uint64_t>(EstimateExactBytes(g)),
+                                                  "the exact solver's tables", &exact_memory);
+      if (!s.ok()) {
+        if (options.solver == SolverChoice::kExact) throw StatusError(Status{s.code, s.message, "solver"});
+        fits_memory = false;  // auto: the heuristic needs only the graph
+      }
+    }
+  }
   // Measured: the DP runs at about 1e9 estimated operations per CPU second; ask for half the budget.
   const double exact_ms = EstimateExactOps(g) / 1e6;
   const bool fits = fits_memory && EstimateExactOps(g) <= options.exact_max_ops &&

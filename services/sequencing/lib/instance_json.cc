@@ -2,6 +2,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "common/limits/budget_check.h"
 #include "common/status/status.h"
 
 namespace cellplan::sequencing {
@@ -101,7 +102,10 @@ SequencingProblem ParseInstanceJson(const std::string& text, SolveOptions* optio
       if (!doc["solver"].is_string()) ThrowInvalidArgument("solver", "expected a string");
       options->solver = ParseSolverChoice(doc["solver"].get<std::string>(), "solver");
     }
-    if (doc.contains("time_budget_ms")) options->time_budget_ms = Number(doc["time_budget_ms"], "time_budget_ms");
+    if (doc.contains("time_budget_ms")) {
+      options->time_budget_ms = limits::BudgetMsOrDefault(Number(doc["time_budget_ms"], "time_budget_ms"),
+                                                          options->time_budget_ms, "time_budget_ms");
+    }
     if (doc.contains("seed")) {
       if (!doc["seed"].is_number_unsigned()) ThrowInvalidArgument("seed", "expected a non-negative integer");
       options->seed = doc["seed"].get<uint64_t>();

@@ -48,9 +48,41 @@ const char* KindName(SeqNodeRef::Kind k) {
   return "?";
 }
 
+[[noreturn]] void ThrowOverCap(const std::string& field, size_t count, const char* what, size_t cap) {
+  throw StatusError(Status{StatusCode::kResourceExhausted,
+                           std::to_string(count) + " " + what + "; at most " + std::to_string(cap) +
+                               " per request",
+                           field});
+}
+
+void CheckCaps(const SequencingProblem& p) {
+  if (p.start.size() > kMaxSeqJoints) ThrowOverCap("start", p.start.size(), "joints", kMaxSeqJoints);
+  if (p.workpieces.size() > kMaxSeqWorkpieces)
+    ThrowOverCap("workpieces", p.workpieces.size(), "workpieces", kMaxSeqWorkpieces);
+  if (p.precedence.size() > kMaxSeqPrecedence)
+    ThrowOverCap("precedence", p.precedence.size(), "precedence pairs", kMaxSeqPrecedence);
+  if (p.forbidden.size() > kMaxSeqForbidden)
+    ThrowOverCap("forbidden", p.forbidden.size(), "forbidden arcs", kMaxSeqForbidden);
+  size_t puts = 0, grasps = 0;
+  for (size_t i = 0; i < p.workpieces.size(); ++i) {
+    const SeqWorkpiece& w = p.workpieces[i];
+    if (w.grasp.size() > kMaxSeqCandidatesPerSide)
+      ThrowOverCap(Idx("workpieces", i) + ".grasp", w.grasp.size(), "grasp candidates", kMaxSeqCandidatesPerSide);
+    if (w.putaway.size() > kMaxSeqCandidatesPerSide)
+      ThrowOverCap(Idx("workpieces", i) + ".putaway", w.putaway.size(), "put-down candidates",
+                   kMaxSeqCandidatesPerSide);
+    puts += w.putaway.size();
+    grasps += w.grasp.size();
+  }
+  if (puts > kMaxSeqPutawayNodes)
+    ThrowOverCap("workpieces", puts, "put-down candidates in all (the cost matrix's side)", kMaxSeqPutawayNodes);
+  if (grasps > kMaxSeqGraspNodes) ThrowOverCap("workpieces", grasps, "grasp candidates in all", kMaxSeqGraspNodes);
+}
+
 }  // namespace
 
 void ValidateSequencingProblem(const SequencingProblem& p) {
+  CheckCaps(p);
   if (p.start.empty()) ThrowInvalidArgument("start", "no joint values");
   const size_t dof = p.start.size();
   CheckConfig(p.start, dof, "start");
@@ -70,9 +102,6 @@ void ValidateSequencingProblem(const SequencingProblem& p) {
     }
     if (w.grasp.empty()) ThrowInvalidArgument(field + ".grasp", "no candidate configuration");
     if (w.putaway.empty()) ThrowInvalidArgument(field + ".putaway", "no candidate configuration");
-    if (w.grasp.size() > 65535 || w.putaway.size() > 65535) {
-      ThrowInvalidArgument(field, "more than 65535 candidate configurations");
-    }
     for (size_t k = 0; k < w.grasp.size(); ++k) CheckConfig(w.grasp[k], dof, Idx(field + ".grasp", k));
     for (size_t k = 0; k < w.putaway.size(); ++k) CheckConfig(w.putaway[k], dof, Idx(field + ".putaway", k));
   }

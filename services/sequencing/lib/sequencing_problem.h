@@ -9,6 +9,17 @@
 
 namespace cellplan::sequencing {
 
+// Size caps of one sequencing request (documented in proto/cellplan/v1/sequencing.proto and
+// services/sequencing/README.md). The cost matrix is (put-down candidates)^2; these keep it and
+// the time to fill it bounded (about 100 MiB and well under a second at the caps).
+inline constexpr size_t kMaxSeqWorkpieces = 1000;
+inline constexpr size_t kMaxSeqCandidatesPerSide = 1024;  // grasp or put-down configs per workpiece
+inline constexpr size_t kMaxSeqPutawayNodes = 2000;       // put-down candidates in all: matrix side
+inline constexpr size_t kMaxSeqGraspNodes = 20000;        // grasp candidates in all
+inline constexpr size_t kMaxSeqJoints = 32;
+inline constexpr size_t kMaxSeqPrecedence = 100000;
+inline constexpr size_t kMaxSeqForbidden = 100000;
+
 using Config = std::vector<double>;  // joint angles, rad
 
 struct SeqWorkpiece {
@@ -39,7 +50,9 @@ struct SequencingProblem {
   std::vector<SeqForbiddenArc> forbidden;
 };
 
-// Throws StatusError(INVALID_ARGUMENT) naming the field: empty or mismatched joint counts, NaN or
+// Throws StatusError(RESOURCE_EXHAUSTED) naming the field and the cap when a size cap above is
+// exceeded (checked first, before any per-element work); otherwise StatusError(INVALID_ARGUMENT)
+// naming the field: empty or mismatched joint counts, NaN or
 // infinite values, non-positive limits, negative dwell, empty or duplicate ids, a workpiece with
 // no candidates ("workpieces[2].grasp: no candidate configuration"), unknown precedence ids,
 // precedence cycles (named by id), forbidden arcs that name unknown nodes or are not moves.

@@ -1,8 +1,10 @@
 #include "services/sequencing/lib/sequencing_service.h"
 
+#include <algorithm>
 #include <cmath>
 #include <exception>
 
+#include "common/limits/budget_check.h"
 #include "services/sequencing/lib/sequencing_solver.h"
 
 namespace cellplan::sequencing {
@@ -28,6 +30,13 @@ SeqNodeRef ToNode(const cellplan::v1::SeqNode& n, const std::string& field) {
 
 SequencingProblem ProblemFromProto(const cellplan::v1::SequenceRequest& r, SolveOptions* options) {
   SequencingProblem p;
+  // Refuse an oversized request before copying it (the full caps are checked by validation).
+  if (static_cast<size_t>(r.workpieces_size()) > kMaxSeqWorkpieces) {
+    throw StatusError(Status{StatusCode::kResourceExhausted,
+                             std::to_string(r.workpieces_size()) + " workpieces; at most " +
+                                 std::to_string(kMaxSeqWorkpieces) + " per request",
+                             "workpieces"});
+  }
   p.start = ToConfig(r.start());
   p.end = ToConfig(r.end());
   p.v_max.assign(r.v_max().begin(), r.v_max().end());
@@ -52,19 +61,26 @@ SequencingProblem ProblemFromProto(const cellplan::v1::SequenceRequest& r, Solve
     case cellplan::v1::SOLVER_HEURISTIC: options->solver = SolverChoice::kHeuristic; break;
     default: ThrowInvalidArgument("solver", "unknown solver " + std::to_string(r.solver()));
   }
-  if (std::isnan(r.time_budget_ms()) || r.time_budget_ms() < 0) {
-    ThrowInvalidArgument("time_budget_ms", "must be >= 0 (0 = default)");
-  }
-  options->time_budget_ms = r.time_budget_ms() > 0 ? r.time_budget_ms() : kDefaultTimeBudgetMs;
+  options->time_budget_ms =
+      limits::BudgetMsOrDefault(r.time_budget_ms(), kDefaultTimeBudgetMs, "time_budget_ms");
   options->seed = r.seed();
   return p;
 }
 
 Status HandleSequence(const cellplan::v1::SequenceRequest& request,
-                      cellplan::v1::SequenceResponse* response) {
+                      cellplan::v1::SequenceResponse* response,
+                      std::chrono::steady_clock::time_point deadline, limits::MemoryBudget* memory) {
   try {
     SolveOptions options;
     const SequencingProblem problem = ProblemFromProto(request, &options);
+    // Finish inside the caller's deadline: at most 90 % of what is left.
+    if (deadline != std::chrono::steady_clock::time_point::max()) {
+      const double left =
+          std::chrono::duration<double, std::milli>(deadline - std::chrono::steady_clock::now()).count();
+      if (left <= 0) return Status{StatusCode::kDeadlineExceeded, "the request's deadline passed", ""};
+      options.time_budget_ms = std::min(options.time_budget_ms, std::max(1.0, 0.9 * left));
+    }
+    options.memory = memory;
     const SequencingSolution s = SolveSequencing(problem, options);
     response->Clear();
     for (size_t k = 0; k < s.order.size(); ++k) {

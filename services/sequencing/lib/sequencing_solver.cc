@@ -96,7 +96,30 @@ ForbiddenSets BuildForbidden(const SequencingProblem& p, const std::vector<int>&
   return f;
 }
 
-Reduction Reduce(const SequencingProblem& p) {
+// Bytes Reduce allocates: the n x n cost and best-grasp matrices, the carry tables, the dense
+// forbidden put-down -> grasp table when any such arc is forbidden, and the per-node vectors.
+uint64_t EstimateReduceBytes(const SequencingProblem& p) {
+  using limits::SatAdd;
+  using limits::SatMul;
+  uint64_t n = 0, ng = 0, carry = 0;
+  for (const auto& w : p.workpieces) {
+    n += w.putaway.size();
+    ng += w.grasp.size();
+    carry = SatAdd(carry, SatMul(w.grasp.size(), w.putaway.size()));
+  }
+  uint64_t bytes = SatMul(SatMul(n, n), sizeof(double) + sizeof(uint16_t));
+  bytes = SatAdd(bytes, SatMul(carry, sizeof(double) + 1));
+  bytes = SatAdd(bytes, SatMul(n, 4 * sizeof(double)));
+  for (const auto& arc : p.forbidden) {
+    if (arc.from.kind == K::kPutaway && arc.to.kind == K::kGrasp) {
+      bytes = SatAdd(bytes, SatMul(n, ng));
+      break;
+    }
+  }
+  return bytes;
+}
+
+Reduction Reduce(const SequencingProblem& p, Clock::time_point deadline, double budget_ms) {
   Reduction r;
   const int nw = static_cast<int>(p.workpieces.size());
   std::vector<int> put_offset(nw + 1, 0), grasp_offset(nw + 1, 0);
@@ -163,6 +186,14 @@ Reduction Reduce(const SequencingProblem& p) {
     const auto& wi = p.workpieces[i];
     for (size_t b = 0; b < wi.putaway.size(); ++b) {
       const int u = put_offset[i] + static_cast<int>(b);
+      // One row of the matrix per check: the deadline holds while the matrix is filled.
+      if (Clock::now() >= deadline) {
+        throw StatusError(Status{StatusCode::kDeadlineExceeded,
+                                 "the cost matrix (" + std::to_string(n) + " x " + std::to_string(n) +
+                                     ") was not finished within the time budget of " +
+                                     std::to_string(static_cast<long long>(budget_ms)) + " ms",
+                                 "time_budget_ms"});
+      }
       g.end_cost[u] = forb.put_end[i][b] ? kNoArc : move(wi.putaway[b], p.end);
       for (int j = 0; j < nw; ++j) {
         if (j == i) continue;
@@ -226,7 +257,17 @@ SequencingSolution SolveSequencing(const SequencingProblem& problem, const Solve
   const Clock::time_point t0 = Clock::now();
   ValidateSequencingProblem(problem);
   if (problem.workpieces.empty()) return SolveEmpty(problem);
-  const Reduction r = Reduce(problem);
+  limits::Reservation matrix_memory;
+  if (options.memory) {
+    size_t n = 0;
+    for (const auto& w : problem.workpieces) n += w.putaway.size();
+    matrix_memory = options.memory->Reserve(
+        EstimateReduceBytes(problem), "the cost matrix of " + std::to_string(n) + " put-down candidates");
+  }
+  const Clock::time_point deadline =
+      t0 + std::chrono::duration_cast<Clock::duration>(
+               std::chrono::duration<double, std::milli>(options.time_budget_ms));
+  const Reduction r = Reduce(problem, deadline, options.time_budget_ms);
   const double matrix_ms = MsSince(t0);
   SolveOptions rest = options;
   rest.time_budget_ms = std::max(1.0, options.time_budget_ms - matrix_ms);
@@ -244,7 +285,7 @@ SequencingSolution SolveSequencingNearestNeighbour(const SequencingProblem& prob
   const Clock::time_point t0 = Clock::now();
   ValidateSequencingProblem(problem);
   if (problem.workpieces.empty()) return SolveEmpty(problem);
-  const Reduction r = Reduce(problem);
+  const Reduction r = Reduce(problem, Clock::time_point::max(), 0);
   const GtspSolution g = SolveGtspNearestNeighbour(r.gtsp);
   SequencingSolution s = FromTour(problem, r, g.tour);
   s.stats.solver = "nearest-neighbour";

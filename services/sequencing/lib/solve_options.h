@@ -3,6 +3,8 @@
 #include <cstdint>
 #include <string>
 
+#include "common/limits/memory_budget.h"
+
 namespace cellplan::sequencing {
 
 enum class SolverChoice {
@@ -23,6 +25,9 @@ struct SolveOptions {
   // deadline makes the answer independent of machine speed.
   uint64_t max_iterations = 0;
   uint64_t stall_iterations = 0;  // perturbations without improving the best; 0 = auto (by size)
+  // The cost matrices, the solver's graph and the exact solver's tables are reserved against it
+  // before they are built (RESOURCE_EXHAUSTED when they do not fit); null = not accounted.
+  limits::MemoryBudget* memory = nullptr;
 };
 
 struct SolveStats {
