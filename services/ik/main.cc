@@ -39,7 +39,11 @@ int main(int argc, char** argv) {
             "cellplan.v1.IkService/SolveWorkpieces",
             [s](rpc::CallContext& ctx, const v1::SolveWorkpiecesRequest& req,
                 v1::SolveWorkpiecesResponse* resp) {
-              s->SolveInto(req, resp, ctx.deadline());
+              ik::SolveLimits limits;
+              limits.deadline = ctx.deadline();
+              limits.max_reply_bytes = ctx.max_payload_bytes();
+              limits.memory = &ctx.memory();
+              s->SolveInto(req, resp, limits);
               return Status::Ok();
             });
       });

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <exception>
 #include <map>
+#include <mutex>
 #include <set>
 #include <thread>
 #include <vector>
@@ -21,8 +22,62 @@ using cellplan::v1::IkRejection;
 using cellplan::v1::RejectReason;
 using google::protobuf::RepeatedPtrField;
 
-// More steps than this is not a symmetry but a typo; it would also multiply the work.
-constexpr uint32_t kMaxSymmetry = 360;
+// Deadline and reply size are checked after this many pose steps (a few ms of work).
+constexpr int kStepsPerCheck = 8;
+// In memory a reply's messages take about this many times their serialised size.
+constexpr uint64_t kInMemoryFactor = 3;
+
+// The reply size and memory as the reply grows, shared by the threads of one call.
+class ReplyMeter {
+ public:
+  ReplyMeter(const SolveLimits& limits, uint64_t pose_steps) : limits_(limits), total_steps_(pose_steps) {}
+  // Called by each thread after a batch of pose steps with the bytes it added.
+  void Add(uint64_t bytes, int steps) {
+    const uint64_t now = bytes_.fetch_add(bytes) + bytes;
+    const uint64_t done = steps_.fetch_add(steps) + steps;
+    if (now > limits_.max_reply_bytes) {
+      throw StatusError(Status{StatusCode::kResourceExhausted,
+                               "the reply passed the payload limit of " +
+                                   std::to_string(limits_.max_reply_bytes >> 20) + " MiB after " +
+                                   std::to_string(done) + " of " + std::to_string(total_steps_) +
+                                   " pose steps; ask for fewer poses or symmetry steps",
+                               "workpieces"});
+    }
+    if (limits_.memory) {
+      std::lock_guard<std::mutex> lock(mu_);
+      const uint64_t want = now * kInMemoryFactor;
+      if (want > held_bytes_) {
+        // Grow in steps of at least 256 KiB so the budget is not touched for every batch.
+        const uint64_t step = std::max<uint64_t>(want - held_bytes_, 256u << 10);
+        limits::Reservation more;
+        Status s = limits_.memory->TryReserve(step, "the IK reply being built", &more);
+        if (!s.ok()) {
+          s.field = "workpieces";
+          throw StatusError(s);
+        }
+        extra_.push_back(std::move(more));
+        held_bytes_ += step;
+      }
+    }
+  }
+  void CheckDeadline(int workpiece, int n) const {
+    if (std::chrono::steady_clock::now() >= limits_.deadline) {
+      throw StatusError(Status{StatusCode::kDeadlineExceeded,
+                               "deadline passed after " + std::to_string(steps_.load()) + " of " +
+                                   std::to_string(total_steps_) + " pose steps (in workpiece " +
+                                   std::to_string(workpiece) + " of " + std::to_string(n) + ")",
+                               ""});
+    }
+  }
+
+ private:
+  const SolveLimits& limits_;
+  const uint64_t total_steps_;
+  std::atomic<uint64_t> bytes_{0}, steps_{0};
+  std::mutex mu_;
+  uint64_t held_bytes_ = 0;  // reserved so far (under mu_)
+  std::vector<limits::Reservation> extra_;
+};
 
 struct WorkpieceInput {
   std::vector<Eigen::Isometry3d> grasp;
@@ -42,9 +97,22 @@ RejectReason ToProto(kinematics::IkRejectReason r) {
 
 void SolveCandidates(const CellContext& ctx, const std::vector<Eigen::Isometry3d>& poses,
                      int symmetry, const std::string& holding, const kinematics::IkOptions& opt,
-                     RepeatedPtrField<IkCandidate>* out, RepeatedPtrField<IkRejection>* rejected) {
+                     RepeatedPtrField<IkCandidate>* out, RepeatedPtrField<IkRejection>* rejected,
+                     ReplyMeter& meter, int workpiece, int n) {
+  // Serialised bytes added since the last check: a config is dof doubles plus tags; a candidate
+  // or rejection adds a few varints (and the detail text).
+  const uint64_t config_bytes = 9 * static_cast<uint64_t>(kinematics::kDof) + 4;
+  uint64_t added = 0;
+  int steps = 0;
   for (size_t p = 0; p < poses.size(); ++p) {
     for (int k = 0; k < symmetry; ++k) {
+      if (steps == kStepsPerCheck) {
+        meter.Add(added, steps);
+        meter.CheckDeadline(workpiece, n);
+        added = 0;
+        steps = 0;
+      }
+      ++steps;
       const Eigen::Isometry3d pose =
           poses[p] * Eigen::AngleAxisd(2 * M_PI * k / symmetry, Eigen::Vector3d::UnitZ());
       const kinematics::IkResult ik = kinematics::SolveIk(ctx.robot, pose, opt);
@@ -55,8 +123,10 @@ void SolveCandidates(const CellContext& ctx, const std::vector<Eigen::Isometry3d
         rej->set_branch(r.branch);
         rej->set_reason(ToProto(r.reason));
         rej->set_detail(r.detail);
+        added += 12 + r.detail.size();
         if (r.reason != kinematics::IkRejectReason::kOutOfReach) {
           kinematics::JointsToProto(r.q, rej->mutable_config());
+          added += config_bytes;
         }
       }
       // Solutions of one branch are consecutive 2pi variants: one collision check per branch.
@@ -74,6 +144,7 @@ void SolveCandidates(const CellContext& ctx, const std::vector<Eigen::Isometry3d
                                            : cellplan::v1::CELL_COLLISION);
           rej->set_detail("collision: " + c.body_a + " with " + c.body_b);
           kinematics::JointsToProto(ik.solutions[i].q, rej->mutable_config());
+          added += 12 + rej->detail().size() + config_bytes;
         } else {
           out->Reserve(out->size() + static_cast<int>(j - i));
           for (size_t s = i; s < j; ++s) {
@@ -83,11 +154,13 @@ void SolveCandidates(const CellContext& ctx, const std::vector<Eigen::Isometry3d
             cand->set_symmetry_step(static_cast<uint32_t>(k));
             cand->set_branch(static_cast<uint32_t>(ik.solutions[s].branch));
           }
+          added += (j - i) * (config_bytes + 10);
         }
         i = j;
       }
     }
   }
+  meter.Add(added, steps);
 }
 
 // "no collision-free grasp: 8 out of reach, 6 cell collision (collision: forearm with post)"
@@ -137,7 +210,38 @@ cellplan::v1::SolveWorkpiecesResponse WorkpieceSolver::Solve(
 void WorkpieceSolver::SolveInto(const cellplan::v1::SolveWorkpiecesRequest& request,
                                 cellplan::v1::SolveWorkpiecesResponse* out,
                                 std::chrono::steady_clock::time_point deadline) {
+  SolveLimits limits;
+  limits.deadline = deadline;
+  SolveInto(request, out, limits);
+}
+
+void WorkpieceSolver::SolveInto(const cellplan::v1::SolveWorkpiecesRequest& request,
+                                cellplan::v1::SolveWorkpiecesResponse* out, const SolveLimits& limits) {
   const auto t0 = std::chrono::steady_clock::now();
+  // The caps first, on counts only: an oversized request costs nothing before it is refused.
+  const auto over_cap = [](const std::string& field, uint64_t count, const char* what, uint64_t cap) {
+    throw StatusError(Status{StatusCode::kResourceExhausted,
+                             std::to_string(count) + " " + what + "; at most " + std::to_string(cap) +
+                                 " per request",
+                             field});
+  };
+  if (request.workpieces_size() > kMaxIkWorkpieces)
+    over_cap("workpieces", request.workpieces_size(), "workpieces", kMaxIkWorkpieces);
+  uint64_t pose_steps = 0;
+  for (int w = 0; w < request.workpieces_size(); ++w) {
+    const cellplan::v1::WorkpieceRequest& wp = request.workpieces(w);
+    const std::string f = "workpieces[" + std::to_string(w) + "]";
+    if (wp.grasp_poses_size() > kMaxIkPosesPerSide)
+      over_cap(f + ".grasp_poses", wp.grasp_poses_size(), "grasp poses", kMaxIkPosesPerSide);
+    if (wp.putaway_poses_size() > kMaxIkPosesPerSide)
+      over_cap(f + ".putaway_poses", wp.putaway_poses_size(), "put-down poses", kMaxIkPosesPerSide);
+    if (wp.symmetry() > kMaxIkSymmetry)
+      over_cap(f + ".symmetry", wp.symmetry(), "symmetry steps", kMaxIkSymmetry);
+    pose_steps += static_cast<uint64_t>(wp.grasp_poses_size() + wp.putaway_poses_size()) *
+                  std::max<uint32_t>(1, wp.symmetry());
+  }
+  if (pose_steps > kMaxIkPoseSteps)
+    over_cap("workpieces", pose_steps, "pose steps (poses x symmetry, all workpieces)", kMaxIkPoseSteps);
   kinematics::IkOptions opt;
   opt.position_tolerance =
       ReadTolerance(request.options().position_tolerance(), "options.position_tolerance");
@@ -170,10 +274,6 @@ void WorkpieceSolver::SolveInto(const cellplan::v1::SolveWorkpiecesRequest& requ
       in.putaway.push_back(kinematics::PoseFromProto(
           wp.putaway_poses(k), f + ".putaway_poses[" + std::to_string(k) + "]"));
     }
-    if (wp.symmetry() > kMaxSymmetry) {
-      ThrowInvalidArgument(f + ".symmetry", "is " + std::to_string(wp.symmetry()) +
-                                                ", at most " + std::to_string(kMaxSymmetry));
-    }
     in.symmetry = wp.symmetry() <= 1 ? 1 : static_cast<int>(wp.symmetry());
     const auto& types = ctx->cell.workpiece_types;
     if (wp.type().empty()) {
@@ -197,19 +297,15 @@ void WorkpieceSolver::SolveInto(const cellplan::v1::SolveWorkpiecesRequest& requ
   response.set_cell_hash(ctx->hash);
   for (int w = 0; w < n; ++w) response.add_workpieces()->set_id(request.workpieces(w).id());
 
+  ReplyMeter meter(limits, pose_steps);
   const auto solve_one = [&](int w) {
-    if (std::chrono::steady_clock::now() >= deadline) {
-      throw StatusError(Status{StatusCode::kDeadlineExceeded,
-                               "deadline passed after " + std::to_string(w) + " of " +
-                                   std::to_string(n) + " workpieces",
-                               ""});
-    }
+    meter.CheckDeadline(w, n);
     cellplan::v1::WorkpieceSolution* sol = response.mutable_workpieces(w);
     const WorkpieceInput& in = inputs[w];
     SolveCandidates(*ctx, in.grasp, in.symmetry, "", opt, sol->mutable_grasp(),
-                    sol->mutable_grasp_rejected());
+                    sol->mutable_grasp_rejected(), meter, w, n);
     SolveCandidates(*ctx, in.putaway, in.symmetry, in.holding, opt, sol->mutable_putaway(),
-                    sol->mutable_putaway_rejected());
+                    sol->mutable_putaway_rejected(), meter, w, n);
     const bool has_grasp = sol->grasp_size() > 0, has_putaway = sol->putaway_size() > 0;
     sol->set_feasible(has_grasp && has_putaway);
     if (!has_grasp) {

@@ -12,9 +12,27 @@
 #include <memory>
 
 #include "cellplan/v1/ik.pb.h"
+#include "common/limits/memory_budget.h"
 #include "services/ik/lib/model_cache.h"
 
 namespace cellplan::ik {
+
+// Size caps of one SolveWorkpieces request (documented in proto/cellplan/v1/ik.proto and
+// services/ik/README.md); over a cap is RESOURCE_EXHAUSTED naming the field and the cap, checked
+// before anything is solved. A "pose step" is one (pose, symmetry step) IK problem.
+inline constexpr int kMaxIkWorkpieces = 1000;
+inline constexpr int kMaxIkPosesPerSide = 1000;  // grasp_poses or putaway_poses of one workpiece
+inline constexpr uint32_t kMaxIkSymmetry = 360;
+inline constexpr uint64_t kMaxIkPoseSteps = 50000;  // sum of (grasp + put-down poses) x symmetry
+
+// What one call may spend. The reply is measured while it is built: when it would pass
+// `max_reply_bytes` (the server's payload limit) or the memory budget, the call stops with
+// RESOURCE_EXHAUSTED naming the limit; `deadline` is checked every few pose steps.
+struct SolveLimits {
+  std::chrono::steady_clock::time_point deadline = std::chrono::steady_clock::time_point::max();
+  size_t max_reply_bytes = 64u << 20;
+  limits::MemoryBudget* memory = nullptr;  // null = not accounted
+};
 
 struct SolverOptions {
   size_t cache_capacity = 4;  // distinct (robot, cell) pairs kept
@@ -30,7 +48,8 @@ class WorkpieceSolver {
   // "cell.obstacles[2]...", "workpieces[3].grasp_poses[0]", "workpieces[1].id" (empty or
   // duplicate), "workpieces[0].type" (unknown), "options.position_tolerance". A workpiece without
   // a valid grasp or put-down is reported (feasible = false, reason), not an error. Past
-  // `deadline` (checked between workpieces) it throws StatusError(DEADLINE_EXCEEDED).
+  // `deadline` (checked every few pose steps) it throws StatusError(DEADLINE_EXCEEDED); over a
+  // cap or a limit of SolveLimits, StatusError(RESOURCE_EXHAUSTED).
   cellplan::v1::SolveWorkpiecesResponse Solve(
       const cellplan::v1::SolveWorkpiecesRequest& request,
       std::chrono::steady_clock::time_point deadline = std::chrono::steady_clock::time_point::max());
@@ -39,6 +58,8 @@ class WorkpieceSolver {
       const cellplan::v1::SolveWorkpiecesRequest& request,
       cellplan::v1::SolveWorkpiecesResponse* response,
       std::chrono::steady_clock::time_point deadline = std::chrono::steady_clock::time_point::max());
+  void SolveInto(const cellplan::v1::SolveWorkpiecesRequest& request,
+                 cellplan::v1::SolveWorkpiecesResponse* response, const SolveLimits& limits);
 
   const ModelCache& cache() const { return cache_; }
 

@@ -224,9 +224,16 @@ TEST(SolveWorkpieces, BadInputNamesTheField) {
     ExpectInvalid(solver, req, "workpieces[0].grasp_poses");
   }
   {
+    // Over a cap is RESOURCE_EXHAUSTED (not malformed), named and refused before any work.
     SolveWorkpiecesRequest req = DemoRequest(2);
     req.mutable_workpieces(0)->set_symmetry(100000);
-    ExpectInvalid(solver, req, "workpieces[0].symmetry");
+    try {
+      solver.Solve(req);
+      ADD_FAILURE() << "symmetry 100000 accepted";
+    } catch (const StatusError& e) {
+      EXPECT_EQ(e.status().code, StatusCode::kResourceExhausted) << e.what();
+      EXPECT_EQ(e.status().field, "workpieces[0].symmetry");
+    }
   }
   {
     SolveWorkpiecesRequest req = DemoRequest(1);
