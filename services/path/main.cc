@@ -42,6 +42,7 @@ int main(int argc, char** argv) {
             ->capture_default_str();
       },
       [&](rpc::Server& server) {
+        options.memory = server.memory_budget();
         service = std::make_unique<path::PathService>(options);
         path::PathService* svc = service.get();
         if (!warm_cell.empty()) {

@@ -20,6 +20,7 @@
 #include "common/kinematics/forward_kinematics.h"
 #include "common/kinematics/inverse_kinematics.h"
 #include "common/kinematics/robot_proto.h"
+#include "common/limits/budget_check.h"
 #include "services/path/lib/segment_planner.h"
 
 namespace cellplan::path {
@@ -100,6 +101,7 @@ struct RoadmapEntry {
   bool loaded_from_cache = false;
   double build_ms = 0;
   std::string note;
+  limits::Reservation memory;  // the roadmap's estimated size, held while the entry lives
 
   ~RoadmapEntry() {
     stop = true;
@@ -114,7 +116,19 @@ struct CellEntry {
   std::unique_ptr<collision::CollisionModel> model;
   std::mutex mu;
   std::map<std::string, std::unique_ptr<RoadmapEntry>> roadmaps;
+  limits::Reservation memory;  // the parsed cell's estimated size
 };
+
+// A parsed cell and its collision model take a few times the message (meshes become BVHs).
+uint64_t EstimateCellBytes(const v1::RobotModel& robot, const v1::CellModel& cell) {
+  return limits::SatAdd(limits::SatMul(robot.ByteSizeLong() + cell.ByteSizeLong(), 8), 256u << 10);
+}
+
+// Nodes (configuration, label, bookkeeping) and k-nearest edges stored both ways.
+uint64_t EstimateRoadmapBytes(const RoadmapOptions& o) {
+  const uint64_t per_node = kDof * sizeof(double) + 64 + 2ull * o.k_neighbors * 16;
+  return limits::SatMul(static_cast<uint64_t>(std::max(0, o.num_nodes)), per_node);
+}
 
 PlanningSpace SpaceFor(const CellEntry& c, const std::string& holding) {
   PlanningSpace s;
@@ -211,6 +225,9 @@ struct PathService::Impl {
     }
     // Parse outside the lock (meshes can be large); the first insert wins.
     auto c = std::make_unique<CellEntry>();
+    if (options.memory) {
+      c->memory = options.memory->Reserve(EstimateCellBytes(robot_msg, cell_msg), "a new cell");
+    }
     c->hash = hash;
     c->robot = kinematics::RobotFromProto(robot_msg, "robot");
     c->cell = collision::CellFromProto(cell_msg, "cell");
@@ -240,7 +257,17 @@ struct PathService::Impl {
         e->cache_file = options.cache_dir + "/roadmap-" + c->hash.substr(0, 32) + "-" +
                         FileSafe(context) + ".bin";
       }
-      e->builder = std::thread(Build, e.get(), c->hash);
+      Status fits;
+      if (options.memory) {
+        fits = options.memory->TryReserve(EstimateRoadmapBytes(e->options),
+                                          "the roadmap " + context, &e->memory);
+      }
+      if (fits.ok()) {
+        e->builder = std::thread(Build, e.get(), c->hash);
+      } else {
+        e->note = "not built: " + fits.message;
+        spdlog::warn("roadmap {} {}: {}", c->hash.substr(0, 12), context, e->note);
+      }
       slot = std::move(e);
     }
     return slot.get();
@@ -288,7 +315,7 @@ struct PathService::Impl {
     req.seed = opt.seed() + spec.index();
     req.skip_smoothing = opt.skip_smoothing();
     req.field = field;
-    double budget = opt.time_budget_ms() > 0 ? opt.time_budget_ms() : kDefaultBudgetMs;
+    double budget = limits::BudgetMsOrDefault(opt.time_budget_ms(), kDefaultBudgetMs, "options.time_budget_ms");
     if (deadline != Clock::time_point::max()) {
       const double left = std::chrono::duration<double, std::milli>(deadline - Clock::now()).count();
       budget = std::min(budget, left * 0.9);
@@ -314,6 +341,7 @@ PathService::~PathService() = default;
 
 v1::PlanSegmentResponse PathService::PlanSegment(const v1::PlanSegmentRequest& request,
                                                  Clock::time_point deadline) {
+  limits::BudgetMsOrDefault(request.options().time_budget_ms(), kDefaultBudgetMs, "options.time_budget_ms");
   CellEntry* c = impl_->Cell(request.robot(), request.cell());
   const SegmentResult r =
       impl_->PlanSpec(c, request.segment(), request.options(), "segment", deadline);
@@ -325,6 +353,14 @@ v1::PlanSegmentResponse PathService::PlanSegment(const v1::PlanSegmentRequest& r
 void PathService::PlanSegments(const v1::PlanSegmentsRequest& request,
                                const std::function<void(const v1::PlanSegmentsItem&)>& emit,
                                Clock::time_point deadline) {
+  // Request-wide checks first: they fail the call, not one item per segment.
+  limits::BudgetMsOrDefault(request.options().time_budget_ms(), kDefaultBudgetMs, "options.time_budget_ms");
+  if (request.segments_size() > kMaxPlanSegments) {
+    throw StatusError(Status{StatusCode::kResourceExhausted,
+                             std::to_string(request.segments_size()) + " segments; at most " +
+                                 std::to_string(kMaxPlanSegments) + " per call",
+                             "segments"});
+  }
   CellEntry* c = impl_->Cell(request.robot(), request.cell());
   const int n = request.segments_size();
   std::atomic<int> next{0};
@@ -364,9 +400,10 @@ v1::LocateConfigsResponse PathService::LocateConfigs(const v1::LocateConfigsRequ
   CellEntry* c = impl_->Cell(request.robot(), request.cell());
   impl_->CheckHolding(*c, request.holding(), "holding");
   if (request.configs_size() > kMaxLocateConfigs) {
-    ThrowInvalidArgument("configs", std::to_string(request.configs_size()) +
-                                        " configurations; at most " +
-                                        std::to_string(kMaxLocateConfigs) + " per call");
+    throw StatusError(Status{StatusCode::kResourceExhausted,
+                             std::to_string(request.configs_size()) + " configurations; at most " +
+                                 std::to_string(kMaxLocateConfigs) + " per call",
+                             "configs"});
   }
   std::vector<Joints> qs;
   qs.reserve(request.configs_size());

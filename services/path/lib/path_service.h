@@ -8,6 +8,7 @@
 #include <string>
 
 #include "cellplan/v1/path.pb.h"
+#include "common/limits/memory_budget.h"
 #include "common/status/status.h"
 #include "services/path/lib/roadmap.h"
 
@@ -19,13 +20,19 @@ struct PathServiceOptions {
   bool task_seeds = true;
   int max_task_seeds = 600;
   int segment_workers = 2;  // PlanSegments: segments planned at once per request
+  // Cells and roadmaps are kept only while their estimates fit this budget (null = unaccounted):
+  // a cell that does not fit is refused with RESOURCE_EXHAUSTED, a roadmap that does not fit is
+  // not built (its segments are planned directly or by RRTConnect).
+  std::shared_ptr<limits::MemoryBudget> memory;
 };
 
 // Default cache folder: $CELLPLAN_PATH_CACHE_DIR, else $XDG_CACHE_HOME/cellplan/roadmaps, else
 // ./.cache/roadmaps.
 std::string DefaultCacheDir();
 
+// Caps of one request (documented in proto/cellplan/v1/path.proto); over one is RESOURCE_EXHAUSTED.
 inline constexpr int kMaxLocateConfigs = 10000;
+inline constexpr int kMaxPlanSegments = 1000;  // segments of one PlanSegments request
 
 class PathService {
  public:
@@ -34,7 +41,9 @@ class PathService {
   PathService(const PathService&) = delete;
   PathService& operator=(const PathService&) = delete;
 
-  // `deadline`: the caller's; the segment budget is cut to fit. Throws StatusError.
+  // `deadline`: the caller's; the segment budget is cut to fit. Throws StatusError; a
+  // options.time_budget_ms that is NaN, infinite, negative or above limits::kMaxBudgetMs is
+  // INVALID_ARGUMENT (0 = kDefaultBudgetMs).
   v1::PlanSegmentResponse PlanSegment(
       const v1::PlanSegmentRequest& request,
       std::chrono::steady_clock::time_point deadline = std::chrono::steady_clock::time_point::max());
@@ -49,7 +58,7 @@ class PathService {
   // Where each configuration joins the context's roadmap (see LocateConfigsRequest). Starts the
   // build if need be and answers LOCATION_UNKNOWN until it is complete. Throws StatusError:
   // INVALID_ARGUMENT naming the field (a config of the wrong size or not finite, an unknown
-  // workpiece type, more than kMaxLocateConfigs configs).
+  // workpiece type), RESOURCE_EXHAUSTED for more than kMaxLocateConfigs configs.
   // DEADLINE_EXCEEDED once `deadline` passes between two configurations.
   v1::LocateConfigsResponse LocateConfigs(
       const v1::LocateConfigsRequest& request,

@@ -6,6 +6,7 @@
 #include <span>
 #include <sstream>
 
+#include "common/limits/budget_check.h"
 #include "common/motion/motion_time.h"
 #include "common/status/status.h"
 #include "services/path/lib/dense_validator.h"
@@ -52,14 +53,21 @@ std::string Blocked(const MotionCheck& m) {
   return "blocked(" + m.failure.body_a + "/" + m.failure.body_b + ")";
 }
 
+// t + ms without integer overflow: the budget was checked by the caller (finite, within
+// limits::kMaxBudgetMs), but the fallback share and direct callers still go through here.
+Clock::time_point After(Clock::time_point t, double ms) {
+  const double capped = std::clamp(std::isfinite(ms) ? ms : 0.0, 0.0, limits::kMaxBudgetMs);
+  return t + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double, std::milli>(capped));
+}
+
 }  // namespace
 
 SegmentResult PlanOneSegment(const PlanningSpace& space, const Roadmap* roadmap,
                              const SegmentRequest& request) {
   const Clock::time_point t_begin = Clock::now();
-  const double budget = request.time_budget_ms > 0 ? request.time_budget_ms : kDefaultBudgetMs;
-  Clock::time_point deadline =
-      t_begin + std::chrono::microseconds(static_cast<int64_t>(budget * 1000));
+  const double budget =
+      limits::BudgetMsOrDefault(request.time_budget_ms, kDefaultBudgetMs, request.field + ".time_budget_ms");
+  Clock::time_point deadline = After(t_begin, budget);
   CheckEnd(space, request.start, request.field + ".start", "start");
   CheckEnd(space, request.goal, request.field + ".goal", "goal");
   CheckFree(space, request.start, request.field + ".start", "start");
@@ -94,8 +102,7 @@ SegmentResult PlanOneSegment(const PlanningSpace& space, const Roadmap* roadmap,
       if (q.status == RoadmapQueryStatus::kDisconnected && !q.endpoint_unlinked &&
           roadmap->Complete()) {
         cut_short = true;
-        deadline = std::min(deadline, Clock::now() + std::chrono::microseconds(static_cast<int64_t>(
-                                                         request.disconnected_fallback_ms * 1000)));
+        deadline = std::min(deadline, After(Clock::now(), request.disconnected_fallback_ms));
       }
     }
   } else if (out.planner.empty()) {

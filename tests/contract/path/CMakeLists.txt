@@ -2,3 +2,7 @@ cellplan_add_test(path_contract_test LABEL contract SOURCES path_contract_test.c
   LIBS cellplan_rpc cellplan_config cellplan_collision cellplan_kinematics proto
   cellplan_test_support)
 add_dependencies(path_contract_test cellplan-path)
+cellplan_add_test(path_limits_contract_test LABEL contract SOURCES path_limits_contract_test.cc
+  LIBS cellplan_rpc cellplan_config cellplan_collision cellplan_kinematics proto
+  cellplan_test_support)
+add_dependencies(path_limits_contract_test cellplan-path)
