@@ -17,6 +17,7 @@
 #include "common/kinematics/robot_proto.h"
 #include "common/motion/motion_time.h"
 #include "gateway/pose_math.h"
+#include "gateway/request_limits.h"
 
 namespace cellplan::gateway {
 namespace {
@@ -168,10 +169,7 @@ class PlanRun {
       return e.status();
     }
     const int n = task_.workpieces_size();
-    if (n > options_.max_workpieces)
-      return InvalidArgument("task.workpieces", std::to_string(n) + " workpieces; at most " +
-                                                    std::to_string(options_.max_workpieces) +
-                                                    " per plan");
+    if (Status s = CheckPlanRequestLimits(req_, {.max_workpieces = options_.max_workpieces}); !s.ok()) return s;
     if (task_.grasp_dwell_s() < 0 || task_.putaway_dwell_s() < 0 ||
         !std::isfinite(task_.grasp_dwell_s()) || !std::isfinite(task_.putaway_dwell_s()))
       return InvalidArgument("task.grasp_dwell_s", "dwell times must be finite and >= 0");

@@ -53,7 +53,7 @@ struct OrchestratorOptions {
   // Dispatch the plan's segment 0 alone and the rest once it is planned, so that it does not
   // share the path service's cores with them (time to first segment).
   bool first_segment_alone = true;
-  int max_workpieces = 200;         // larger tasks are INVALID_ARGUMENT
+  int max_workpieces = 200;         // larger tasks are RESOURCE_EXHAUSTED (request_limits.h)
   // Candidates per workpiece and stage handed to the sequencer (0 = all). IK returns every 2pi
   // variant of every branch, often hundreds, and the sequencer's cost matrix grows with the
   // square: the best of each branch is kept, then the ones nearest the start in motion time.

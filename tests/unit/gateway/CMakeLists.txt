@@ -4,3 +4,6 @@ cellplan_add_test(gateway_client_test LABEL unit
 cellplan_add_test(gateway_orchestrator_test LABEL unit
   SOURCES orchestrator_test.cc
   LIBS cellplan_gateway)
+cellplan_add_test(gateway_request_limits_test LABEL unit
+  SOURCES request_limits_test.cc
+  LIBS cellplan_gateway)
