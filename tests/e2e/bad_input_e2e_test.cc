@@ -13,6 +13,7 @@
 #include "cellplan/v1/path.pb.h"
 #include "cellplan/v1/rpc.pb.h"
 #include "cellplan/v1/sequencing.pb.h"
+#include "common/config/cell_file.h"
 #include "common/rpc/client.h"
 #include "tests/e2e/cluster.h"
 
@@ -116,22 +117,28 @@ TEST_F(BadInputE2E, GarbageFramesGetClearErrorsAndEveryoneStaysUp) {
     // Random bytes where the envelope should be.
     auto r = SendRaw(ep, {"", random_bytes});
     ASSERT_TRUE(r.has_value()) << "no answer to random bytes";
-    EXPECT_NE(r->code(), v1::OK);
-    EXPECT_FALSE(r->message().empty());
-    // Empty frames.
+    EXPECT_EQ(r->code(), v1::INVALID_ARGUMENT) << r->message();
+    EXPECT_EQ(r->field(), "envelope");
+    // An empty envelope frame parses as an envelope without a method.
     r = SendRaw(ep, {"", ""});
     ASSERT_TRUE(r.has_value()) << "no answer to an empty envelope";
-    EXPECT_NE(r->code(), v1::OK);
-    r = SendRaw(ep, {""}, 500ms);  // no envelope at all: an answer or silence, never a crash
+    EXPECT_EQ(r->code(), v1::INVALID_ARGUMENT) << r->message();
+    EXPECT_EQ(r->field(), "method");
+    // No envelope frame at all: the framing is wrong.
+    r = SendRaw(ep, {""});
+    ASSERT_TRUE(r.has_value()) << "no answer to a message without an envelope";
+    EXPECT_EQ(r->code(), v1::INVALID_ARGUMENT) << r->message();
+    EXPECT_EQ(r->field(), "frames");
     // A truncated protobuf payload.
     r = SendRaw(ep, {"", Envelope(t.method, truncated)});
     ASSERT_TRUE(r.has_value()) << "no answer to a truncated payload";
     EXPECT_EQ(r->code(), v1::INVALID_ARGUMENT) << r->message();
-    // The wrong message type for the method.
+    // The wrong message type for the method: it parses or not, and either way is refused as
+    // INVALID_ARGUMENT naming a field.
     r = SendRaw(ep, {"", Envelope(t.method, wrong_type.SerializeAsString())});
     ASSERT_TRUE(r.has_value()) << "no answer to the wrong message type";
-    EXPECT_NE(r->code(), v1::OK);
-    EXPECT_FALSE(r->message().empty());
+    EXPECT_EQ(r->code(), v1::INVALID_ARGUMENT) << r->message();
+    EXPECT_FALSE(r->field().empty()) << r->message();
     // An unknown method.
     r = SendRaw(ep, {"", Envelope(t.service + "/NoSuchMethod", "")});
     ASSERT_TRUE(r.has_value());
@@ -190,8 +197,9 @@ TEST_F(BadInputE2E, EmptyAndHugeTasksGetAnAnswer) {
             "1.5708\t-1.5708\t1.5708\t-1.5708\t-1.5708\t0\n1.5708\t-1.5708\t1.5708\t-1.5708\t-1.5708\t0\n");
   RunResult r = cluster_.Client({"plan", "--cell", SourceDir() + "/deploy/demo/cell.yaml", "--task",
                                  dir + "/empty.txt", "--out", dir + "/empty.json"});
-  EXPECT_TRUE(r.exit_code == 0 || r.exit_code == 2) << r.err;
-  if (r.exit_code == 2) EXPECT_NE(r.err.find("workpiece"), std::string::npos) << r.err;
+  // Nothing to pick is a valid task: the plan is the one move from start to end.
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_FALSE(ReadFile(dir + "/empty.json").empty());
   // 1,000 workpieces: the 40-slot demo task repeated.
   RunResult gen = cluster_.Client({"gen-task", "--workpieces", "40", "--seed", "6", "--format", "txt"});
   ASSERT_EQ(gen.exit_code, 0);
@@ -209,13 +217,81 @@ TEST_F(BadInputE2E, EmptyAndHugeTasksGetAnAnswer) {
                        dir + "/huge.txt", "--out", dir + "/huge.json", "--deadline-ms", "30000"},
                       60s);
   EXPECT_FALSE(r.timed_out);
-  EXPECT_LT(std::chrono::steady_clock::now() - t0, 45s);
-  // Either a plan, or a clear error naming the task's workpieces.
-  if (r.exit_code != 0 && r.exit_code != 3) {
-    EXPECT_TRUE(r.exit_code == 2 || r.exit_code == 4) << r.err;
-    EXPECT_FALSE(r.err.empty());
-  }
+  // Over the gateway's 200-workpiece cap: refused at once, before any service is called.
+  EXPECT_LT(std::chrono::steady_clock::now() - t0, 5s);
+  EXPECT_EQ(r.exit_code, 5) << r.err;
+  EXPECT_NE(r.err.find("RESOURCE_EXHAUSTED"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("task.workpieces"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("at most 200"), std::string::npos) << r.err;
   ExpectAllHealthy();
+  // And a good plan right after.
+  WriteFile(dir + "/ten.txt", cluster_.Client({"gen-task", "--workpieces", "10", "--seed", "6", "--format", "txt"}).out);
+  r = cluster_.Client({"plan", "--cell", SourceDir() + "/deploy/demo/cell.yaml", "--task",
+                       dir + "/ten.txt", "--out", dir + "/ten.json", "--deadline-ms", "30000"}, 60s);
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+}
+
+}  // namespace
+}  // namespace cellplan::e2e
+
+namespace cellplan::e2e {
+namespace {
+
+// The budget rule and the caps through the real gateway: the exact code, then a good plan.
+TEST_F(BadInputE2E, PlanBudgetsAndCapsGetTheirExactCode) {
+  const config::CellFile cell = config::LoadCellFile(SourceDir() + "/deploy/demo/cell.yaml");
+  auto base = [&] {
+    v1::PlanRequest req;
+    *req.mutable_robot() = cell.robot;
+    *req.mutable_cell() = cell.cell;
+    for (double q : {1.5708, -1.5708, 1.5708, -1.5708, -1.5708, 0.0}) {
+      req.mutable_task()->mutable_start()->add_q(q);
+      req.mutable_task()->mutable_end()->add_q(q);
+    }
+    return req;
+  };
+  rpc::Client gw({.endpoints = {cluster_.gateway()}});
+  auto plan = [&](const v1::PlanRequest& req) {
+    return gw.CallStream<v1::PlanEvent>("cellplan.v1.Gateway/Plan", req, [](const v1::PlanEvent&) {},
+                                        {.deadline = 10000ms});
+  };
+  for (double b : {std::nan(""), static_cast<double>(INFINITY), -1.0, 1e300}) {
+    SCOPED_TRACE(b);
+    v1::PlanRequest req = base();
+    req.mutable_options()->set_segment_budget_ms(b);
+    Status s = plan(req);
+    EXPECT_EQ(s.code, StatusCode::kInvalidArgument) << s.ToString();
+    EXPECT_EQ(s.field, "options.segment_budget_ms");
+    req = base();
+    req.mutable_options()->set_sequencing_budget_ms(b);
+    s = plan(req);
+    EXPECT_EQ(s.code, StatusCode::kInvalidArgument) << s.ToString();
+    EXPECT_EQ(s.field, "options.sequencing_budget_ms");
+  }
+  v1::PlanRequest sym = base();
+  auto* w = sym.mutable_task()->add_workpieces();
+  w->set_id("round");
+  w->set_symmetry(360);
+  for (int k = 0; k < 200; ++k) {
+    auto* g = w->add_grasp_poses();
+    auto* p = w->add_putaway_poses();
+    for (int i = 0; i < 16; ++i) {
+      g->add_m(i % 5 == 0 ? 1.0 : 0.0);
+      p->add_m(i % 5 == 0 ? 1.0 : 0.0);
+    }
+  }
+  const auto t0 = std::chrono::steady_clock::now();
+  const Status s = plan(sym);
+  EXPECT_EQ(s.code, StatusCode::kResourceExhausted) << s.ToString();
+  EXPECT_EQ(s.field, "task.workpieces");
+  EXPECT_LT(std::chrono::steady_clock::now() - t0, 2s);
+  ExpectAllHealthy();
+  // A good plan is still answered.
+  const std::string dir = MakeTempDir("cellplan-bad");
+  WriteFile(dir + "/five.txt", cluster_.Client({"gen-task", "--workpieces", "5", "--seed", "8", "--format", "txt"}).out);
+  const RunResult r = cluster_.Client({"plan", "--cell", SourceDir() + "/deploy/demo/cell.yaml", "--task",
+                                       dir + "/five.txt", "--out", dir + "/five.json"});
+  EXPECT_EQ(r.exit_code, 0) << r.err;
 }
 
 }  // namespace

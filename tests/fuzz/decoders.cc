@@ -1,6 +1,7 @@
 #include "tests/fuzz/decoders.h"
 
 #include <algorithm>
+#include <chrono>
 
 #include "cellplan/v1/gateway.pb.h"
 #include "cellplan/v1/ik.pb.h"
@@ -10,6 +11,7 @@
 #include "common/collision/collision_model.h"
 #include "common/config/cell_file.h"
 #include "common/kinematics/robot_proto.h"
+#include "common/limits/memory_budget.h"
 #include "common/rpc/envelope.h"
 #include "common/status/status.h"
 #include "gateway/client/task_file.h"
@@ -19,9 +21,6 @@
 
 namespace cellplan::fuzz {
 namespace {
-
-// Bounds that keep one input's work small (the services bound them by payload size and deadline).
-constexpr size_t kMaxItems = 64;
 
 std::string AsString(const uint8_t* data, size_t size) {
   return std::string(reinterpret_cast<const char*>(data), size);
@@ -54,20 +53,26 @@ void DecodeRpcEnvelope(const uint8_t* data, size_t size) {
 void DecodeIkRequest(const uint8_t* data, size_t size) {
   v1::SolveWorkpiecesRequest req;
   if (!req.ParseFromArray(data, static_cast<int>(size))) return;
-  if (req.workpieces_size() > static_cast<int>(kMaxItems)) return;
-  for (auto& wp : *req.mutable_workpieces()) wp.set_symmetry(std::min<uint32_t>(wp.symmetry(), 16));
+  // The service's own bounds, no harness clamps: the caps (workpieces, poses, symmetry, pose
+  // steps), a deadline, a reply limit and a memory budget, as cellplan-ik runs them.
   static ik::WorkpieceSolver solver;
-  Guard([&] { (void)solver.Solve(req); });
+  static limits::MemoryBudget memory(64u << 20, "fuzz");
+  ik::SolveLimits lim;
+  lim.deadline = std::chrono::steady_clock::now() + std::chrono::milliseconds(200);
+  lim.max_reply_bytes = 4u << 20;
+  lim.memory = &memory;
+  v1::SolveWorkpiecesResponse resp;
+  Guard([&] { solver.SolveInto(req, &resp, lim); });
 }
 
 void DecodeSequenceRequest(const uint8_t* data, size_t size) {
   v1::SequenceRequest req;
   if (!req.ParseFromArray(data, static_cast<int>(size))) return;
-  if (req.workpieces_size() > static_cast<int>(kMaxItems)) return;
-  req.set_time_budget_ms(std::clamp(req.time_budget_ms(), 0.0, 5.0));
-  if (req.time_budget_ms() == 0) req.set_time_budget_ms(5.0);
+  // The service's own bounds: caps, the budget rule, a deadline and a memory budget.
+  static limits::MemoryBudget memory(64u << 20, "fuzz");
   v1::SequenceResponse resp;
-  (void)sequencing::HandleSequence(req, &resp);
+  (void)sequencing::HandleSequence(req, &resp, std::chrono::steady_clock::now() + std::chrono::milliseconds(100),
+                                   &memory);
 }
 
 void DecodePathRequest(const uint8_t* data, size_t size) {
