@@ -11,11 +11,12 @@ namespace cellplan::sequencing {
 
 // Size caps of one sequencing request (documented in proto/cellplan/v1/sequencing.proto and
 // services/sequencing/README.md). The cost matrix is (put-down candidates)^2; these keep it and
-// the time to fill it bounded (about 100 MiB and well under a second at the caps).
+// the time to fill it bounded: at the cap about 420 MiB (cost matrices and the solver's graph;
+// the gateway sends at most 200 workpieces x 16 candidates = 3200) and about a second.
 inline constexpr size_t kMaxSeqWorkpieces = 1000;
 inline constexpr size_t kMaxSeqCandidatesPerSide = 1024;  // grasp or put-down configs per workpiece
-inline constexpr size_t kMaxSeqPutawayNodes = 2000;       // put-down candidates in all: matrix side
-inline constexpr size_t kMaxSeqGraspNodes = 20000;        // grasp candidates in all
+inline constexpr size_t kMaxSeqPutawayNodes = 4000;       // put-down candidates in all: matrix side
+inline constexpr size_t kMaxSeqGraspNodes = 40000;        // grasp candidates in all
 inline constexpr size_t kMaxSeqJoints = 32;
 inline constexpr size_t kMaxSeqPrecedence = 100000;
 inline constexpr size_t kMaxSeqForbidden = 100000;

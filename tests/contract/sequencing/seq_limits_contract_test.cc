@@ -120,11 +120,11 @@ TEST_F(SeqLimits, FiveAndTenThousandWorkpiecesAreRefusedAtOnce) {
 TEST_F(SeqLimits, MatrixAndCandidateCapsNameTheirField) {
   Start();
   double secs = 0;
-  // 500 x 5 = 2500 put-down candidates: the matrix side is capped at 2000.
-  Status s = Call(RandomRequest(500, 1, 5), milliseconds(5000), &secs);
+  // 900 x 5 = 4500 put-down candidates: the matrix side is capped at 4000.
+  Status s = Call(RandomRequest(900, 1, 5), milliseconds(5000), &secs);
   EXPECT_EQ(s.code, StatusCode::kResourceExhausted) << s.ToString();
   EXPECT_EQ(s.field, "workpieces");
-  EXPECT_NE(s.message.find("at most 2000"), std::string::npos) << s.message;
+  EXPECT_NE(s.message.find("at most 4000"), std::string::npos) << s.message;
   s = Call(RandomRequest(1, 1025, 1), milliseconds(5000), &secs);
   EXPECT_EQ(s.code, StatusCode::kResourceExhausted) << s.ToString();
   EXPECT_EQ(s.field, "workpieces[0].grasp");

@@ -138,6 +138,13 @@ int RunCli(const std::string& args, std::string* out, std::string* err) {
   return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
 }
 
+std::string ReadFileText(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
 std::string WriteTemp(const std::string& name, const std::string& text) {
   const std::string path = ::testing::TempDir() + std::to_string(getpid()) + "-" + name;
   std::ofstream(path) << text;
@@ -179,6 +186,43 @@ TEST(SeqCli, SolvesGtspFileAndRejectsBadOne) {
   const std::string bad = WriteTemp("bad.gtsp", "TYPE : GTSP\nDIMENSION : 2\nGTSP_SETS : 1\nEDGE_WEIGHT_TYPE : EUC_2D\nNODE_COORD_SECTION\n1 0 0\n2 0 zz\n");
   EXPECT_EQ(RunCli("--solve-gtsp " + bad, &out, &err), 2);
   EXPECT_NE(err.find("bad.gtsp:7"), std::string::npos) << err;
+}
+
+}  // namespace
+}  // namespace cellplan
+
+namespace cellplan {
+namespace {
+
+TEST(SeqCli, HelpNamesTheOfflineModesAndTheLimits) {
+  std::string out, err;
+  ASSERT_EQ(RunCli("--help", &out, &err), 0) << err;
+  EXPECT_NE(out.find("--solve instance.json"), std::string::npos) << out;
+  EXPECT_NE(out.find("--solve-gtsp file.gtsp"), std::string::npos) << out;
+  EXPECT_NE(out.find("CELLPLAN_SEQ_MAX_MEMORY_MB"), std::string::npos) << out;
+}
+
+TEST(SeqCli, GtspHeaderFormsOfTheReferenceReaderAreAccepted) {
+  // 4br17 with its TYPE line written without a colon, and with a remark after the value.
+  std::string text = ReadFileText(std::string(CELLPLAN_SOURCE_DIR) + "/tests/data/gtsplib/4br17.gtsp");
+  const size_t at = text.find("TYPE : AGTSP");
+  ASSERT_NE(at, std::string::npos);
+  for (const char* form : {"TYPE  AGTSP", "TYPE : AGTSP (M.~Hofmeister)"}) {
+    SCOPED_TRACE(form);
+    std::string variant = text;
+    variant.replace(at, 12, form);
+    const std::string path = WriteTemp("form.gtsp", variant);
+    std::string out, err;
+    ASSERT_EQ(RunCli("--solve-gtsp " + path, &out, &err), 0) << err;
+    EXPECT_EQ(nlohmann::json::parse(out)["cost"].get<double>(), 31);
+  }
+  std::string out, err;
+  const std::string bad = WriteTemp("bad-type.gtsp", "NAME x\nTYPE  CVRP\n");
+  EXPECT_EQ(RunCli("--solve-gtsp " + bad, &out, &err), 2);
+  EXPECT_NE(err.find("bad-type.gtsp:2"), std::string::npos) << err;
+  // The offline budget follows the one rule too.
+  EXPECT_EQ(RunCli("--solve-gtsp " + bad + " --time-budget-ms 1e300", &out, &err), 2);
+  EXPECT_NE(err.find("--time-budget-ms"), std::string::npos) << err;
 }
 
 }  // namespace
