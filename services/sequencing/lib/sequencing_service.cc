@@ -81,6 +81,7 @@ Status HandleSequence(const cellplan::v1::SequenceRequest& request,
       options.time_budget_ms = std::min(options.time_budget_ms, std::max(1.0, 0.9 * left));
     }
     options.memory = memory;
+    options.deadline = deadline;
     const SequencingSolution s = SolveSequencing(problem, options);
     response->Clear();
     for (size_t k = 0; k < s.order.size(); ++k) {

@@ -119,7 +119,7 @@ uint64_t EstimateReduceBytes(const SequencingProblem& p) {
   return bytes;
 }
 
-Reduction Reduce(const SequencingProblem& p, Clock::time_point deadline, double budget_ms) {
+Reduction Reduce(const SequencingProblem& p, Clock::time_point deadline) {
   Reduction r;
   const int nw = static_cast<int>(p.workpieces.size());
   std::vector<int> put_offset(nw + 1, 0), grasp_offset(nw + 1, 0);
@@ -186,13 +186,12 @@ Reduction Reduce(const SequencingProblem& p, Clock::time_point deadline, double 
     const auto& wi = p.workpieces[i];
     for (size_t b = 0; b < wi.putaway.size(); ++b) {
       const int u = put_offset[i] + static_cast<int>(b);
-      // One row of the matrix per check: the deadline holds while the matrix is filled.
+      // One row of the matrix per check: the caller's deadline holds while the matrix is filled.
       if (Clock::now() >= deadline) {
         throw StatusError(Status{StatusCode::kDeadlineExceeded,
-                                 "the cost matrix (" + std::to_string(n) + " x " + std::to_string(n) +
-                                     ") was not finished within the time budget of " +
-                                     std::to_string(static_cast<long long>(budget_ms)) + " ms",
-                                 "time_budget_ms"});
+                                 "the call's deadline passed after " + std::to_string(u) + " of " +
+                                     std::to_string(n) + " rows of the cost matrix",
+                                 ""});
       }
       g.end_cost[u] = forb.put_end[i][b] ? kNoArc : move(wi.putaway[b], p.end);
       for (int j = 0; j < nw; ++j) {
@@ -264,10 +263,7 @@ SequencingSolution SolveSequencing(const SequencingProblem& problem, const Solve
     matrix_memory = options.memory->Reserve(
         EstimateReduceBytes(problem), "the cost matrix of " + std::to_string(n) + " put-down candidates");
   }
-  const Clock::time_point deadline =
-      t0 + std::chrono::duration_cast<Clock::duration>(
-               std::chrono::duration<double, std::milli>(options.time_budget_ms));
-  const Reduction r = Reduce(problem, deadline, options.time_budget_ms);
+  const Reduction r = Reduce(problem, options.deadline);
   const double matrix_ms = MsSince(t0);
   SolveOptions rest = options;
   rest.time_budget_ms = std::max(1.0, options.time_budget_ms - matrix_ms);
@@ -285,7 +281,7 @@ SequencingSolution SolveSequencingNearestNeighbour(const SequencingProblem& prob
   const Clock::time_point t0 = Clock::now();
   ValidateSequencingProblem(problem);
   if (problem.workpieces.empty()) return SolveEmpty(problem);
-  const Reduction r = Reduce(problem, Clock::time_point::max(), 0);
+  const Reduction r = Reduce(problem, Clock::time_point::max());
   const GtspSolution g = SolveGtspNearestNeighbour(r.gtsp);
   SequencingSolution s = FromTour(problem, r, g.tour);
   s.stats.solver = "nearest-neighbour";

@@ -1,5 +1,6 @@
 #pragma once
 // How a sequencing or GTSP solve is run, and what it reports about itself.
+#include <chrono>
 #include <cstdint>
 #include <string>
 
@@ -28,6 +29,9 @@ struct SolveOptions {
   // The cost matrices, the solver's graph and the exact solver's tables are reserved against it
   // before they are built (RESOURCE_EXHAUSTED when they do not fit); null = not accounted.
   limits::MemoryBudget* memory = nullptr;
+  // The caller's deadline (the RPC's): the cost matrix checks it per row and ends the solve with
+  // DEADLINE_EXCEEDED once it passes. time_budget_ms bounds the solver after the matrix.
+  std::chrono::steady_clock::time_point deadline = std::chrono::steady_clock::time_point::max();
 };
 
 struct SolveStats {
