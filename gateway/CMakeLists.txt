@@ -15,6 +15,7 @@ add_subdirectory(client/view)
 # The gateway's orchestration: RunPlan, a loop over the stages of plan/ (no sockets).
 add_library(cellplan_gateway STATIC
   plan_orchestrator.cc
+  request_limits.cc
   plan/plan_context.cc
   plan/plan_input.cc
   plan/ik_stage.cc
@@ -28,7 +29,7 @@ add_library(cellplan_gateway STATIC
 )
 target_include_directories(cellplan_gateway PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(cellplan_gateway
-  PUBLIC proto cellplan_status cellplan_kinematics cellplan_concurrency Eigen3::Eigen
+  PUBLIC proto cellplan_status cellplan_limits cellplan_kinematics cellplan_concurrency Eigen3::Eigen
   PRIVATE cellplan_motion)
 
 # The same over cellplan::rpc clients, and the executable.

@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "common/kinematics/robot_proto.h"
+#include "gateway/request_limits.h"
 
 namespace cellplan::gateway::plan {
 
@@ -17,10 +18,8 @@ Status CheckInput(const cellplan::v1::PlanRequest& request, const OrchestratorOp
     return e.status();
   }
   const int n = task.workpieces_size();
-  if (n > options.max_workpieces)
-    return InvalidArgument("task.workpieces", std::to_string(n) + " workpieces; at most " +
-                                                  std::to_string(options.max_workpieces) +
-                                                  " per plan");
+  if (Status s = CheckPlanRequestLimits(request, {.max_workpieces = options.max_workpieces}); !s.ok())
+    return s;
   if (task.grasp_dwell_s() < 0 || task.putaway_dwell_s() < 0 ||
       !std::isfinite(task.grasp_dwell_s()) || !std::isfinite(task.putaway_dwell_s()))
     return InvalidArgument("task.grasp_dwell_s", "dwell times must be finite and >= 0");

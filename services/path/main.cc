@@ -51,6 +51,7 @@ int main(int argc, char** argv) {
       [&](rpc::Server& server) {
         options.timing = timing == "parabolic" ? path::TimingMethod::kParabolicBlends
                                                : path::TimingMethod::kTimeOptimal;
+        options.memory = server.memory_budget();
         service = std::make_unique<path::PathService>(options);
         path::PathService* svc = service.get();
         if (!warm_cell.empty()) {

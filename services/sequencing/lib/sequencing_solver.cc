@@ -135,7 +135,30 @@ ForbiddenSets BuildForbidden(const SequencingProblem& p, const std::vector<int>&
   return f;
 }
 
-Reduction Reduce(const SequencingProblem& p) {
+// Bytes Reduce allocates: the n x n cost and best-grasp matrices, the carry tables, the dense
+// forbidden put-down -> grasp table when any such arc is forbidden, and the per-node vectors.
+uint64_t EstimateReduceBytes(const SequencingProblem& p) {
+  using limits::SatAdd;
+  using limits::SatMul;
+  uint64_t n = 0, ng = 0, carry = 0;
+  for (const auto& w : p.workpieces) {
+    n += w.putaway.size();
+    ng += w.grasp.size();
+    carry = SatAdd(carry, SatMul(w.grasp.size(), w.putaway.size()));
+  }
+  uint64_t bytes = SatMul(SatMul(n, n), sizeof(double) + sizeof(uint16_t));
+  bytes = SatAdd(bytes, SatMul(carry, sizeof(double) + 1));
+  bytes = SatAdd(bytes, SatMul(n, 4 * sizeof(double)));
+  for (const auto& arc : p.forbidden) {
+    if (arc.from.kind == K::kPutaway && arc.to.kind == K::kGrasp) {
+      bytes = SatAdd(bytes, SatMul(n, ng));
+      break;
+    }
+  }
+  return bytes;
+}
+
+Reduction Reduce(const SequencingProblem& p, Clock::time_point deadline) {
   Reduction r;
   const int nw = static_cast<int>(p.workpieces.size());
   std::vector<int> put_offset(nw + 1, 0), grasp_offset(nw + 1, 0);
@@ -210,6 +233,13 @@ Reduction Reduce(const SequencingProblem& p) {
     const auto& wi = p.workpieces[i];
     for (size_t b = 0; b < wi.putaway.size(); ++b) {
       const int u = put_offset[i] + static_cast<int>(b);
+      // One row of the matrix per check: the caller's deadline holds while the matrix is filled.
+      if (Clock::now() >= deadline) {
+        throw StatusError(Status{StatusCode::kDeadlineExceeded,
+                                 "the call's deadline passed after " + std::to_string(u) + " of " +
+                                     std::to_string(n) + " rows of the cost matrix",
+                                 ""});
+      }
       g.end_cost[u] = forb.put_end[i][b] ? kNoArc
                                          : given.Or(move(wi.putaway[b], p.end), K::kPutaway, i,
                                                     static_cast<int>(b), K::kEnd, -1, 0);
@@ -277,7 +307,14 @@ SequencingSolution SolveSequencing(const SequencingProblem& problem, const Solve
   const Clock::time_point t0 = Clock::now();
   ValidateSequencingProblem(problem);
   if (problem.workpieces.empty()) return SolveEmpty(problem);
-  const Reduction r = Reduce(problem);
+  limits::Reservation matrix_memory;
+  if (options.memory) {
+    size_t n = 0;
+    for (const auto& w : problem.workpieces) n += w.putaway.size();
+    matrix_memory = options.memory->Reserve(
+        EstimateReduceBytes(problem), "the cost matrix of " + std::to_string(n) + " put-down candidates");
+  }
+  const Reduction r = Reduce(problem, options.deadline);
   const double matrix_ms = MsSince(t0);
   SolveOptions rest = options;
   rest.time_budget_ms = std::max(1.0, options.time_budget_ms - matrix_ms);
@@ -295,7 +332,7 @@ SequencingSolution SolveSequencingNearestNeighbour(const SequencingProblem& prob
   const Clock::time_point t0 = Clock::now();
   ValidateSequencingProblem(problem);
   if (problem.workpieces.empty()) return SolveEmpty(problem);
-  const Reduction r = Reduce(problem);
+  const Reduction r = Reduce(problem, Clock::time_point::max());
   const GtspSolution g = SolveGtspNearestNeighbour(r.gtsp);
   SequencingSolution s = FromTour(problem, r, g.tour);
   s.stats.solver = "nearest-neighbour";

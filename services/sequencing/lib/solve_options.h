@@ -1,7 +1,10 @@
 #pragma once
 // How a sequencing or GTSP solve is run, and what it reports about itself.
+#include <chrono>
 #include <cstdint>
 #include <string>
+
+#include "common/limits/memory_budget.h"
 
 namespace cellplan::sequencing {
 
@@ -23,6 +26,12 @@ struct SolveOptions {
   // deadline makes the answer independent of machine speed.
   uint64_t max_iterations = 0;
   uint64_t stall_iterations = 0;  // perturbations without improving the best; 0 = auto (by size)
+  // The cost matrices, the solver's graph and the exact solver's tables are reserved against it
+  // before they are built (RESOURCE_EXHAUSTED when they do not fit); null = not accounted.
+  limits::MemoryBudget* memory = nullptr;
+  // The caller's deadline (the RPC's): the cost matrix checks it per row and ends the solve with
+  // DEADLINE_EXCEEDED once it passes. time_budget_ms bounds the solver after the matrix.
+  std::chrono::steady_clock::time_point deadline = std::chrono::steady_clock::time_point::max();
 };
 
 struct SolveStats {
