@@ -192,6 +192,7 @@ std::vector<LinkMesh> LinkMeshesFromProto(const v1::RobotModel& msg, const std::
 
 RobotGeometry RobotGeometryFromProto(const v1::RobotModel& msg, const std::string& field) {
   RobotGeometry out;
+  out.fitted_spheres = true;  // what the services check with (see RobotGeometry::fitted_spheres)
   out.link_meshes = LinkMeshesFromProto(msg, field);
   if (msg.links_size() > 0 && msg.link_meshes_size() > 0) {
     ThrowInvalidArgument(field + ".link_meshes",

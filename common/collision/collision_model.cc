@@ -176,16 +176,16 @@ bool SpheresMayTouch(const BodyGeometry& a, const Eigen::Isometry3d& ta, const B
   for (int i = 0; i < s.size(); ++i) {
     const Eigen::Vector3d c = b_from_a * Eigen::Vector3d(s.cx[i], s.cy[i], s.cz[i]);
     const double r = s.r[i] + margin;
+    if (b.is_mesh && b.bvh) {
+      if (b.bvh->SphereHits(c, r)) return true;
+      continue;
+    }
     if (b.spheres) {
       const SphereSet& o = *b.spheres;
       for (int j = 0; j < o.size(); ++j) {
         const double rr = r + o.r[j];
         if ((c - Eigen::Vector3d(o.cx[j], o.cy[j], o.cz[j])).squaredNorm() <= rr * rr) return true;
       }
-      continue;
-    }
-    if (b.is_mesh && b.bvh) {
-      if (b.bvh->SphereHits(c, r)) return true;
       continue;
     }
     switch (b.prim) {
@@ -212,6 +212,10 @@ bool SpheresMayTouch(const BodyGeometry& a, const Eigen::Isometry3d& ta, const B
 // True when the two bodies are closer than the margin (or intersect).
 bool NarrowPhase(const BodyGeometry& a, const Eigen::Isometry3d& ta, const BodyGeometry& b,
                  const Eigen::Isometry3d& tb, double margin) {
+  // A link mesh with fitted spheres against another mesh: the spheres against the exact mesh decide
+  // (conservative by the spheres' padding; FCL's mesh-mesh distance costs milliseconds).
+  if (a.spheres && b.is_mesh) return SpheresMayTouch(a, ta, b, tb, margin);
+  if (b.spheres && a.is_mesh) return SpheresMayTouch(b, tb, a, ta, margin);
   if (a.spheres && !SpheresMayTouch(a, ta, b, tb, margin)) return false;
   if (!a.spheres && b.spheres && !SpheresMayTouch(b, tb, a, ta, margin)) return false;
   if (a.is_mesh && a.bvh && !b.is_mesh && b.prim != BodyGeometry::Prim::kOther) {

@@ -61,7 +61,8 @@ void MeasureCapsule(const CollisionModel::ArmPrimitive& c, const TriangleMesh& m
       *padding = std::max(*padding, DistanceToSurface(mesh, p));
     }
   }
-  for (const Eigen::Vector3d& cap : {p0 - c.radius * axis, p1 + c.radius * axis}) {
+  const Eigen::Vector3d ends[2] = {p0 - c.radius * axis, p1 + c.radius * axis};
+  for (const Eigen::Vector3d& cap : ends) {
     if (!c.capsule || InsideMesh(mesh, cap)) continue;
     *padding = std::max(*padding, DistanceToSurface(mesh, cap));
   }
