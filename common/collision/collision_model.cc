@@ -212,10 +212,8 @@ bool SpheresMayTouch(const BodyGeometry& a, const Eigen::Isometry3d& ta, const B
 // True when the two bodies are closer than the margin (or intersect).
 bool NarrowPhase(const BodyGeometry& a, const Eigen::Isometry3d& ta, const BodyGeometry& b,
                  const Eigen::Isometry3d& tb, double margin) {
-  // A link mesh with fitted spheres against another mesh: the spheres against the exact mesh decide
-  // (conservative by the spheres' padding; FCL's mesh-mesh distance costs milliseconds).
-  if (a.spheres && b.is_mesh) return SpheresMayTouch(a, ta, b, tb, margin);
-  if (b.spheres && a.is_mesh) return SpheresMayTouch(b, tb, a, ta, margin);
+  // Fitted spheres first: apart means apart (they contain the mesh); a touch is confirmed exactly
+  // below (FCL's mesh-mesh distance costs milliseconds, so the prefilter matters most there).
   if (a.spheres && !SpheresMayTouch(a, ta, b, tb, margin)) return false;
   if (!a.spheres && b.spheres && !SpheresMayTouch(b, tb, a, ta, margin)) return false;
   if (a.is_mesh && a.bvh && !b.is_mesh && b.prim != BodyGeometry::Prim::kOther) {
