@@ -76,10 +76,10 @@ struct RobotLink {
 struct RobotGeometry {
   std::vector<RobotLink> links;
   std::vector<LinkMesh> link_meshes;
-  // How a URDF link mesh is checked: the exact mesh alone (default), or its fitted spheres first
-  // (sphere_fit.h; a miss is final, a hit is confirmed on the exact mesh, so verdicts are the exact
-  // mesh's). Off by default: fitting a UR upper arm takes seconds, too long for a service's cell
-  // build; the spheres have to be fitted once per robot and pinned (not done yet).
+  // How a URDF link mesh is checked: its fitted spheres first (sphere_fit.h; apart is final, a touch
+  // is confirmed on the exact mesh, so verdicts are the exact mesh's), or the exact mesh alone.
+  // RobotGeometryFromProto (what the services use) turns the spheres on; fitting costs seconds per
+  // cell build (UR5 ~3-7 s), which a pinned per-robot sphere file should replace.
   bool fitted_spheres = false;
 };
 
