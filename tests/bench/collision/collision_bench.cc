@@ -151,9 +151,14 @@ void BM_ArmModelCheck(benchmark::State& state, ArmModel kind) {
     v1::RobotModel robot;
     robot.set_preset("ur5");
     robot.set_tcp_offset_z(file.robot.tcp_offset_z());
+    // The demo's allowed pairs name URDF links; the capsule robot has only the base on the table.
     v1::CellModel cell = file.cell;
-    for (auto& p : *cell.mutable_allowed_collisions()) {
-      if (p.a() == "base_link_inertia") p.set_a("base");
+    cell.clear_allowed_collisions();
+    auto* p = cell.add_allowed_collisions();
+    p->set_a("base");
+    p->set_b("table");
+    for (const auto& q : file.cell.allowed_collisions()) {
+      if (q.a() == "held" || q.a().rfind("held:", 0) == 0) *cell.add_allowed_collisions() = q;
     }
     model = CollisionModelFromProto(robot, cell);
   } else {
