@@ -94,9 +94,21 @@ TEST_F(DemoCell, ToolInThePostNamesThePost) {
   EXPECT_GT(named_post, 0);
 }
 
-// The demo robot is the real UR5 (URDF meshes): a known free and a known colliding configuration,
-// with the bodies named by their URDF links.
-TEST_F(DemoCell, RealUr5KnownFreeAndCollidingConfigurations) {
+// The demo cell with the real UR5 (deploy/demo/cell_ur5_urdf.yaml: URDF meshes).
+class DemoCellUr5Urdf : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    const config::CellFile file =
+        config::LoadCellFile(std::string(CELLPLAN_SOURCE_DIR) + "/deploy/demo/cell_ur5_urdf.yaml");
+    model_ = CollisionModelFromProto(file.robot, file.cell).release();
+  }
+  static void TearDownTestSuite() { delete model_; }
+  static CollisionModel* model_;
+};
+CollisionModel* DemoCellUr5Urdf::model_ = nullptr;
+
+// A known free and a known colliding configuration, with the bodies named by their URDF links.
+TEST_F(DemoCellUr5Urdf, RealUr5KnownFreeAndCollidingConfigurations) {
   const auto names = model_->BodyNames();
   ASSERT_NE(std::find(names.begin(), names.end(), "wrist_1_link"), names.end());
   EXPECT_FALSE(model_->Check(kStart).in_collision);
