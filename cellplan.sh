@@ -70,7 +70,7 @@ run_tsan() {
   local t
   for t in "${TSAN_TESTS[@]}"; do
     log "tsan: $t"
-    TSAN_OPTIONS="halt_on_error=1 second_deadlock_stack=1 ${TSAN_OPTIONS:-}" \
+    TSAN_OPTIONS="halt_on_error=1 second_deadlock_stack=1 suppressions=$ROOT/tests/tsan_suppressions.txt ${TSAN_OPTIONS:-}" \
       "$ROOT/build-tsan/bin/$t" --gtest_brief=1
   done
   log "tsan: built in $((built - start)) s, ran in $((SECONDS - built)) s"

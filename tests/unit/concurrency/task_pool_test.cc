@@ -57,13 +57,18 @@ TEST(TaskPool, StartsThreadsOnDemandForABurst) {
         const int now = ++in_flight;
         for (int seen = most.load(); now > seen && !most.compare_exchange_weak(seen, now);) {
         }
-        std::this_thread::sleep_for(std::chrono::milliseconds(20));
+        // Held until four run at once (or 10 s: then too few threads were started).
+        const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+        while (most.load() < 4 && std::chrono::steady_clock::now() < until)
+          std::this_thread::sleep_for(std::chrono::milliseconds(1));
         --in_flight;
       });
     }
-    std::this_thread::sleep_for(std::chrono::milliseconds(200));
-  }
-  EXPECT_EQ(most.load(), 4);
+    const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+    while (most.load() < 4 && std::chrono::steady_clock::now() < until)
+      std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  }  // joins the running jobs; the queued ones may be dropped
+  EXPECT_EQ(most.load(), 4);  // never more than max_threads, and that many for a burst
 }
 
 TEST(TaskPool, DestroyingItDropsQueuedJobsAndJoinsRunningOnes) {
