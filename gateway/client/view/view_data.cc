@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstring>
 #include <map>
+#include <memory>
 
 #include "common/collision/cell_model.h"
 #include "common/collision/collision_model.h"
@@ -259,7 +260,9 @@ ViewData BuildViewData(const json& plan, const v1::RobotModel& robot_msg, const 
   const kinematics::RobotModel robot = kinematics::RobotFromProto(robot_msg, "robot");
   const collision::CellModel cell = collision::CellFromProto(cell_msg, "cell");
   const auto link_meshes = collision::LinkMeshesFromProto(robot_msg, "robot");
-  const collision::CollisionModel checker(robot, cell, link_meshes);
+  // The services' own model (one constructor): URDF link geometry, link meshes, gripper, held pieces.
+  const std::unique_ptr<collision::CollisionModel> checker =
+      collision::CollisionModelFromProto(robot_msg, cell_msg);
   constexpr int kDof = kinematics::kDof;
 
   // The plan's robot must be the cell's: the page draws the cell's robot along the plan's joints.
@@ -305,7 +308,7 @@ ViewData BuildViewData(const json& plan, const v1::RobotModel& robot_msg, const 
   std::map<int, const collision::LinkMesh*> mesh_of_link;
   for (const auto& lm : link_meshes) mesh_of_link[lm.link] = &lm;
   std::map<int, int> shared_mesh_id;  // a link mesh the checker also uses is embedded once
-  for (const auto& b : checker.RobotBodies()) {
+  for (const auto& b : checker->RobotBodies()) {
     json jb;
     jb["name"] = b.name;
     jb["frame"] = b.frame;
@@ -320,7 +323,7 @@ ViewData BuildViewData(const json& plan, const v1::RobotModel& robot_msg, const 
       const collision::LinkMesh& lm = *mesh_of_link[link];
       Shape s;
       s.kind = Shape::Kind::kMesh;
-      if (b.shape.kind == Shape::Kind::kMesh && b.local_open.isApprox(lm.offset)) {
+      if (b.shape.kind == Shape::Kind::kMesh) {
         jb["visual"] = jb["collision"];  // the checker uses this very mesh
       } else {
         s.mesh = lm.mesh;

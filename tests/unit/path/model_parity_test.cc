@@ -71,7 +71,8 @@ void ExpectParity(const v1::RobotModel& robot, const v1::CellModel& cell, int n)
 }
 
 TEST(ModelParity, UrdfRobotInTheDemoCell) {
-  const config::CellFile file = testing::LoadDemoCell();
+  const config::CellFile file =
+      config::LoadCellFile(std::string(CELLPLAN_SOURCE_DIR) + "/deploy/demo/cell_ur5_urdf.yaml");
   ASSERT_GT(file.robot.links_size(), 0);
   ExpectParity(file.robot, file.cell, 10000);
 }
