@@ -1,4 +1,5 @@
 add_subdirectory(status)
+add_subdirectory(cache)
 add_subdirectory(motion)
 add_subdirectory(kinematics)
 add_subdirectory(collision)

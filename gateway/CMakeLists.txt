@@ -10,11 +10,11 @@ target_link_libraries(cellplan_client
   PRIVATE yaml-cpp nlohmann_json::nlohmann_json)
 
 # The gateway's orchestration (fan-out, sequencing, re-ordering, re-sequencing): no sockets.
-add_library(cellplan_gateway STATIC plan_orchestrator.cc)
+add_library(cellplan_gateway STATIC plan_orchestrator.cc plan_scene.cc segment_call.cc)
 target_include_directories(cellplan_gateway PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(cellplan_gateway
   PUBLIC proto cellplan_status Eigen3::Eigen
-  PRIVATE cellplan_kinematics cellplan_motion Threads::Threads)
+  PRIVATE cellplan_config cellplan_kinematics cellplan_motion Threads::Threads)
 
 # The same over cellplan::rpc clients, and the executable.
 add_library(cellplan_gateway_rpc STATIC rpc_backends.cc)

@@ -59,8 +59,10 @@ int main(int argc, char** argv) {
     backends = std::make_unique<gateway::RpcBackends>(endpoints);
     server.AddStreaming<v1::PlanRequest>(
         "cellplan.v1.Gateway/Plan", [&](rpc::CallContext& ctx, const v1::PlanRequest& request) {
+          // Cancelled when the client gives up (its cancel, its deadline) or is gone.
           return gateway::RunPlan(request, ctx.deadline(), *backends,
-                                  [&](const v1::PlanEvent& e) { ctx.Write(e); }, options);
+                                  [&](const v1::PlanEvent& e) { ctx.Write(e); }, options,
+                                  &ctx.cancelled());
         });
   };
   return rpc::RunService(argc, argv, description, add_flags, register_methods);

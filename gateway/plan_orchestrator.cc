@@ -16,7 +16,9 @@
 
 #include "common/kinematics/robot_proto.h"
 #include "common/motion/motion_time.h"
+#include "gateway/plan_scene.h"
 #include "gateway/pose_math.h"
+#include "gateway/segment_call.h"
 
 namespace cellplan::gateway {
 namespace {
@@ -93,13 +95,11 @@ struct Arc {
   Node from, to;
 };
 
-// A service error that ends the plan, as opposed to one move the path planner could not find.
+// A sequencing error that ends the plan, as opposed to "no order satisfies the rules".
 bool IsFatal(const Status& s, Clock::time_point deadline) {
   if (Clock::now() >= deadline) return true;
   switch (s.code) {
-    case StatusCode::kDeadlineExceeded:    // the path service's "no path within the budget"
-    case StatusCode::kFailedPrecondition:  // e.g. an end configuration in collision
-    case StatusCode::kNotFound:
+    case StatusCode::kFailedPrecondition:  // every order is forbidden
     case StatusCode::kAborted:
     case StatusCode::kOutOfRange:
       return false;
@@ -127,15 +127,23 @@ std::string GlobalField(const std::string& field, const std::vector<int>& batch)
 struct SegmentResult {
   Node from, to;
   bool done = false;
-  Status status;
+  Status status;  // not OK: failed, for the reason in `message`
+  bool no_path = false;  // the failure is the path service's typed verdict on this move
   pb::Segment segment;
 };
+
+// A failed segment that ends the plan (transport, bad input, the deadline), as opposed to a move
+// the path service found no path for, which is forbidden and re-sequenced around.
+bool IsFatal(const SegmentResult& r, Clock::time_point deadline) {
+  return !r.no_path || Clock::now() >= deadline;
+}
 
 class PlanRun {
  public:
   PlanRun(const pb::PlanRequest& request, Clock::time_point deadline, Backends& backends,
-          const EventSink& sink, const OrchestratorOptions& options)
-      : req_(request),
+          const EventSink& sink, const OrchestratorOptions& options, const PlanScene& scene)
+      : scene_(scene),
+        req_(request),
         task_(request.task()),
         deadline_(deadline),
         backends_(backends),
@@ -225,8 +233,7 @@ class PlanRun {
       for (auto& r : batches) {
         pool.Submit([&, r] {
           pb::SolveWorkpiecesRequest call;
-          *call.mutable_robot() = req_.robot();
-          *call.mutable_cell() = req_.cell();
+          scene_.Fill(&call);
           for (int i : r->wps) {
             const auto& w = task_.workpieces(i);
             auto* out = call.add_workpieces();
@@ -570,8 +577,7 @@ class PlanRun {
       for (auto& c : calls) {
         pool.Submit([&, call = c.get()] {
           pb::LocateConfigsRequest request;
-          *request.mutable_robot() = req_.robot();
-          *request.mutable_cell() = req_.cell();
+          scene_.Fill(&request);
           request.set_holding(call->holding);
           for (const Node& n : call->nodes) *request.add_configs() = Config(n);
           call->status = backends_.LocateConfigs(request, &call->response, deadline_);
@@ -681,8 +687,7 @@ class PlanRun {
     slot->to = to;
     auto result = slot;
     pb::PlanSegmentRequest call;
-    *call.mutable_robot() = req_.robot();
-    *call.mutable_cell() = req_.cell();
+    scene_.Fill(&call);
     auto* spec = call.mutable_segment();
     spec->set_index(dispatched_++);
     *spec->mutable_start() = Config(from);
@@ -693,11 +698,17 @@ class PlanRun {
         o.segment_budget_ms() > 0 ? o.segment_budget_ms() : options_.default_segment_budget_ms);
     call.mutable_options()->set_seed(o.seed());
     pool.Submit([this, result, call = std::move(call)] {
-      pb::PlanSegmentResponse response;
-      Status s = backends_.PlanSegment(call, &response, deadline_);
+      SegmentAnswer a =
+          PlanSegmentWithRetry(backends_, call, deadline_, options_.segment_retry_budget_factor);
       std::lock_guard<std::mutex> lock(mu_);
-      result->status = s;
-      if (s.ok()) result->segment = std::move(*response.mutable_segment());
+      if (a.planned()) {
+        result->segment = std::move(a.segment);
+      } else if (a.no_path()) {
+        result->no_path = true;
+        result->status = {StatusCode::kNotFound, a.detail, ""};
+      } else {
+        result->status = a.status;
+      }
       result->done = true;
       cv_.notify_all();
     });
@@ -935,7 +946,7 @@ class PlanRun {
       const uint32_t count = static_cast<uint32_t>(emitted_ + segs);
       size_t next = 0;
       Status failure;
-      bool failed = false;
+      bool failed = false, failure_fatal = false;
       while (next < segs) {
         std::unique_lock<std::mutex> lock(mu_);
         bool in_time = cv_.wait_until(lock, deadline_, [&] { return results[next]->done; });
@@ -943,6 +954,7 @@ class PlanRun {
           return {StatusCode::kDeadlineExceeded, "the plan's deadline passed while planning segments", ""};
         if (!results[next]->status.ok()) {
           failure = results[next]->status;
+          failure_fatal = IsFatal(*results[next], deadline_);
           failed = true;
           break;
         }
@@ -955,7 +967,7 @@ class PlanRun {
         at = path[next];
       }
       if (!failed) break;  // all streamed
-      if (IsFatal(failure, deadline_)) {
+      if (failure_fatal) {
         failure.message = "path: " + failure.message;
         return failure;
       }
@@ -995,7 +1007,7 @@ class PlanRun {
   void ForbidKnownFailures() {
     std::lock_guard<std::mutex> lock(mu_);
     for (const auto& [key, r] : cache_) {
-      if (!r->done || r->status.ok() || IsFatal(r->status, deadline_)) continue;
+      if (!r->done || r->status.ok() || IsFatal(*r, deadline_)) continue;
       Forbid(r->from, r->to);
     }
   }
@@ -1029,7 +1041,7 @@ class PlanRun {
     Status fatal;
     for (const auto& r : tries) {
       if (r->done && r->status.ok()) any = true;
-      else if (r->done && IsFatal(r->status, deadline_)) fatal = r->status;
+      else if (r->done && IsFatal(*r, deadline_)) fatal = r->status;
     }
     if (!any && !fatal.ok()) {
       fatal.message = "path: " + fatal.message;
@@ -1123,6 +1135,7 @@ class PlanRun {
     sink_(event);
   }
 
+  const PlanScene& scene_;
   const pb::PlanRequest& req_;
   const pb::Task& task_;
   const Clock::time_point deadline_;
@@ -1169,10 +1182,19 @@ class PlanRun {
 }  // namespace
 
 Status RunPlan(const pb::PlanRequest& request, Clock::time_point deadline, Backends& backends,
-               const EventSink& sink, const OrchestratorOptions& options) {
+               const EventSink& sink, const OrchestratorOptions& options,
+               const std::atomic<bool>* cancel) {
   try {
-    PlanRun run(request, deadline, backends, sink, options);
-    return run.Run();
+    // Once cancelled, every call in flight or still to come ends with CANCELLED, which ends the
+    // plan like any other service error.
+    const std::unique_ptr<Backends> cancellable = cancel ? backends.WithCancel(cancel) : nullptr;
+    Backends& calls = cancellable ? *cancellable : backends;
+    const PlanScene scene(calls, request, options.scenes);
+    PlanRun run(request, deadline, calls, sink, options, scene);
+    Status s = run.Run();
+    if (!s.ok() && cancel && cancel->load())
+      return {StatusCode::kCancelled, "the plan was cancelled (" + s.message + ")", s.field};
+    return s;
   } catch (const StatusError& e) {
     return e.status();
   } catch (const std::exception& e) {

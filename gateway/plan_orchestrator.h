@@ -2,14 +2,19 @@
 // The gateway's job: one PlanRequest in, a stream of PlanEvents out. IK fans out per workpiece over
 // the IK replicas, the sequencer picks the order and the configurations, every segment goes to the
 // path replicas at once (segment 0 first and alone), and each segment is streamed in execution
-// order as soon as it and all before it are planned. A segment that cannot be planned forbids that
-// move and re-sequences the rest from where the streamed prefix ends; if that is a grasp (the
-// carry move failed with the workpiece in the gripper), the held workpiece comes first with that
-// grasp and another put-down, or, if none has a path, is put back at its grasp pose (a segment
-// "grasp:ID" -> "grasp:ID" holding ID, planner "put-back") and reported unreachable: PARTIAL.
+// order as soon as it and all before it are planned. A segment the path service answers with no
+// path (a typed SegmentOutcome, never guessed from a status or the clock; one whose budget ran out
+// is asked once more with more budget first) forbids that move and re-sequences the rest from
+// where the streamed prefix ends; if that is a grasp (the carry move failed with the workpiece in
+// the gripper), the held workpiece comes first with that grasp and another put-down, or, if none
+// has a path, is put back at its grasp pose (a segment "grasp:ID" -> "grasp:ID" holding ID,
+// planner "put-back") and reported unreachable: PARTIAL.
+#include <atomic>
 #include <chrono>
 #include <cstdint>
 #include <functional>
+#include <memory>
+#include <string>
 
 #include "cellplan/v1/gateway.pb.h"
 #include "cellplan/v1/ik.pb.h"
@@ -39,6 +44,21 @@ class Backends {
   virtual Status LocateConfigs(const cellplan::v1::LocateConfigsRequest& request,
                                cellplan::v1::LocateConfigsResponse* response,
                                Clock::time_point deadline) = 0;
+  // Scenes (see SceneStatus in types.proto): a plan registers its robot and cell under their
+  // content hash for its duration, and its IK and path requests then carry only scene_hash; the
+  // implementation answers a service's SCENE_UNKNOWN by sending the scene. false: not supported,
+  // every request carries the robot and cell. Registrations nest (plans with the same scene).
+  virtual bool RegisterScene(const std::string& /*hash*/, const cellplan::v1::RobotModel&,
+                             const cellplan::v1::CellModel&) {
+    return false;
+  }
+  virtual void UnregisterScene(const std::string& /*hash*/) {}
+  // Cancellation: a view of these backends whose calls end with CANCELLED once `*cancel` is
+  // raised, and are cancelled at the services too (they stop their work). Null: not supported,
+  // calls run to their deadline. The view is used by one plan and does not outlive this object.
+  virtual std::unique_ptr<Backends> WithCancel(const std::atomic<bool>* /*cancel*/) {
+    return nullptr;
+  }
 };
 
 struct OrchestratorOptions {
@@ -49,6 +69,10 @@ struct OrchestratorOptions {
   // A segment that has a path is planned in tens of ms; one that has none costs its whole budget
   // before the gateway can re-sequence around it, so the default is well below the path service's.
   double default_segment_budget_ms = 500;
+  // A segment the path service answers SEGMENT_NO_PATH_IN_BUDGET is planned once more with this
+  // many times the budget before the move is forbidden (0 = never): under load a budget can run
+  // out on a move that has a path, and forbidding it would make plans differ between runs.
+  double segment_retry_budget_factor = 2;
   uint32_t default_resequence_rounds = 3;
   // Dispatch the plan's segment 0 alone and the rest once it is planned, so that it does not
   // share the path service's cores with them (time to first segment).
@@ -75,6 +99,9 @@ struct OrchestratorOptions {
   uint32_t min_component_nodes = 10;
   // LocateConfigs calls in flight at once per check (the configurations are split between them).
   int locate_parallel_calls = 2;
+  // Register the plan's scene with the backends and name it by hash in every IK and path call
+  // (false: send the robot and cell with every call, as before scenes).
+  bool scenes = true;
 };
 
 using EventSink = std::function<void(const cellplan::v1::PlanEvent&)>;
@@ -82,8 +109,11 @@ using EventSink = std::function<void(const cellplan::v1::PlanEvent&)>;
 // Runs one plan, writing events to `sink` from the calling thread only. Returns OK after the
 // summary was written; otherwise the error that ended the plan (INVALID_ARGUMENT naming the field
 // for bad input; UNAVAILABLE / DEADLINE_EXCEEDED from the services; ABORTED when no path reaches
-// the end configuration). Any number of plans may run at once with the same Backends.
+// the end configuration; CANCELLED once `*cancel` is raised: the caller gave up or is gone, and
+// the plan's calls in flight are cancelled with it). Any number of plans may run at once with the
+// same Backends.
 Status RunPlan(const cellplan::v1::PlanRequest& request, Clock::time_point deadline,
-               Backends& backends, const EventSink& sink, const OrchestratorOptions& options = {});
+               Backends& backends, const EventSink& sink, const OrchestratorOptions& options = {},
+               const std::atomic<bool>* cancel = nullptr);
 
 }  // namespace cellplan::gateway

@@ -478,7 +478,14 @@ std::string CellContentHash(const v1::RobotModel& robot, const v1::CellModel& ce
     return out;
   };
   mix(serialise(robot));
-  mix(serialise(cell));
+  // The cell's name changes no geometry: cells that differ only in it share caches and roadmaps.
+  if (cell.name().empty()) {
+    mix(serialise(cell));
+  } else {
+    v1::CellModel unnamed = cell;
+    unnamed.clear_name();
+    mix(serialise(unnamed));
+  }
   char buf[17];
   std::snprintf(buf, sizeof(buf), "%016llx", static_cast<unsigned long long>(h));
   return buf;

@@ -18,7 +18,10 @@ CellFile LoadCellFile(const std::string& path);
 CellFile ParseCellYaml(const std::string& yaml_text, const std::string& base_dir,
                        const std::string& source_name);
 
-// A stable hash of the robot and cell content (hex), for caches keyed by cell.
+// A stable hash of the robot and cell content (16 hex digits), for caches keyed by cell and as the
+// scene hash of the wire (see common/config/scene.h). The cell's `name` is left out: it changes no
+// geometry. Everything else counts, obstacle names included (they appear in collision reports and
+// allowed_collisions).
 std::string CellContentHash(const cellplan::v1::RobotModel& robot,
                             const cellplan::v1::CellModel& cell);
 

@@ -46,6 +46,7 @@ struct CallState {
 struct Outbound {
   size_t replica;
   uint64_t id;
+  bool control = false;  // a cancel: sent if connected, never tracked, no reply expected
   std::string bytes;
   std::string service;  // for the Health probe
   Clock::time_point queued;
@@ -108,7 +109,10 @@ struct Client::Impl {
                 std::string* response);
   Status Attempt(const std::string& method, const std::string& payload, bool streaming,
                  const std::function<void(const std::string&)>* on_item, Clock::time_point deadline,
-                 std::vector<size_t>* tried, bool* got_items, std::string* response);
+                 const std::atomic<bool>* cancel, std::vector<size_t>* tried, bool* got_items,
+                 std::string* response);
+  // mu held. Forgets a call given up locally and tells its server to stop working on it.
+  void AbandonLocked(const CallState& call);
 
   void IoLoop();
   void FlushUnsent(Replica& r, Clock::time_point now);
@@ -174,10 +178,23 @@ void Client::Impl::FailReplica(Replica& r, const Status& status) {
   }
 }
 
+void Client::Impl::AbandonLocked(const CallState& call) {
+  if (pending.erase(call.id) == 0) return;
+  replicas[call.replica]->in_flight--;
+  cellplan::v1::RequestEnvelope env;
+  env.set_request_id(call.id);
+  env.set_method(call.method);
+  env.set_cancel(true);
+  Outbound o{call.replica, call.id, true, env.SerializeAsString(), "", Clock::now()};
+  outbox.push_back(std::move(o));
+  Wake();
+}
+
 Status Client::Impl::Attempt(const std::string& method, const std::string& payload, bool streaming,
                              const std::function<void(const std::string&)>* on_item,
-                             Clock::time_point deadline, std::vector<size_t>* tried,
-                             bool* got_items, std::string* response) {
+                             Clock::time_point deadline, const std::atomic<bool>* cancel,
+                             std::vector<size_t>* tried, bool* got_items, std::string* response) {
+  if (cancel && cancel->load()) return {StatusCode::kCancelled, method + " cancelled by the caller", ""};
   auto call = std::make_shared<CallState>();
   call->streaming = streaming;
   call->method = method;
@@ -217,7 +234,7 @@ Status Client::Impl::Attempt(const std::string& method, const std::string& paylo
         std::clamp<int64_t>(left, 1, std::numeric_limits<uint32_t>::max())));
   }
   env.set_payload(payload);
-  outbox.push_back({best, call->id, env.SerializeAsString(), ServiceOfMethod(method), now});
+  outbox.push_back({best, call->id, false, env.SerializeAsString(), ServiceOfMethod(method), now});
   const std::string endpoint = r.endpoint;
   Wake();
   for (;;) {
@@ -231,7 +248,7 @@ Status Client::Impl::Attempt(const std::string& method, const std::string& paylo
       } catch (...) {
         // The caller's callback gave up on the stream: forget the call, then let it propagate.
         lk.lock();
-        if (pending.erase(call->id) > 0) replicas[call->replica]->in_flight--;
+        AbandonLocked(*call);
         throw;
       }
       lk.lock();
@@ -241,18 +258,21 @@ Status Client::Impl::Attempt(const std::string& method, const std::string& paylo
       if (response != nullptr) *response = std::move(call->payload);
       return call->status;
     }
-    if (deadline == Clock::time_point::max()) {
+    if (cancel && cancel->load()) {
+      AbandonLocked(*call);
+      return {StatusCode::kCancelled, method + " cancelled by the caller", ""};
+    }
+    // A cancellable call wakes every 10 ms to look at its flag.
+    const Clock::time_point wake =
+        cancel ? std::min(deadline, Clock::now() + std::chrono::milliseconds(10)) : deadline;
+    if (wake == Clock::time_point::max()) {
       call->cv.wait(lk);  // no deadline: only a reply or a replica failure ends the wait
       continue;
     }
-    if (call->cv.wait_until(lk, deadline) == std::cv_status::timeout && !call->done &&
-        call->items.empty()) {
-      auto it = pending.find(call->id);
-      if (it != pending.end()) {
-        pending.erase(it);
-        replicas[call->replica]->in_flight--;
-      }
-      // A reply arriving later finds no pending call and is dropped.
+    if (call->cv.wait_until(lk, wake) == std::cv_status::timeout && !call->done &&
+        call->items.empty() && Clock::now() >= deadline) {
+      // A reply arriving later finds no pending call and is dropped; the server stops its work.
+      AbandonLocked(*call);
       return {StatusCode::kDeadlineExceeded,
               "deadline exceeded waiting for " + method + " from " + endpoint, ""};
     }
@@ -280,7 +300,8 @@ Status Client::Impl::Invoke(const std::string& method, const google::protobuf::M
   auto backoff = opt.initial_backoff;
   for (int attempt = 1;; ++attempt) {
     bool got_items = false;
-    Status s = Attempt(method, payload, streaming, on_item, deadline, &tried, &got_items, response);
+    Status s = Attempt(method, payload, streaming, on_item, deadline, options.cancel, &tried,
+                       &got_items, response);
     // Retry only what cannot have had an effect the caller saw: UNAVAILABLE, idempotent, and for
     // streams only before the first item.
     if (s.code != StatusCode::kUnavailable || attempt >= attempts || got_items) return s;
@@ -300,6 +321,18 @@ Status Client::Impl::Invoke(const std::string& method, const google::protobuf::M
 void Client::Impl::FlushUnsent(Replica& r, Clock::time_point now) {
   while (!r.unsent.empty()) {
     Outbound& o = r.unsent.front();
+    if (o.control) {
+      // A cancel, best effort: a server that never got the request ignores it; one that is gone
+      // needs none.
+      r.sent.erase(o.id);
+      std::array<zmq::const_buffer, 2> parts = {zmq::const_buffer(), zmq::buffer(o.bytes)};
+      try {
+        (void)zmq::send_multipart(*r.dealer, parts, zmq::send_flags::dontwait);
+      } catch (const zmq::error_t&) {
+      }
+      r.unsent.pop_front();
+      continue;
+    }
     {
       std::lock_guard lk(mu);
       if (!pending.count(o.id)) {  // timed out while waiting for a connection
@@ -420,6 +453,10 @@ void Client::Impl::Housekeeping(Clock::time_point now) {
     Replica& r = *rp;
     // Requests that found no connection within unavailable_after.
     while (!r.unsent.empty() && now - r.unsent.front().queued >= opt.unavailable_after) {
+      if (r.unsent.front().control) {
+        r.unsent.pop_front();
+        continue;
+      }
       std::lock_guard lk(mu);
       r.down_until = now + opt.unavailable_after;
       CompleteLocked(r.unsent.front().id,

@@ -4,6 +4,7 @@
 // idempotent methods, and calls spread over several replicas of one service (least in-flight first).
 #include <google/protobuf/message.h>
 
+#include <atomic>
 #include <chrono>
 #include <functional>
 #include <memory>
@@ -32,6 +33,10 @@ struct ClientOptions {
 struct CallOptions {
   std::chrono::milliseconds deadline{0};  // 0 = none
   bool idempotent = false;
+  // Raised (by any thread) to give the call up: it returns CANCELLED within about 10 ms and the
+  // server is told to stop its work (RequestEnvelope.cancel). Null = not cancellable. A call whose
+  // deadline passes locally tells the server the same.
+  const std::atomic<bool>* cancel = nullptr;
 };
 
 class Client {

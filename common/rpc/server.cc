@@ -46,6 +46,7 @@ struct Method {
 struct Task {
   std::string identity;
   uint64_t id = 0;
+  std::shared_ptr<std::atomic<bool>> cancelled = std::make_shared<std::atomic<bool>>(false);
   std::string method;
   std::string payload;
   Clock::time_point received;
@@ -79,6 +80,11 @@ struct Core {
   int running = 0;
   bool stop_workers = false;
 
+  // Calls queued or running, by (peer identity, request id), so that a cancel or a vanished peer
+  // reaches them.
+  std::mutex live_mu;
+  std::map<std::pair<std::string, uint64_t>, std::weak_ptr<std::atomic<bool>>> live;
+
   std::atomic<bool> draining{false};
   std::atomic<bool> io_stop{false};
   std::atomic<uint32_t> in_flight{0};
@@ -98,6 +104,27 @@ struct Core {
       out.push_back({identity, reply.SerializeAsString()});
     }
     Wake();
+  }
+  void Track(const Task& t) {
+    std::lock_guard lk(live_mu);
+    live[{t.identity, t.id}] = t.cancelled;
+  }
+  void Untrack(const Task& t) {
+    std::lock_guard lk(live_mu);
+    live.erase({t.identity, t.id});
+  }
+  // Raises the cancel flag of one call (id given) or of every call of a peer.
+  int Cancel(const std::string& identity, std::optional<uint64_t> id) {
+    std::lock_guard lk(live_mu);
+    int n = 0;
+    for (auto it = live.lower_bound({identity, id.value_or(0)});
+         it != live.end() && it->first.first == identity && (!id || it->first.second == *id); ++it) {
+      if (auto flag = it->second.lock()) {
+        flag->store(true);
+        ++n;
+      }
+    }
+    return n;
   }
   int workers() const {
     int n = options.workers > 0 ? options.workers : static_cast<int>(std::thread::hardware_concurrency());
@@ -134,6 +161,7 @@ class ContextImpl final : public CallContext {
   uint64_t request_id() const override { return task_.id; }
   const std::string& method() const override { return task_.method; }
   Clock::time_point deadline() const override { return task_.deadline; }
+  const std::atomic<bool>& cancelled() const override { return *task_.cancelled; }
   void Write(const google::protobuf::Message& item) override {
     if (!streaming_) {
       throw StatusError({StatusCode::kInternal,
@@ -201,7 +229,10 @@ void WorkerLoop(std::shared_ptr<Core> core) {
       core->tasks.pop_front();
       ++core->running;
     }
-    if (Clock::now() >= t.deadline) {
+    if (t.cancelled->load()) {
+      Finish(*core, t, {StatusCode::kCancelled, "cancelled by the caller before a worker picked it up", ""},
+             "", t.handler->streaming);
+    } else if (Clock::now() >= t.deadline) {
       const double queued =
           std::chrono::duration<double, std::milli>(Clock::now() - t.received).count();
       Finish(*core, t,
@@ -214,6 +245,7 @@ void WorkerLoop(std::shared_ptr<Core> core) {
     } else {
       Execute(*core, t);
     }
+    core->Untrack(t);
     core->in_flight.fetch_sub(1);
     {
       std::lock_guard lk(core->task_mu);
@@ -237,6 +269,11 @@ void HandleIncoming(Core& core, std::vector<std::string>& frames) {
     Finish(core, t, s, "", false);
     return;
   }
+  if (env.cancel()) {
+    const int n = core.Cancel(t.identity, t.id);
+    spdlog::debug("rpc id={} method={}: cancel from the caller ({} call)", t.id, t.method, n);
+    return;  // no reply
+  }
   auto it = core.methods.find(env.method());
   if (it == core.methods.end()) {
     Finish(core, t,
@@ -259,6 +296,7 @@ void HandleIncoming(Core& core, std::vector<std::string>& frames) {
     return;
   }
   core.in_flight.fetch_add(1);
+  core.Track(t);
   {
     std::lock_guard lk(core.task_mu);
     core.tasks.push_back(std::move(t));
@@ -286,10 +324,17 @@ void IoLoop(std::shared_ptr<Core> core, zmq::socket_t router) {
       try {
         std::array<zmq::const_buffer, 3> parts = {zmq::buffer(o.identity), zmq::const_buffer(),
                                                   zmq::buffer(o.bytes)};
-        // ROUTER drops replies to peers that are gone (or over the high-water mark).
+        // ROUTER_MANDATORY: a reply to a peer that is gone fails with EHOSTUNREACH instead of
+        // vanishing; over the high-water mark it fails with EAGAIN. Either way it is dropped.
         zmq::send_multipart(router, parts, zmq::send_flags::dontwait);
       } catch (const zmq::error_t& e) {
-        spdlog::warn("rpc: reply of {} bytes not sent: {}", o.bytes.size(), e.what());
+        if (e.num() == EHOSTUNREACH) {
+          // The caller is gone: whatever it still has running here is work for nobody.
+          const int n = core->Cancel(o.identity, std::nullopt);
+          if (n > 0) spdlog::info("rpc: a caller vanished; {} of its call(s) cancelled", n);
+        } else {
+          spdlog::warn("rpc: reply of {} bytes not sent: {}", o.bytes.size(), e.what());
+        }
       }
     }
     out.clear();
@@ -395,6 +440,7 @@ void Server::Start() {
   router.set(zmq::sockopt::linger, 1000);
   router.set(zmq::sockopt::sndhwm, 100000);
   router.set(zmq::sockopt::rcvhwm, 100000);
+  router.set(zmq::sockopt::router_mandatory, true);
   std::string endpoint = core.options.endpoint;
   if (endpoint.size() > 2 && endpoint.compare(endpoint.size() - 2, 2, ":0") == 0) {
     endpoint.replace(endpoint.size() - 1, 1, "*");  // libzmq spells "ephemeral port" as '*'
@@ -427,6 +473,7 @@ void Server::Shutdown() {
     for (const Task& t : core.tasks) {
       Finish(core, t, {StatusCode::kUnavailable, core.options.service_name + " is shutting down", ""},
              "", t.handler->streaming);
+      core.Untrack(t);
       core.in_flight.fetch_sub(1);
     }
     core.tasks.clear();

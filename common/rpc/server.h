@@ -4,6 +4,7 @@
 // an end marker.
 #include <google/protobuf/message.h>
 
+#include <atomic>
 #include <chrono>
 #include <cstdint>
 #include <functional>
@@ -34,6 +35,11 @@ class CallContext {
   bool DeadlineExpired() const { return std::chrono::steady_clock::now() >= deadline(); }
   // Milliseconds left; a large number when there is no deadline.
   double RemainingMs() const;
+  // Raised when the caller gave up: it sent a cancel for this call (its deadline passed or it
+  // cancelled explicitly), or it is gone (a reply or stream item could not be routed to it).
+  // Long handlers check it and stop; the flag lives as long as the call. Thread-safe.
+  virtual const std::atomic<bool>& cancelled() const = 0;
+  bool Cancelled() const { return cancelled().load(std::memory_order_relaxed); }
   // Streaming methods only: sends one item now. Thread-safe.
   virtual void Write(const google::protobuf::Message& item) = 0;
 };

@@ -5,7 +5,7 @@ add_library(cellplan_ik_lib STATIC
 )
 target_include_directories(cellplan_ik_lib PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(cellplan_ik_lib
-  PUBLIC proto cellplan_kinematics cellplan_collision cellplan_status
+  PUBLIC proto cellplan_kinematics cellplan_collision cellplan_status cellplan_cache
   PRIVATE cellplan_config Threads::Threads)
 
 add_executable(cellplan-ik main.cc)

@@ -15,6 +15,7 @@ int main(int argc, char** argv) {
   mallopt(M_MMAP_THRESHOLD, 32 << 20);
   mallopt(M_TRIM_THRESHOLD, 256 << 20);
   ik::SolverOptions options;
+  size_t cache_mb = options.cache_max_bytes >> 20;
   std::unique_ptr<ik::WorkpieceSolver> solver;
   const rpc::ServiceDescription description{"cellplan-ik", "cellplan.v1.IkService",
                                             "tcp://127.0.0.1:5601", "CELLPLAN_IK"};
@@ -26,6 +27,11 @@ int main(int argc, char** argv) {
             ->envname("CELLPLAN_IK_CACHE_SIZE")
             ->check(CLI::Range(1, 1024))
             ->capture_default_str();
+        app.add_option("--cache-max-mb", cache_mb,
+                       "estimated size of the cached collision models, MiB (LRU)")
+            ->envname("CELLPLAN_IK_CACHE_MAX_MB")
+            ->check(CLI::Range(1, 1 << 20))
+            ->capture_default_str();
         app.add_option("--solve-threads", options.threads,
                        "threads working on the workpieces of one request")
             ->envname("CELLPLAN_IK_SOLVE_THREADS")
@@ -33,13 +39,14 @@ int main(int argc, char** argv) {
             ->capture_default_str();
       },
       [&](rpc::Server& server) {
+        options.cache_max_bytes = cache_mb << 20;
         solver = std::make_unique<ik::WorkpieceSolver>(options);
         ik::WorkpieceSolver* s = solver.get();
         server.AddUnary<v1::SolveWorkpiecesRequest, v1::SolveWorkpiecesResponse>(
             "cellplan.v1.IkService/SolveWorkpieces",
             [s](rpc::CallContext& ctx, const v1::SolveWorkpiecesRequest& req,
                 v1::SolveWorkpiecesResponse* resp) {
-              s->SolveInto(req, resp, ctx.deadline());
+              s->SolveInto(req, resp, ctx.deadline(), &ctx.cancelled());
               return Status::Ok();
             });
       });

@@ -6,11 +6,12 @@ add_library(cellplan_path STATIC
   lib/smoothing.cc
   lib/time_parameterization.cc
   lib/segment_planner.cc
+  lib/cache_dir.cc
   lib/path_service.cc
 )
 target_include_directories(cellplan_path PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(cellplan_path
-  PUBLIC proto cellplan_status cellplan_motion Eigen3::Eigen Threads::Threads
+  PUBLIC proto cellplan_status cellplan_motion cellplan_cache Eigen3::Eigen Threads::Threads
   PRIVATE cellplan_kinematics cellplan_collision cellplan_config ompl_iface spdlog::spdlog)
 
 add_executable(cellplan-path main.cc)

@@ -16,6 +16,8 @@ int main(int argc, char** argv) {
   path::PathServiceOptions options;
   options.cache_dir = path::DefaultCacheDir();
   std::string warm_cell;
+  size_t cell_cache_mb = options.max_cell_bytes >> 20;
+  size_t cache_dir_mb = options.cache_dir_limits.max_bytes >> 20;
   std::unique_ptr<path::PathService> service;
   std::jthread warmer;  // declared after `service`: joined before the service goes away
   const rpc::ServiceDescription description{"cellplan-path", "cellplan.v1.PathService",
@@ -35,6 +37,21 @@ int main(int argc, char** argv) {
                        "cell file (YAML) whose roadmaps are loaded or built in the background at "
                        "start-up, so that the first requests for that cell find them")
             ->envname("CELLPLAN_PATH_WARM_CELL");
+        app.add_option("--cell-cache-size", options.max_cells,
+                       "cells kept with their roadmaps (LRU; an evicted cell's builds stop)")
+            ->envname("CELLPLAN_PATH_CELL_CACHE_SIZE")
+            ->check(CLI::Range(1, 1024))
+            ->capture_default_str();
+        app.add_option("--cell-cache-mb", cell_cache_mb,
+                       "estimated memory of the cached cells and their roadmaps, MiB (LRU)")
+            ->envname("CELLPLAN_PATH_CELL_CACHE_MB")
+            ->check(CLI::Range(1, 1 << 20))
+            ->capture_default_str();
+        app.add_option("--cache-dir-max-mb", cache_dir_mb,
+                       "roadmap files kept in the cache folder, MiB (the oldest go first)")
+            ->envname("CELLPLAN_PATH_CACHE_DIR_MAX_MB")
+            ->check(CLI::Range(1, 1 << 20))
+            ->capture_default_str();
         app.add_option("--segment-workers", options.segment_workers,
                        "segments of one PlanSegments request planned at once")
             ->envname("CELLPLAN_PATH_SEGMENT_WORKERS")
@@ -42,6 +59,8 @@ int main(int argc, char** argv) {
             ->capture_default_str();
       },
       [&](rpc::Server& server) {
+        options.max_cell_bytes = cell_cache_mb << 20;
+        options.cache_dir_limits.max_bytes = cache_dir_mb << 20;
         service = std::make_unique<path::PathService>(options);
         path::PathService* svc = service.get();
         if (!warm_cell.empty()) {
@@ -65,14 +84,14 @@ int main(int argc, char** argv) {
             "cellplan.v1.PathService/PlanSegment",
             [svc](rpc::CallContext& ctx, const v1::PlanSegmentRequest& req,
                   v1::PlanSegmentResponse* resp) {
-              *resp = svc->PlanSegment(req, ctx.deadline());
+              *resp = svc->PlanSegment(req, ctx.deadline(), &ctx.cancelled());
               return Status::Ok();
             });
         server.AddStreaming<v1::PlanSegmentsRequest>(
             "cellplan.v1.PathService/PlanSegments",
             [svc](rpc::CallContext& ctx, const v1::PlanSegmentsRequest& req) {
               svc->PlanSegments(req, [&ctx](const v1::PlanSegmentsItem& item) { ctx.Write(item); },
-                                ctx.deadline());
+                                ctx.deadline(), &ctx.cancelled());
               return Status::Ok();
             });
         server.AddUnary<v1::LocateConfigsRequest, v1::LocateConfigsResponse>(

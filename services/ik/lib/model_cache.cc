@@ -4,21 +4,25 @@
 #include "common/kinematics/robot_proto.h"
 
 namespace cellplan::ik {
+namespace {
+
+// What an entry holds beyond its messages: FCL objects and BVHs of every mesh, a few times the
+// STL bytes, plus the primitive shapes. An estimate for the cache's byte bound, not an account.
+size_t EstimatedBytes(const cellplan::v1::RobotModel& robot, const cellplan::v1::CellModel& cell) {
+  return (size_t{64} << 10) + 4 * (robot.ByteSizeLong() + cell.ByteSizeLong());
+}
+
+}  // namespace
+
+ModelCache::ModelCache(size_t capacity, size_t max_bytes)
+    : lru_(cache::LruLimits{.max_entries = capacity == 0 ? 1 : capacity, .max_bytes = max_bytes}) {}
 
 std::shared_ptr<const CellContext> ModelCache::Get(const cellplan::v1::RobotModel& robot_msg,
-                                                   const cellplan::v1::CellModel& cell_msg) {
-  const std::string hash = config::CellContentHash(robot_msg, cell_msg);
-  {
-    std::lock_guard<std::mutex> lock(mu_);
-    for (auto it = lru_.begin(); it != lru_.end(); ++it) {
-      if ((*it)->hash == hash) {
-        lru_.splice(lru_.begin(), lru_, it);
-        ++hits_;
-        return lru_.front();
-      }
-    }
-    ++misses_;
-  }
+                                                   const cellplan::v1::CellModel& cell_msg,
+                                                   const std::string& known_hash) {
+  const std::string hash =
+      known_hash.empty() ? config::CellContentHash(robot_msg, cell_msg) : known_hash;
+  if (auto hit = lru_.Get(hash)) return hit;
   // Build outside the lock: it may take milliseconds (meshes) and other cells must not wait.
   auto ctx = std::make_shared<CellContext>();
   ctx->hash = hash;
@@ -26,27 +30,13 @@ std::shared_ptr<const CellContext> ModelCache::Get(const cellplan::v1::RobotMode
   ctx->cell = collision::CellFromProto(cell_msg, "cell");
   const std::vector<collision::LinkMesh> meshes = collision::LinkMeshesFromProto(robot_msg, "robot");
   ctx->collision = std::make_unique<collision::CollisionModel>(ctx->robot, ctx->cell, meshes);
-
-  std::lock_guard<std::mutex> lock(mu_);
-  for (const auto& e : lru_) {
-    if (e->hash == hash) return e;  // a concurrent miss won the race
-  }
-  lru_.push_front(std::move(ctx));
-  while (lru_.size() > capacity_) lru_.pop_back();
-  return lru_.front();
+  return lru_.Insert(hash, std::move(ctx), EstimatedBytes(robot_msg, cell_msg));
 }
 
-size_t ModelCache::size() const {
-  std::lock_guard<std::mutex> lock(mu_);
-  return lru_.size();
-}
-size_t ModelCache::hits() const {
-  std::lock_guard<std::mutex> lock(mu_);
-  return hits_;
-}
-size_t ModelCache::misses() const {
-  std::lock_guard<std::mutex> lock(mu_);
-  return misses_;
-}
+std::shared_ptr<const CellContext> ModelCache::Find(const std::string& hash) { return lru_.Get(hash); }
+
+size_t ModelCache::size() const { return lru_.stats().entries; }
+size_t ModelCache::hits() const { return lru_.stats().hits; }
+size_t ModelCache::misses() const { return lru_.stats().misses; }
 
 }  // namespace cellplan::ik

@@ -1,13 +1,13 @@
 #pragma once
 // The robot, cell and collision model built from one (robot, cell) pair of wire messages, cached by
-// content hash: building the collision model (meshes, FCL objects) costs far more than a request.
+// content hash (the scene hash): building the collision model (meshes, FCL objects) costs far more
+// than a request. A bounded LRU (common/cache/lru_cache.h) by count and by estimated bytes.
 #include <cstddef>
-#include <list>
 #include <memory>
-#include <mutex>
 #include <string>
 
 #include "cellplan/v1/types.pb.h"
+#include "common/cache/lru_cache.h"
 #include "common/collision/cell_model.h"
 #include "common/collision/collision_model.h"
 #include "common/kinematics/robot_model.h"
@@ -21,27 +21,28 @@ struct CellContext {
   std::unique_ptr<collision::CollisionModel> collision;
 };
 
-// Thread-safe LRU cache. Entries are shared because a request may still use an entry that a
-// concurrent request evicts.
+// Thread-safe (the LRU's one mutex; builds run outside it). Entries are shared because a request
+// may still use an entry that a concurrent request evicts.
 class ModelCache {
  public:
-  explicit ModelCache(size_t capacity = 4) : capacity_(capacity == 0 ? 1 : capacity) {}
+  explicit ModelCache(size_t capacity = 4, size_t max_bytes = size_t{512} << 20);
 
   // Validates and builds on a miss (StatusError INVALID_ARGUMENT naming "robot..." / "cell...").
+  // `hash`: CellContentHash(robot, cell) when the caller has it already ("" = computed here).
   // Two threads missing the same key at once may both build; one result is kept.
   std::shared_ptr<const CellContext> Get(const cellplan::v1::RobotModel& robot,
-                                         const cellplan::v1::CellModel& cell);
+                                         const cellplan::v1::CellModel& cell,
+                                         const std::string& hash = "");
+  // The scene with this hash if it is cached (a request naming it by scene_hash alone); else null.
+  std::shared_ptr<const CellContext> Find(const std::string& hash);
 
   size_t size() const;
   size_t hits() const;
   size_t misses() const;
+  cache::LruStats stats() const { return lru_.stats(); }
 
  private:
-  const size_t capacity_;
-  mutable std::mutex mu_;
-  std::list<std::shared_ptr<const CellContext>> lru_;  // most recent first
-  size_t hits_ = 0;
-  size_t misses_ = 0;
+  cache::LruCache<std::string, const CellContext> lru_;
 };
 
 }  // namespace cellplan::ik

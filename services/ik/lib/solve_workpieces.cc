@@ -9,6 +9,7 @@
 #include <thread>
 #include <vector>
 
+#include "common/config/scene.h"
 #include "common/kinematics/inverse_kinematics.h"
 #include "common/kinematics/robot_proto.h"
 #include "common/status/status.h"
@@ -124,7 +125,7 @@ double ReadTolerance(double v, const std::string& field) {
 }  // namespace
 
 WorkpieceSolver::WorkpieceSolver(SolverOptions options)
-    : options_(options), cache_(options.cache_capacity) {}
+    : options_(options), cache_(options.cache_capacity, options.cache_max_bytes) {}
 
 cellplan::v1::SolveWorkpiecesResponse WorkpieceSolver::Solve(
     const cellplan::v1::SolveWorkpiecesRequest& request,
@@ -136,7 +137,8 @@ cellplan::v1::SolveWorkpiecesResponse WorkpieceSolver::Solve(
 
 void WorkpieceSolver::SolveInto(const cellplan::v1::SolveWorkpiecesRequest& request,
                                 cellplan::v1::SolveWorkpiecesResponse* out,
-                                std::chrono::steady_clock::time_point deadline) {
+                                std::chrono::steady_clock::time_point deadline,
+                                const std::atomic<bool>* cancel) {
   const auto t0 = std::chrono::steady_clock::now();
   kinematics::IkOptions opt;
   opt.position_tolerance =
@@ -144,7 +146,14 @@ void WorkpieceSolver::SolveInto(const cellplan::v1::SolveWorkpiecesRequest& requ
   opt.rotation_tolerance =
       ReadTolerance(request.options().rotation_tolerance(), "options.rotation_tolerance");
 
-  const std::shared_ptr<const CellContext> ctx = cache_.Get(request.robot(), request.cell());
+  const config::SceneRef scene = config::ResolveSceneRef(request);
+  const std::shared_ptr<const CellContext> ctx =
+      scene.carried ? cache_.Get(request.robot(), request.cell(), scene.hash) : cache_.Find(scene.hash);
+  if (!ctx) {
+    out->Clear();
+    out->set_scene(cellplan::v1::SCENE_UNKNOWN);
+    return;
+  }
 
   // Validate the whole batch before solving anything.
   const int n = request.workpieces_size();
@@ -198,6 +207,12 @@ void WorkpieceSolver::SolveInto(const cellplan::v1::SolveWorkpiecesRequest& requ
   for (int w = 0; w < n; ++w) response.add_workpieces()->set_id(request.workpieces(w).id());
 
   const auto solve_one = [&](int w) {
+    if (cancel && cancel->load()) {
+      throw StatusError(Status{StatusCode::kCancelled, "cancelled by the caller after " +
+                                                           std::to_string(w) + " of " +
+                                                           std::to_string(n) + " workpieces",
+                               ""});
+    }
     if (std::chrono::steady_clock::now() >= deadline) {
       throw StatusError(Status{StatusCode::kDeadlineExceeded,
                                "deadline passed after " + std::to_string(w) + " of " +

@@ -8,6 +8,7 @@
 // (the workpiece being grasped is not an obstacle); put-down configurations holding the
 // workpiece's type. The 2pi variants of a branch share one geometry, so a branch is checked once
 // and a colliding branch gives ONE rejection (its first variant as config).
+#include <atomic>
 #include <chrono>
 #include <memory>
 
@@ -18,6 +19,7 @@ namespace cellplan::ik {
 
 struct SolverOptions {
   size_t cache_capacity = 4;  // distinct (robot, cell) pairs kept
+  size_t cache_max_bytes = size_t{512} << 20;  // and their estimated size (ModelCache)
   // Threads per request, working over workpieces. 1 = on the calling thread only.
   int threads = 1;
 };
@@ -31,14 +33,19 @@ class WorkpieceSolver {
   // duplicate), "workpieces[0].type" (unknown), "options.position_tolerance". A workpiece without
   // a valid grasp or put-down is reported (feasible = false, reason), not an error. Past
   // `deadline` (checked between workpieces) it throws StatusError(DEADLINE_EXCEEDED).
+  // A request naming its scene by scene_hash alone that is not cached gets a response with only
+  // scene = SCENE_UNKNOWN (the caller resends it with robot and cell); a scene_hash that does not
+  // match the robot and cell sent is INVALID_ARGUMENT "scene_hash".
   cellplan::v1::SolveWorkpiecesResponse Solve(
       const cellplan::v1::SolveWorkpiecesRequest& request,
       std::chrono::steady_clock::time_point deadline = std::chrono::steady_clock::time_point::max());
   // The same, into `*response` (no copy of the large answer; untouched when it throws).
+  // `cancel` raised (the caller gave up): StatusError CANCELLED at the next workpiece.
   void SolveInto(
       const cellplan::v1::SolveWorkpiecesRequest& request,
       cellplan::v1::SolveWorkpiecesResponse* response,
-      std::chrono::steady_clock::time_point deadline = std::chrono::steady_clock::time_point::max());
+      std::chrono::steady_clock::time_point deadline = std::chrono::steady_clock::time_point::max(),
+      const std::atomic<bool>* cancel = nullptr);
 
   const ModelCache& cache() const { return cache_; }
 

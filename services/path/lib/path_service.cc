@@ -15,8 +15,10 @@
 #include <unistd.h>
 #include <thread>
 
+#include "common/cache/lru_cache.h"
 #include "common/collision/collision_model.h"
 #include "common/config/cell_file.h"
+#include "common/config/scene.h"
 #include "common/kinematics/forward_kinematics.h"
 #include "common/kinematics/inverse_kinematics.h"
 #include "common/kinematics/robot_proto.h"
@@ -83,6 +85,8 @@ std::vector<Joints> TopDownSeeds(const kinematics::RobotModel& robot,
 struct RoadmapEntry {
   std::string context;
   std::string cache_file;
+  std::string cache_dir;
+  CacheDirLimits cache_dir_limits;
   PlanningSpace space;
   RoadmapOptions options;
   // When set, Build fills options.seeds with TopDownSeeds first (owned by the CellEntry).
@@ -113,8 +117,32 @@ struct CellEntry {
   collision::CellModel cell;
   std::unique_ptr<collision::CollisionModel> model;
   std::mutex mu;
-  std::map<std::string, std::unique_ptr<RoadmapEntry>> roadmaps;
+  // Destroyed first (declared last): joins the builders, which use the fields above.
+  std::map<std::string, std::unique_ptr<RoadmapEntry>> roadmaps;  // guarded by mu
+  bool evicted = false;  // guarded by mu: builds cancelled, no new ones started
+
+  // Evicted from the cache: stop the builds now rather than when the last request lets go.
+  void Cancel() {
+    std::lock_guard lock(mu);
+    evicted = true;
+    for (auto& [context, e] : roadmaps) {
+      std::lock_guard entry_lock(e->mu);  // so that WaitUntilBuilt sees it
+      e->stop = true;
+      e->cv.notify_all();
+    }
+  }
 };
+
+// Estimated memory of a cell with a roadmap per context, for the cache's byte bound: messages and
+// collision model a few times the wire bytes, each roadmap about 1 KiB per node (configuration,
+// k edges each way, labels).
+size_t EstimatedCellBytes(const v1::RobotModel& robot, const v1::CellModel& cell,
+                          const RoadmapOptions& roadmap) {
+  const size_t contexts = 1 + static_cast<size_t>(cell.workpiece_types_size());
+  const size_t per_node = sizeof(Joints) + 2 * static_cast<size_t>(roadmap.k_neighbors) * 48 + 64;
+  return (size_t{256} << 10) + 4 * (robot.ByteSizeLong() + cell.ByteSizeLong()) +
+         contexts * static_cast<size_t>(std::max(0, roadmap.num_nodes)) * per_node;
+}
 
 PlanningSpace SpaceFor(const CellEntry& c, const std::string& holding) {
   PlanningSpace s;
@@ -175,8 +203,12 @@ void Build(RoadmapEntry* e, std::string hash) {
   const bool done = e->roadmap->ValidateAllEdges(e->space, &e->stop);
   if (!done) return;
   std::string save_error;
-  if (!e->cache_file.empty() && !e->roadmap->Save(e->cache_file, key, &save_error)) {
-    spdlog::warn("roadmap {}: not saved: {}", e->context, save_error);
+  if (!e->cache_file.empty()) {
+    if (e->roadmap->Save(e->cache_file, key, &save_error)) {
+      BoundCacheDir(e->cache_dir, e->cache_file, e->cache_dir_limits);
+    } else {
+      spdlog::warn("roadmap {}: not saved: {}", e->context, save_error);
+    }
   }
   std::lock_guard lock(e->mu);
   e->built = true;
@@ -198,28 +230,34 @@ std::string DefaultCacheDir() {
 }
 
 struct PathService::Impl {
-  PathServiceOptions options;
-  std::mutex mu;
-  std::map<std::string, std::unique_ptr<CellEntry>> cells;
+  explicit Impl(PathServiceOptions o)
+      : options(std::move(o)),
+        cells(cache::LruLimits{.max_entries = options.max_cells, .max_bytes = options.max_cell_bytes},
+              [](const std::string& hash, const std::shared_ptr<CellEntry>& c) {
+                spdlog::info("cell {} evicted from the cache; its roadmap builds stop", hash);
+                c->Cancel();
+              }) {}
 
-  CellEntry* Cell(const v1::RobotModel& robot_msg, const v1::CellModel& cell_msg) {
-    const std::string hash = config::CellContentHash(robot_msg, cell_msg);
-    {
-      std::lock_guard lock(mu);
-      auto it = cells.find(hash);
-      if (it != cells.end()) return it->second.get();
-    }
+  PathServiceOptions options;
+  cache::LruCache<std::string, CellEntry> cells;
+
+  // The request's scene, built and cached on a miss; null when it names a scene by scene_hash
+  // alone that is not cached (answer SCENE_UNKNOWN).
+  template <class Request>
+  std::shared_ptr<CellEntry> Cell(const Request& request) {
+    const config::SceneRef scene = config::ResolveSceneRef(request);
+    if (auto hit = cells.Get(scene.hash)) return hit;
+    if (!scene.carried) return nullptr;
     // Parse outside the lock (meshes can be large); the first insert wins.
-    auto c = std::make_unique<CellEntry>();
-    c->hash = hash;
-    c->robot = kinematics::RobotFromProto(robot_msg, "robot");
-    c->cell = collision::CellFromProto(cell_msg, "cell");
+    auto c = std::make_shared<CellEntry>();
+    c->hash = scene.hash;
+    c->robot = kinematics::RobotFromProto(request.robot(), "robot");
+    c->cell = collision::CellFromProto(request.cell(), "cell");
     c->model = std::make_unique<collision::CollisionModel>(c->robot, c->cell);
     // Task seeds (IK over a grid) are computed by the background builds, not here: the first
     // request for a cell should not wait for them.
-    std::lock_guard lock(mu);
-    auto [it, inserted] = cells.emplace(hash, std::move(c));
-    return it->second.get();
+    return cells.Insert(scene.hash, std::move(c),
+                        EstimatedCellBytes(request.robot(), request.cell(), options.roadmap));
   }
 
   RoadmapEntry* Roadmap(CellEntry* c, const std::string& holding) {
@@ -239,8 +277,15 @@ struct PathService::Impl {
       if (!options.cache_dir.empty()) {
         e->cache_file = options.cache_dir + "/roadmap-" + c->hash.substr(0, 32) + "-" +
                         FileSafe(context) + ".bin";
+        e->cache_dir = options.cache_dir;
+        e->cache_dir_limits = options.cache_dir_limits;
       }
-      e->builder = std::thread(Build, e.get(), c->hash);
+      // An evicted cell still serves the requests that hold it, without a roadmap.
+      if (c->evicted) {
+        e->stop = true;
+      } else {
+        e->builder = std::thread(Build, e.get(), c->hash);
+      }
       slot = std::move(e);
     }
     return slot.get();
@@ -252,6 +297,16 @@ struct PathService::Impl {
       if (w.name == holding) return;
     }
     ThrowInvalidArgument(field, "unknown workpiece type '" + holding + "' (not in cell.workpiece_types)");
+  }
+
+  static v1::SegmentOutcome OutcomeToProto(SegmentOutcome o) {
+    switch (o) {
+      case SegmentOutcome::kPlanned: return v1::SEGMENT_PLANNED;
+      case SegmentOutcome::kNoPathInBudget: return v1::SEGMENT_NO_PATH_IN_BUDGET;
+      case SegmentOutcome::kDisconnected: return v1::SEGMENT_DISCONNECTED;
+      case SegmentOutcome::kStartOrGoalInvalid: return v1::SEGMENT_START_OR_GOAL_INVALID;
+    }
+    return v1::SEGMENT_OUTCOME_UNSPECIFIED;
   }
 
   void ToProto(const SegmentResult& r, uint32_t index, v1::Segment* s) {
@@ -280,7 +335,8 @@ struct PathService::Impl {
   }
 
   SegmentResult PlanSpec(CellEntry* c, const v1::SegmentSpec& spec, const v1::PathOptions& opt,
-                         const std::string& field, Clock::time_point deadline) {
+                         const std::string& field, Clock::time_point deadline,
+                         const std::atomic<bool>* cancel) {
     CheckHolding(*c, spec.holding(), field + ".holding");
     SegmentRequest req;
     req.start = kinematics::JointsFromProto(spec.start(), field + ".start");
@@ -288,6 +344,7 @@ struct PathService::Impl {
     req.seed = opt.seed() + spec.index();
     req.skip_smoothing = opt.skip_smoothing();
     req.field = field;
+    req.cancel = cancel;
     double budget = opt.time_budget_ms() > 0 ? opt.time_budget_ms() : kDefaultBudgetMs;
     if (deadline != Clock::time_point::max()) {
       const double left = std::chrono::duration<double, std::milli>(deadline - Clock::now()).count();
@@ -306,26 +363,42 @@ struct PathService::Impl {
   }
 };
 
-PathService::PathService(PathServiceOptions options) : impl_(std::make_unique<Impl>()) {
-  impl_->options = std::move(options);
-}
+PathService::PathService(PathServiceOptions options)
+    : impl_(std::make_unique<Impl>(std::move(options))) {}
 
 PathService::~PathService() = default;
 
 v1::PlanSegmentResponse PathService::PlanSegment(const v1::PlanSegmentRequest& request,
-                                                 Clock::time_point deadline) {
-  CellEntry* c = impl_->Cell(request.robot(), request.cell());
-  const SegmentResult r =
-      impl_->PlanSpec(c, request.segment(), request.options(), "segment", deadline);
+                                                 Clock::time_point deadline,
+                                                 const std::atomic<bool>* cancel) {
   v1::PlanSegmentResponse resp;
-  impl_->ToProto(r, request.segment().index(), resp.mutable_segment());
+  const std::shared_ptr<CellEntry> c = impl_->Cell(request);
+  if (!c) {
+    resp.set_scene(v1::SCENE_UNKNOWN);
+    return resp;
+  }
+  const SegmentResult r =
+      impl_->PlanSpec(c.get(), request.segment(), request.options(), "segment", deadline, cancel);
+  resp.set_outcome(Impl::OutcomeToProto(r.outcome));
+  if (r.outcome == SegmentOutcome::kPlanned) {
+    impl_->ToProto(r, request.segment().index(), resp.mutable_segment());
+  } else {
+    resp.set_detail(r.detail);
+    resp.set_field(r.field);
+  }
   return resp;
 }
 
 void PathService::PlanSegments(const v1::PlanSegmentsRequest& request,
                                const std::function<void(const v1::PlanSegmentsItem&)>& emit,
-                               Clock::time_point deadline) {
-  CellEntry* c = impl_->Cell(request.robot(), request.cell());
+                               Clock::time_point deadline, const std::atomic<bool>* cancel) {
+  const std::shared_ptr<CellEntry> c = impl_->Cell(request);
+  if (!c) {
+    v1::PlanSegmentsItem item;
+    item.set_scene(v1::SCENE_UNKNOWN);
+    emit(item);
+    return;
+  }
   const int n = request.segments_size();
   std::atomic<int> next{0};
   std::mutex emit_mu;
@@ -335,10 +408,16 @@ void PathService::PlanSegments(const v1::PlanSegmentsRequest& request,
       v1::PlanSegmentsItem item;
       item.set_index(spec.index());
       try {
-        const SegmentResult r = impl_->PlanSpec(c, spec, request.options(),
-                                                "segments[" + std::to_string(i) + "]", deadline);
-        item.set_ok(true);
-        impl_->ToProto(r, spec.index(), item.mutable_segment());
+        const SegmentResult r = impl_->PlanSpec(c.get(), spec, request.options(),
+                                                "segments[" + std::to_string(i) + "]", deadline,
+                                                cancel);
+        item.set_outcome(Impl::OutcomeToProto(r.outcome));
+        item.set_ok(r.outcome == SegmentOutcome::kPlanned);
+        if (item.ok()) {
+          impl_->ToProto(r, spec.index(), item.mutable_segment());
+        } else {
+          item.set_error_message(r.detail);
+        }
       } catch (const StatusError& e) {
         item.set_ok(false);
         item.set_error_code(static_cast<uint32_t>(e.status().code));
@@ -361,7 +440,12 @@ void PathService::PlanSegments(const v1::PlanSegmentsRequest& request,
 
 v1::LocateConfigsResponse PathService::LocateConfigs(const v1::LocateConfigsRequest& request,
                                                      Clock::time_point deadline) {
-  CellEntry* c = impl_->Cell(request.robot(), request.cell());
+  v1::LocateConfigsResponse resp;
+  const std::shared_ptr<CellEntry> c = impl_->Cell(request);
+  if (!c) {
+    resp.set_scene(v1::SCENE_UNKNOWN);
+    return resp;
+  }
   impl_->CheckHolding(*c, request.holding(), "holding");
   if (request.configs_size() > kMaxLocateConfigs) {
     ThrowInvalidArgument("configs", std::to_string(request.configs_size()) +
@@ -373,9 +457,8 @@ v1::LocateConfigsResponse PathService::LocateConfigs(const v1::LocateConfigsRequ
   for (int i = 0; i < request.configs_size(); ++i) {
     qs.push_back(kinematics::JointsFromProto(request.configs(i), "configs[" + std::to_string(i) + "]"));
   }
-  RoadmapEntry* e = impl_->Roadmap(c, request.holding());
+  RoadmapEntry* e = impl_->Roadmap(c.get(), request.holding());
   const Roadmap* rm = e->ready.load();
-  v1::LocateConfigsResponse resp;
   const bool complete = rm && rm->Complete();
   resp.set_roadmap_complete(complete);
   {
@@ -420,13 +503,17 @@ v1::LocateConfigsResponse PathService::LocateConfigs(const v1::LocateConfigsRequ
 }
 
 v1::RoadmapStatusResponse PathService::RoadmapStatus(const v1::RoadmapStatusRequest& request) {
-  CellEntry* c = impl_->Cell(request.robot(), request.cell());
+  v1::RoadmapStatusResponse resp;
+  const std::shared_ptr<CellEntry> c = impl_->Cell(request);
+  if (!c) {
+    resp.set_scene(v1::SCENE_UNKNOWN);
+    return resp;
+  }
   std::vector<std::string> holdings{""};
   for (const auto& w : c->cell.workpiece_types) holdings.push_back(w.name);
-  v1::RoadmapStatusResponse resp;
   resp.set_cell_hash(c->hash);
   for (const std::string& h : holdings) {
-    RoadmapEntry* e = impl_->Roadmap(c, h);
+    RoadmapEntry* e = impl_->Roadmap(c.get(), h);
     v1::RoadmapInfo* info = resp.add_roadmaps();
     info->set_context(e->context);
     info->set_cache_file(e->cache_file);
@@ -447,10 +534,18 @@ v1::RoadmapStatusResponse PathService::RoadmapStatus(const v1::RoadmapStatusRequ
 
 bool PathService::WaitUntilBuilt(const v1::RobotModel& robot, const v1::CellModel& cell,
                                  const std::string& context, std::chrono::milliseconds timeout) {
-  CellEntry* c = impl_->Cell(robot, cell);
-  RoadmapEntry* e = impl_->Roadmap(c, HoldingOf(context));
+  v1::RoadmapStatusRequest request;
+  *request.mutable_robot() = robot;
+  *request.mutable_cell() = cell;
+  const std::shared_ptr<CellEntry> c = impl_->Cell(request);
+  RoadmapEntry* e = impl_->Roadmap(c.get(), HoldingOf(context));
   std::unique_lock lock(e->mu);
-  return e->cv.wait_for(lock, timeout, [&] { return e->built; });
+  return e->cv.wait_for(lock, timeout, [&] { return e->built || e->stop.load(); }) && e->built;
+}
+
+CellCacheStats PathService::cell_cache() const {
+  const cache::LruStats s = impl_->cells.stats();
+  return CellCacheStats{s.entries, s.bytes, s.evictions};
 }
 
 }  // namespace cellplan::path

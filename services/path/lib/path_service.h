@@ -1,7 +1,12 @@
 #pragma once
-// The path service without sockets: cells cached by content hash (one CollisionModel each), one
-// roadmap per (cell, context) built in the background at first use and persisted in the cache
-// directory, and the three methods on protobuf messages. Thread-safe.
+// The path service without sockets: cells (scenes) cached by content hash in a bounded LRU (one
+// CollisionModel each; an evicted cell's background builds are cancelled), one roadmap per (cell,
+// context) built in the background at first use and persisted in the cache directory (bounded
+// too), and the methods on protobuf messages. Thread-safe.
+//
+// Scenes: a request carries its robot and cell, or names them by scene_hash alone; a scene that is
+// not cached is answered with scene = SCENE_UNKNOWN and nothing else (see types.proto).
+#include <atomic>
 #include <chrono>
 #include <functional>
 #include <memory>
@@ -9,6 +14,7 @@
 
 #include "cellplan/v1/path.pb.h"
 #include "common/status/status.h"
+#include "services/path/lib/cache_dir.h"
 #include "services/path/lib/roadmap.h"
 
 namespace cellplan::path {
@@ -19,6 +25,14 @@ struct PathServiceOptions {
   bool task_seeds = true;
   int max_task_seeds = 600;
   int segment_workers = 2;  // PlanSegments: segments planned at once per request
+  size_t max_cells = 4;     // cells kept (LRU) ...
+  size_t max_cell_bytes = size_t{1} << 30;  // ... and their estimated size with their roadmaps
+  CacheDirLimits cache_dir_limits;          // the roadmap files kept in cache_dir
+};
+
+// What the cell cache holds now (for tests and the memory account).
+struct CellCacheStats {
+  size_t cells = 0, bytes = 0, evictions = 0;
 };
 
 // Default cache folder: $CELLPLAN_PATH_CACHE_DIR, else $XDG_CACHE_HOME/cellplan/roadmaps, else
@@ -34,17 +48,22 @@ class PathService {
   PathService(const PathService&) = delete;
   PathService& operator=(const PathService&) = delete;
 
-  // `deadline`: the caller's; the segment budget is cut to fit. Throws StatusError.
+  // `deadline`: the caller's; the segment budget is cut to fit. The response's outcome says what
+  // became of the segment (no path is an outcome, not an error). Throws StatusError for bad input
+  // (INVALID_ARGUMENT naming the field) and DEADLINE_EXCEEDED if `deadline` passed before planning.
+  // `cancel` raised (the caller gave up): planning stops with StatusError CANCELLED.
   v1::PlanSegmentResponse PlanSegment(
       const v1::PlanSegmentRequest& request,
-      std::chrono::steady_clock::time_point deadline = std::chrono::steady_clock::time_point::max());
+      std::chrono::steady_clock::time_point deadline = std::chrono::steady_clock::time_point::max(),
+      const std::atomic<bool>* cancel = nullptr);
 
   // Calls `emit` (from worker threads, one call at a time) with each segment as it is done. Bad
   // segments are items with ok = false; a bad robot or cell fails the whole call (thrown).
   void PlanSegments(const v1::PlanSegmentsRequest& request,
                     const std::function<void(const v1::PlanSegmentsItem&)>& emit,
                     std::chrono::steady_clock::time_point deadline =
-                        std::chrono::steady_clock::time_point::max());
+                        std::chrono::steady_clock::time_point::max(),
+                    const std::atomic<bool>* cancel = nullptr);
 
   // Where each configuration joins the context's roadmap (see LocateConfigsRequest). Starts the
   // build if need be and answers LOCATION_UNKNOWN until it is complete. Throws StatusError:
@@ -58,8 +77,10 @@ class PathService {
   // Starts the builds of every context of the cell (empty and each workpiece type) and reports.
   v1::RoadmapStatusResponse RoadmapStatus(const v1::RoadmapStatusRequest& request);
 
+  CellCacheStats cell_cache() const;
+
   // For tests and benchmarks: blocks until the context's roadmap is fully built (started if need
-  // be). Context: "empty" or "holding:<type>". False on timeout.
+  // be). Context: "empty" or "holding:<type>". False on timeout or if the cell is evicted.
   bool WaitUntilBuilt(const v1::RobotModel& robot, const v1::CellModel& cell,
                       const std::string& context, std::chrono::milliseconds timeout);
 

@@ -71,7 +71,12 @@ RrtResult PlanRrtConnect(const PlanningSpace& space, const Joints& start, const 
   const double seconds =
       std::chrono::duration<double>(deadline - std::chrono::steady_clock::now()).count();
   if (seconds <= 0) return result;
-  const ob::PlannerStatus st = ss.solve(seconds);
+  const std::atomic<bool>* cancel = options.cancel;
+  const ob::PlannerStatus st =
+      cancel ? ss.solve(ob::plannerOrTerminationCondition(
+                   ob::timedPlannerTerminationCondition(seconds),
+                   ob::PlannerTerminationCondition([cancel] { return cancel->load(); })))
+             : ss.solve(seconds);
   if (st != ob::PlannerStatus::EXACT_SOLUTION || !ss.haveExactSolutionPath()) return result;
   const og::PathGeometric& p = ss.getSolutionPath();
   for (size_t i = 0; i < p.getStateCount(); ++i) {

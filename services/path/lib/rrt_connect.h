@@ -5,6 +5,7 @@
 // Determinism: OMPL's global ompl::RNG::setSeed is one-shot and shared by every thread, so instead
 // each call installs its own state sampler whose RNG gets setLocalSeed(seed); RRTConnect draws all
 // its random states from that sampler, so the same seed gives the same tree and path.
+#include <atomic>
 #include <chrono>
 #include <cstdint>
 #include <vector>
@@ -19,6 +20,7 @@ struct RrtOptions {
   // <= 0 keeps OMPL's default (1% of the space extent), as the plain baseline does.
   double motion_resolution = 1.0 * M_PI / 180;
   double range = 0;  // RRTConnect step; 0 = OMPL's default (20% of the extent)
+  const std::atomic<bool>* cancel = nullptr;  // raised: stop now (kTimeout)
 };
 
 enum class RrtStatus { kFound, kTimeout };

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <span>
 #include <sstream>
 
@@ -37,14 +38,22 @@ void CheckEnd(const PlanningSpace& space, const Joints& q, const std::string& fi
   }
 }
 
-void CheckFree(const PlanningSpace& space, const Joints& q, const std::string& field,
-               const char* which) {
+// Empty when free, else why not.
+std::string InCollision(const PlanningSpace& space, const Joints& q, const char* which) {
   const StateCheck c = space.check(q);
-  if (!c.valid) {
-    throw StatusError(Status{StatusCode::kFailedPrecondition,
-                             std::string(which) + " configuration is in collision: " + c.body_a +
-                                 " touches " + c.body_b,
-                             field});
+  if (c.valid) return "";
+  return std::string(which) + " configuration is in collision: " + c.body_a + " touches " + c.body_b;
+}
+
+std::string FormatMs(double ms) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.4g", ms);
+  return buf;
+}
+
+void ThrowIfCancelled(const SegmentRequest& request) {
+  if (request.cancel && request.cancel->load()) {
+    throw StatusError(Status{StatusCode::kCancelled, "cancelled by the caller", request.field});
   }
 }
 
@@ -62,10 +71,17 @@ SegmentResult PlanOneSegment(const PlanningSpace& space, const Roadmap* roadmap,
       t_begin + std::chrono::microseconds(static_cast<int64_t>(budget * 1000));
   CheckEnd(space, request.start, request.field + ".start", "start");
   CheckEnd(space, request.goal, request.field + ".goal", "goal");
-  CheckFree(space, request.start, request.field + ".start", "start");
-  CheckFree(space, request.goal, request.field + ".goal", "goal");
-
   SegmentResult out;
+  for (const auto& [q, which] : {std::pair{&request.start, "start"}, std::pair{&request.goal, "goal"}}) {
+    std::string why = InCollision(space, *q, which);
+    if (!why.empty()) {
+      out.outcome = SegmentOutcome::kStartOrGoalInvalid;
+      out.detail = std::move(why);
+      out.field = request.field + "." + which;
+      out.plan_ms = MsSince(t_begin);
+      return out;
+    }
+  }
   const DenseCheckOptions dense;
   std::vector<std::string> tried;
   bool cut_short = false;  // see SegmentRequest::disconnected_fallback_ms
@@ -79,6 +95,7 @@ SegmentResult PlanOneSegment(const PlanningSpace& space, const Roadmap* roadmap,
   } else {
     tried.push_back("direct:" + Blocked(direct));
   }
+  ThrowIfCancelled(request);
   // 2. The roadmap (lazy A*), given at most half the budget so the fallback keeps its share.
   if (out.planner.empty() && roadmap) {
     const Clock::time_point rm_deadline = Clock::now() + (deadline - Clock::now()) / 2;
@@ -104,8 +121,10 @@ SegmentResult PlanOneSegment(const PlanningSpace& space, const Roadmap* roadmap,
   // 3. RRTConnect within the rest of the budget; its OMPL motion check is coarser than ours, so a
   //    path that fails our dense check is discarded and the planner runs again with another seed.
   for (int attempt = 0; out.planner.empty() && Clock::now() < deadline; ++attempt) {
+    ThrowIfCancelled(request);
     RrtOptions ro;
     ro.seed = request.seed * 7919 + attempt + 1;
+    ro.cancel = request.cancel;
     RrtResult r = PlanRrtConnect(space, request.start, request.goal, deadline, ro);
     if (r.status != RrtStatus::kFound) {
       tried.push_back("rrtconnect:timeout");
@@ -120,21 +139,19 @@ SegmentResult PlanOneSegment(const PlanningSpace& space, const Roadmap* roadmap,
       tried.push_back("rrtconnect:rejected-by-dense-check");
     }
   }
+  ThrowIfCancelled(request);  // RRTConnect's "nothing found" may only mean it was stopped
   std::string tried_str;
   for (const std::string& t : tried) tried_str += (tried_str.empty() ? "" : ",") + t;
   out.tried = tried_str;
   out.plan_ms = MsSince(t_begin);
   if (out.planner.empty()) {
-    throw StatusError(Status{StatusCode::kDeadlineExceeded,
-                             (cut_short ? "no path: the complete roadmap has none and "
-                                          "RRTConnect found none in " +
-                                              std::to_string(static_cast<int>(
-                                                  request.disconnected_fallback_ms)) +
-                                              " ms"
-                                        : "no path within " +
-                                              std::to_string(static_cast<int>(budget)) + " ms") +
-                                 "; tried " + tried_str,
-                             request.field});
+    out.outcome = cut_short ? SegmentOutcome::kDisconnected : SegmentOutcome::kNoPathInBudget;
+    out.detail = (cut_short ? "no path: the complete roadmap has none and RRTConnect found none in " +
+                                  std::to_string(static_cast<int>(request.disconnected_fallback_ms)) +
+                                  " ms"
+                            : "no path within " + FormatMs(budget) + " ms") +
+                 "; tried " + tried_str;
+    return out;
   }
 
   // Smoothing is bounded by its move counts, typically 5-25 ms; the budget is only a safety net.

@@ -1,6 +1,7 @@
 #pragma once
 // One segment, end to end: input checks, the direct joint-space segment, the roadmap, RRTConnect as
 // fallback, smoothing, the independent dense re-check, timing. Socket-free; the service wraps it.
+#include <atomic>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -23,11 +24,24 @@ struct SegmentRequest {
   // by an early "no path" than by the whole budget spent on a search that cannot succeed.
   double disconnected_fallback_ms = 100;
   std::string field = "segment";  // prefix of error fields: "segment.start", "segments[2].goal"
+  // Raised: the caller gave up; planning stops and StatusError CANCELLED is thrown.
+  const std::atomic<bool>* cancel = nullptr;
 };
 
 inline constexpr double kDefaultBudgetMs = 2000;
 
+// What became of the segment (v1::SegmentOutcome): planning outcomes are values, not exceptions.
+enum class SegmentOutcome {
+  kPlanned,
+  kNoPathInBudget,     // nothing found before the budget ran out; more budget may find one
+  kDisconnected,       // the complete roadmap has no path and RRTConnect's short share found none
+  kStartOrGoalInvalid  // an end is in collision (`field` names it, `detail` the bodies)
+};
+
 struct SegmentResult {
+  SegmentOutcome outcome = SegmentOutcome::kPlanned;
+  std::string detail;  // unless planned: why, and what was tried
+  std::string field;   // kStartOrGoalInvalid: "segment.start" / "segments[2].goal"
   std::string planner;  // "direct", "roadmap", "rrtconnect"
   std::vector<Joints> raw_path;
   std::vector<Joints> waypoints;  // smoothed, validated; start and goal exactly
@@ -40,9 +54,9 @@ struct SegmentResult {
 
 
 // `roadmap` may be null (not built yet): the roadmap step is then skipped.
-// Throws StatusError: INVALID_ARGUMENT (limits, field named), FAILED_PRECONDITION (start or goal
-// in collision, naming the end and the two bodies), DEADLINE_EXCEEDED (nothing found in budget,
-// saying what was tried).
+// Throws StatusError INVALID_ARGUMENT (not finite or outside the limits, field named) for bad
+// input, INTERNAL if a planned path fails the dense re-check, and CANCELLED once request.cancel is
+// raised. Everything else is an outcome.
 SegmentResult PlanOneSegment(const PlanningSpace& space, const Roadmap* roadmap,
                              const SegmentRequest& request);
 

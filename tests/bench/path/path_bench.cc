@@ -18,6 +18,7 @@
 #include <cstring>
 #include <filesystem>
 #include <map>
+#include <stdexcept>
 #include <numeric>
 #include <random>
 #include <span>
@@ -223,8 +224,10 @@ int main(int argc, char** argv) {
       const Clock::time_point t0 = Clock::now();
       try {
         const auto resp = cold.PlanSegment(req);
-        ++cold_ok;
-        cold_by[resp.segment().planner()]++;
+        if (resp.outcome() == v1::SEGMENT_PLANNED) {
+          ++cold_ok;
+          cold_by[resp.segment().planner()]++;
+        }
       } catch (const std::exception&) {
       }
       cold_ms.push_back(std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
@@ -266,6 +269,8 @@ int main(int argc, char** argv) {
       const Clock::time_point t0 = Clock::now();
       try {
         const auto resp = svc.PlanSegment(req);
+        // No path is an outcome, not an exception: counted as a failure like one.
+        if (resp.outcome() != v1::SEGMENT_PLANNED) throw std::runtime_error(resp.detail());
         s.ms.push_back(std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
         if (verbose) {
           const auto& st = resp.segment().stats();

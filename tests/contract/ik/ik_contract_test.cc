@@ -112,5 +112,33 @@ TEST_F(IkProcess, MalformedPoseIsInvalidArgumentNamingTheField) {
   EXPECT_EQ(resp.workpieces_size(), 1);
 }
 
+TEST_F(IkProcess, SceneNamedByHashIsATypedAnswerUntilSentOnce) {
+  v1::HealthResponse health;
+  ASSERT_TRUE(WaitHealthy(&health).ok()) << Log();
+  const v1::SolveWorkpiecesRequest full = DemoBatch(2);
+  v1::SolveWorkpiecesRequest by_hash = full;
+  by_hash.clear_robot();
+  by_hash.clear_cell();
+  by_hash.set_scene_hash(config::CellContentHash(full.robot(), full.cell()));
+  v1::SolveWorkpiecesResponse resp;
+  Status s = client_->Call(kSolve, by_hash, &resp, {milliseconds(10000), true});
+  ASSERT_TRUE(s.ok()) << s.ToString();  // OK with a typed answer, not NOT_FOUND
+  EXPECT_EQ(resp.scene(), v1::SCENE_UNKNOWN);
+  EXPECT_EQ(resp.workpieces_size(), 0);
+  s = client_->Call(kSolve, full, &resp, {milliseconds(10000), true});
+  ASSERT_TRUE(s.ok()) << s.ToString();
+  EXPECT_EQ(resp.scene(), v1::SCENE_OK);
+  EXPECT_EQ(resp.cell_hash(), by_hash.scene_hash());
+  s = client_->Call(kSolve, by_hash, &resp, {milliseconds(10000), true});
+  ASSERT_TRUE(s.ok()) << s.ToString();
+  EXPECT_EQ(resp.scene(), v1::SCENE_OK);
+  EXPECT_EQ(resp.workpieces_size(), 2);
+  by_hash.set_scene_hash("not-a-hash");
+  s = client_->Call(kSolve, by_hash, &resp, {milliseconds(10000), true});
+  EXPECT_EQ(s.code, StatusCode::kInvalidArgument) << s.ToString();
+  EXPECT_EQ(s.field, "scene_hash");
+  ASSERT_TRUE(client_->Call(kSolve, full, &resp, {milliseconds(10000), true}).ok());
+}
+
 }  // namespace
 }  // namespace cellplan

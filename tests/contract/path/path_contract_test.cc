@@ -5,12 +5,14 @@
 
 #include <filesystem>
 #include <map>
+#include <set>
 #include <memory>
 #include <thread>
 
 #include "cellplan/v1/health.pb.h"
 #include "cellplan/v1/path.pb.h"
 #include "common/collision/collision_model.h"
+#include "common/config/cell_file.h"
 #include "common/rpc/client.h"
 #include "tests/support/service_process.h"
 #include "tests/unit/path/demo_util.h"
@@ -105,7 +107,7 @@ TEST_F(PathContract, PlanSegmentOnTheDemoCell) {
   EXPECT_GT(seg.straight_duration_s(), 0);
 }
 
-TEST_F(PathContract, GoalInCollisionIsFailedPreconditionAndTheServiceStaysUp) {
+TEST_F(PathContract, GoalInCollisionIsATypedOutcomeAndTheServiceStaysUp) {
   Eigen::Isometry3d tcp = Eigen::Isometry3d::Identity();
   tcp.translation() = Eigen::Vector3d(0.45, 0.02, 0.15);  // inside the post
   tcp.linear() = Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX()).toRotationMatrix();
@@ -117,9 +119,10 @@ TEST_F(PathContract, GoalInCollisionIsFailedPreconditionAndTheServiceStaysUp) {
   Fill(req.mutable_segment(), 0, testing::Home(), sols.front().q, "");
   v1::PlanSegmentResponse resp;
   Status s = client_->Call("cellplan.v1.PathService/PlanSegment", req, &resp, Opts());
-  EXPECT_EQ(s.code, StatusCode::kFailedPrecondition) << s.ToString();
-  EXPECT_EQ(s.field, "segment.goal");
-  EXPECT_NE(s.message.find("goal"), std::string::npos);
+  ASSERT_TRUE(s.ok()) << s.ToString();  // a planning outcome, not a status
+  EXPECT_EQ(resp.outcome(), v1::SEGMENT_START_OR_GOAL_INVALID);
+  EXPECT_EQ(resp.field(), "segment.goal");
+  EXPECT_NE(resp.detail().find("goal"), std::string::npos);
   // Wrong joint count: INVALID_ARGUMENT with the field.
   req.mutable_segment()->mutable_start()->clear_q();
   s = client_->Call("cellplan.v1.PathService/PlanSegment", req, &resp, Opts());
@@ -127,6 +130,152 @@ TEST_F(PathContract, GoalInCollisionIsFailedPreconditionAndTheServiceStaysUp) {
   EXPECT_EQ(s.field.rfind("segment.start", 0), 0u) << s.field;
   v1::HealthResponse h;
   EXPECT_TRUE(client_->Call("cellplan.v1.PathService/Health", v1::HealthRequest(), &h, Opts()).ok());
+}
+
+TEST_F(PathContract, BudgetSpentIsATypedOutcomeNotADeadlineAndTheServiceStaysUp) {
+  // The carry move from the tray to the fixture: its straight swing hits the post.
+  bool blocked = false;
+  for (int k = 0; k <= 200 && !blocked; ++k) {
+    blocked = model_->Check(grasp_ + (put_ - grasp_) * (k / 200.0), "box").in_collision;
+  }
+  ASSERT_TRUE(blocked) << "the demo move grasp -> put is expected to be blocked by the post";
+  v1::PlanSegmentRequest req;
+  *req.mutable_robot() = file_.robot;
+  *req.mutable_cell() = file_.cell;
+  Fill(req.mutable_segment(), 0, grasp_, put_, "box");
+  req.mutable_options()->set_time_budget_ms(0.01);  // spent before the roadmap or RRTConnect start
+  v1::PlanSegmentResponse resp;
+  Status s = client_->Call("cellplan.v1.PathService/PlanSegment", req, &resp, Opts());
+  ASSERT_TRUE(s.ok()) << s.ToString();
+  EXPECT_EQ(resp.outcome(), v1::SEGMENT_NO_PATH_IN_BUDGET);
+  EXPECT_NE(resp.detail().find("no path within 0.01 ms"), std::string::npos) << resp.detail();
+  EXPECT_NE(resp.detail().find("direct:blocked"), std::string::npos) << resp.detail();
+  EXPECT_FALSE(resp.has_segment());
+  // More budget: planned.
+  req.mutable_options()->set_time_budget_ms(5000);
+  s = client_->Call("cellplan.v1.PathService/PlanSegment", req, &resp, Opts());
+  ASSERT_TRUE(s.ok()) << s.ToString();
+  EXPECT_EQ(resp.outcome(), v1::SEGMENT_PLANNED) << resp.detail();
+  EXPECT_GE(resp.segment().points_size(), 2);
+  v1::HealthResponse h;
+  EXPECT_TRUE(client_->Call("cellplan.v1.PathService/Health", v1::HealthRequest(), &h, Opts()).ok());
+}
+
+TEST_F(PathContract, SceneNamedByHashIsUnknownUntilSentOnce) {
+  // A scene this server has not seen: the demo cell with a wider safety margin.
+  v1::CellModel cell = file_.cell;
+  cell.set_safety_margin(0.006);
+  const std::string hash = config::CellContentHash(file_.robot, cell);
+  v1::PlanSegmentRequest by_hash;
+  by_hash.set_scene_hash(hash);
+  Fill(by_hash.mutable_segment(), 0, testing::Home(), grasp_, "");
+  v1::PlanSegmentResponse resp;
+  Status s = client_->Call("cellplan.v1.PathService/PlanSegment", by_hash, &resp, Opts());
+  ASSERT_TRUE(s.ok()) << s.ToString();  // not NOT_FOUND: a typed answer
+  EXPECT_EQ(resp.scene(), v1::SCENE_UNKNOWN);
+  EXPECT_FALSE(resp.has_segment());
+  v1::PlanSegmentRequest full = by_hash;
+  *full.mutable_robot() = file_.robot;
+  *full.mutable_cell() = cell;
+  s = client_->Call("cellplan.v1.PathService/PlanSegment", full, &resp, Opts());
+  ASSERT_TRUE(s.ok()) << s.ToString();
+  EXPECT_EQ(resp.scene(), v1::SCENE_OK);
+  EXPECT_EQ(resp.outcome(), v1::SEGMENT_PLANNED) << resp.detail();
+  s = client_->Call("cellplan.v1.PathService/PlanSegment", by_hash, &resp, Opts());
+  ASSERT_TRUE(s.ok()) << s.ToString();
+  EXPECT_EQ(resp.scene(), v1::SCENE_OK);
+  EXPECT_EQ(resp.outcome(), v1::SEGMENT_PLANNED) << resp.detail();
+  // A hash that does not match what is sent.
+  full.set_scene_hash(config::CellContentHash(file_.robot, file_.cell));
+  s = client_->Call("cellplan.v1.PathService/PlanSegment", full, &resp, Opts());
+  EXPECT_EQ(s.code, StatusCode::kInvalidArgument) << s.ToString();
+  EXPECT_EQ(s.field, "scene_hash");
+  v1::HealthResponse h;
+  EXPECT_TRUE(client_->Call("cellplan.v1.PathService/Health", v1::HealthRequest(), &h, Opts()).ok());
+}
+
+TEST(PathContractScenes, ARestartedReplicaAsksForTheSceneAgain) {
+  const config::CellFile file = testing::LoadDemoCell();
+  const std::string hash = config::CellContentHash(file.robot, file.cell);
+  v1::LocateConfigsRequest by_hash;
+  by_hash.set_scene_hash(hash);
+  kinematics::JointsToProto(testing::Home(), by_hash.add_configs());
+  v1::LocateConfigsRequest full = by_hash;
+  *full.mutable_robot() = file.robot;
+  *full.mutable_cell() = file.cell;
+  rpc::CallOptions opts;
+  opts.deadline = std::chrono::milliseconds(10000);
+  for (int run = 0; run < 2; ++run) {
+    SCOPED_TRACE("run " + std::to_string(run));
+    ServiceProcess proc = ServiceProcess::OnFreePort(kExe, {"--cache-dir", "", "--roadmap-nodes", "100"});
+    ASSERT_TRUE(proc.started());
+    ASSERT_TRUE(proc.WaitHealthy("cellplan.v1.PathService").ok()) << proc.Log();
+    rpc::ClientOptions o;
+    o.endpoints = {proc.endpoint()};
+    rpc::Client client(o);
+    v1::LocateConfigsResponse resp;
+    ASSERT_TRUE(client.Call("cellplan.v1.PathService/LocateConfigs", by_hash, &resp, opts).ok());
+    EXPECT_EQ(resp.scene(), v1::SCENE_UNKNOWN);
+    EXPECT_EQ(resp.locations_size(), 0);
+    ASSERT_TRUE(client.Call("cellplan.v1.PathService/LocateConfigs", full, &resp, opts).ok());
+    EXPECT_EQ(resp.scene(), v1::SCENE_OK);
+    EXPECT_EQ(resp.locations_size(), 1);
+    ASSERT_TRUE(client.Call("cellplan.v1.PathService/LocateConfigs", by_hash, &resp, opts).ok());
+    EXPECT_EQ(resp.scene(), v1::SCENE_OK);
+    EXPECT_EQ(resp.locations_size(), 1);
+  }  // the process is killed here; the next one starts knowing nothing
+}
+
+TEST(PathContractScenes, TheCellCacheIsBoundedAndTheNameIsNoPartOfTheScene) {
+  const config::CellFile file = testing::LoadDemoCell();
+  const fs::path cache =
+      fs::path(::testing::TempDir()) / ("path_contract_lru_" + std::to_string(::getpid()));
+  fs::remove_all(cache);
+  ServiceProcess proc = ServiceProcess::OnFreePort(
+      kExe, {"--cache-dir", cache.string(), "--roadmap-nodes", "100", "--cell-cache-size", "2"});
+  ASSERT_TRUE(proc.started());
+  ASSERT_TRUE(proc.WaitHealthy("cellplan.v1.PathService").ok()) << proc.Log();
+  rpc::ClientOptions o;
+  o.endpoints = {proc.endpoint()};
+  rpc::Client client(o);
+  rpc::CallOptions opts;
+  opts.deadline = std::chrono::milliseconds(10000);
+  // Six cells that differ only in their name are one scene.
+  std::set<std::string> hashes;
+  for (int i = 0; i < 6; ++i) {
+    v1::RoadmapStatusRequest req;
+    *req.mutable_robot() = file.robot;
+    *req.mutable_cell() = file.cell;
+    req.mutable_cell()->set_name("cell-" + std::to_string(i));
+    v1::RoadmapStatusResponse resp;
+    ASSERT_TRUE(client.Call("cellplan.v1.PathService/RoadmapStatus", req, &resp, opts).ok());
+    hashes.insert(resp.cell_hash());
+  }
+  EXPECT_EQ(hashes.size(), 1u);
+  // Three that differ in geometry: the first is evicted (capacity 2).
+  std::vector<std::string> geometric;
+  for (int i = 1; i <= 3; ++i) {
+    v1::RoadmapStatusRequest req;
+    *req.mutable_robot() = file.robot;
+    *req.mutable_cell() = file.cell;
+    req.mutable_cell()->set_safety_margin(0.005 + 0.001 * i);
+    v1::RoadmapStatusResponse resp;
+    ASSERT_TRUE(client.Call("cellplan.v1.PathService/RoadmapStatus", req, &resp, opts).ok());
+    geometric.push_back(resp.cell_hash());
+  }
+  v1::RoadmapStatusRequest first;
+  first.set_scene_hash(geometric[0]);
+  v1::RoadmapStatusResponse resp;
+  ASSERT_TRUE(client.Call("cellplan.v1.PathService/RoadmapStatus", first, &resp, opts).ok());
+  EXPECT_EQ(resp.scene(), v1::SCENE_UNKNOWN);
+  first.set_scene_hash(geometric[2]);
+  ASSERT_TRUE(client.Call("cellplan.v1.PathService/RoadmapStatus", first, &resp, opts).ok());
+  EXPECT_EQ(resp.scene(), v1::SCENE_OK);
+  v1::HealthResponse h;
+  EXPECT_TRUE(client.Call("cellplan.v1.PathService/Health", v1::HealthRequest(), &h, opts).ok());
+  EXPECT_NE(proc.Log().find("evicted from the cache"), std::string::npos) << proc.Log();
+  proc.Kill();
+  fs::remove_all(cache);
 }
 
 TEST_F(PathContract, PlanSegmentsStreamsEverySegmentTagged) {

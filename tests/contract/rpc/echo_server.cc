@@ -15,8 +15,16 @@ int main(int argc, char** argv) {
       argc, argv, description, nullptr, [](cellplan::rpc::Server& server) {
         server.AddUnary<EchoRequest, EchoResponse>(
             "cellplan.test.EchoService/Echo",
-            [](cellplan::rpc::CallContext&, const EchoRequest& req, EchoResponse* resp) {
-              std::this_thread::sleep_for(std::chrono::milliseconds(req.sleep_ms()));
+            [](cellplan::rpc::CallContext& ctx, const EchoRequest& req, EchoResponse* resp) {
+              if (req.until_cancelled()) {
+                const auto end = std::chrono::steady_clock::now() +
+                                 std::chrono::milliseconds(req.sleep_ms());
+                while (std::chrono::steady_clock::now() < end && !ctx.Cancelled())
+                  std::this_thread::sleep_for(std::chrono::milliseconds(5));
+                if (ctx.Cancelled()) return cellplan::Status{cellplan::StatusCode::kCancelled, "", ""};
+              } else {
+                std::this_thread::sleep_for(std::chrono::milliseconds(req.sleep_ms()));
+              }
               resp->set_text(req.text());
               return cellplan::Status::Ok();
             });
@@ -24,6 +32,10 @@ int main(int argc, char** argv) {
             "cellplan.test.EchoService/EchoStream",
             [](cellplan::rpc::CallContext& ctx, const EchoRequest& req) {
               for (uint32_t i = 0; i < req.repeat(); ++i) {
+                if (req.until_cancelled()) {
+                  if (ctx.Cancelled()) return cellplan::Status{cellplan::StatusCode::kCancelled, "", ""};
+                  std::this_thread::sleep_for(std::chrono::milliseconds(10));
+                }
                 EchoResponse item;
                 item.set_text(req.text());
                 item.set_sequence(i);

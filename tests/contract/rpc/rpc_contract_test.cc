@@ -186,6 +186,95 @@ TEST_F(EchoServerProcess, DeadlineExpires) {
   EXPECT_EQ(out.text(), "later");
 }
 
+// The server's in-flight count (handlers queued or running), from Health.
+uint32_t InFlight(Client& client) {
+  cellplan::v1::HealthResponse h;
+  const Status s = client.Call(kHealth, cellplan::v1::HealthRequest(), &h, {milliseconds(1000), true});
+  return s.ok() ? h.in_flight() : 9999;
+}
+
+// Waits until the server has nothing in flight; false after `timeout`.
+bool WaitIdle(Client& client, milliseconds timeout) {
+  const auto give_up = Clock::now() + timeout;
+  while (Clock::now() < give_up) {
+    if (InFlight(client) == 0) return true;
+    std::this_thread::sleep_for(milliseconds(10));
+  }
+  return false;
+}
+
+EchoRequest UntilCancelled(uint32_t sleep_ms, uint32_t repeat = 0) {
+  EchoRequest r = Echo("long", sleep_ms);
+  r.set_repeat(repeat);
+  r.set_until_cancelled(true);
+  return r;
+}
+
+TEST_F(EchoServerProcess, ExplicitCancelEndsTheCallAndStopsTheHandler) {
+  StartOnFreePort({"--workers", "2"});
+  auto client = MakeClient();
+  std::atomic<bool> cancel{false};
+  std::thread canceller([&] {
+    std::this_thread::sleep_for(milliseconds(150));
+    cancel = true;
+  });
+  EchoResponse out;
+  const auto t0 = Clock::now();
+  CallOptions o{milliseconds(30000), false, &cancel};
+  const Status s = client->Call(kEcho, UntilCancelled(30000), &out, o);
+  canceller.join();
+  EXPECT_EQ(s.code, StatusCode::kCancelled) << s.ToString();
+  EXPECT_LT(std::chrono::duration<double, std::milli>(Clock::now() - t0).count(), 2000);
+  // The server was told: its handler (30 s otherwise) stops.
+  EXPECT_TRUE(WaitIdle(*client, milliseconds(2000)));
+  // Cancelled before it starts: not sent at all.
+  EXPECT_EQ(client->Call(kEcho, Echo("x"), &out, o).code, StatusCode::kCancelled);
+  ASSERT_TRUE(client->Call(kEcho, Echo("after"), &out, {milliseconds(3000)}).ok());
+  EXPECT_EQ(out.text(), "after");
+}
+
+TEST_F(EchoServerProcess, ClientDeadlineCancelsTheServersWork) {
+  StartOnFreePort({"--workers", "2"});
+  auto client = MakeClient();
+  EchoResponse out;
+  const Status s = client->Call(kEcho, UntilCancelled(30000), &out, {milliseconds(200)});
+  EXPECT_EQ(s.code, StatusCode::kDeadlineExceeded);
+  EXPECT_TRUE(WaitIdle(*client, milliseconds(2000)));
+  // A stream whose deadline passes: the handler stops too.
+  const Status st = client->CallStream<EchoResponse>(
+      kEchoStream, UntilCancelled(0, 100000), [](const EchoResponse&) {}, {milliseconds(300)});
+  EXPECT_EQ(st.code, StatusCode::kDeadlineExceeded);
+  EXPECT_TRUE(WaitIdle(*client, milliseconds(2000)));
+  ASSERT_TRUE(client->Call(kEcho, Echo("after"), &out, {milliseconds(3000)}).ok());
+}
+
+TEST_F(EchoServerProcess, VanishedClientsStreamIsCancelled) {
+  StartOnFreePort({"--workers", "2"});
+  // A client in a child process starts a long stream and is killed.
+  const pid_t child = fork();
+  ASSERT_GE(child, 0);
+  if (child == 0) {
+    ClientOptions o;
+    o.endpoints = {endpoint_};
+    Client c(o);
+    (void)c.CallStream<EchoResponse>(kEchoStream, UntilCancelled(0, 100000),
+                                     [](const EchoResponse&) {}, {milliseconds(60000)});
+    _exit(0);
+  }
+  auto client = MakeClient();
+  // Wait until the stream is running, then kill the client.
+  const auto give_up = Clock::now() + std::chrono::seconds(10);
+  while (InFlight(*client) == 0 && Clock::now() < give_up) std::this_thread::sleep_for(milliseconds(10));
+  ASSERT_EQ(InFlight(*client), 1u);
+  std::this_thread::sleep_for(milliseconds(100));
+  kill(child, SIGKILL);
+  waitpid(child, nullptr, 0);
+  // The next item cannot be routed: the handler (1000 s of items otherwise) is cancelled.
+  EXPECT_TRUE(WaitIdle(*client, milliseconds(3000))) << Log();
+  EchoResponse out;
+  ASSERT_TRUE(client->Call(kEcho, Echo("after"), &out, {milliseconds(3000)}).ok());
+}
+
 TEST_F(EchoServerProcess, TwoHundredConcurrentRequestsFromEightThreads) {
   StartOnFreePort({"--workers", "4"});
   auto client = MakeClient();

@@ -1,4 +1,5 @@
 #include "common/config/cell_file.h"
+#include "common/config/scene.h"
 
 #include <gtest/gtest.h>
 
@@ -157,6 +158,38 @@ TEST(CellContentHash, StableAndSensitive) {
   c = a;
   c.robot.set_tcp_offset_z(0.16);
   EXPECT_NE(h, CellContentHash(c.robot, c.cell));
+  // The cell's name changes no geometry; an obstacle's name is in collision reports: it counts.
+  c = a;
+  c.cell.set_name("renamed");
+  EXPECT_EQ(h, CellContentHash(c.robot, c.cell));
+  c.cell.clear_name();
+  EXPECT_EQ(h, CellContentHash(c.robot, c.cell));
+  c.cell.mutable_obstacles(0)->set_name("other");
+  EXPECT_NE(h, CellContentHash(c.robot, c.cell));
+}
+
+TEST(SceneRef, CarriedOrNamedByHash) {
+  const CellFile a = ParseCellYaml(kMinimal, "", "a");
+  const std::string h = CellContentHash(a.robot, a.cell);
+  SceneRef r = ResolveSceneRef(true, a.robot, true, a.cell, "");
+  EXPECT_TRUE(r.carried);
+  EXPECT_EQ(r.hash, h);
+  r = ResolveSceneRef(true, a.robot, true, a.cell, h);
+  EXPECT_TRUE(r.carried);
+  r = ResolveSceneRef(false, {}, false, {}, h);
+  EXPECT_FALSE(r.carried);
+  EXPECT_EQ(r.hash, h);
+  const std::vector<std::string> bad_hashes{"0000000000000000", "xyz", "../../etc/passwd", h + "0"};
+  for (const std::string& bad : bad_hashes) {
+    try {
+      ResolveSceneRef(true, a.robot, true, a.cell, bad);
+      ADD_FAILURE() << bad;
+    } catch (const StatusError& e) {
+      EXPECT_EQ(e.status().code, StatusCode::kInvalidArgument);
+      EXPECT_EQ(e.status().field, "scene_hash");
+    }
+  }
+  EXPECT_THROW(ResolveSceneRef(false, {}, false, {}, "../x"), StatusError);
 }
 
 }  // namespace

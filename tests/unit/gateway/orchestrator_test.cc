@@ -30,15 +30,38 @@ class FakeBackends : public Backends {
   std::function<bool(const pb::SegmentSpec&)> fail_segment = [](const pb::SegmentSpec&) {
     return false;
   };
+  // Overrides fail_segment/fail_outcome when set: the outcome of a whole request (PLANNED to
+  // succeed), or a non-OK status for a transport error.
+  std::function<Status(const pb::PlanSegmentRequest&, pb::SegmentOutcome*)> segment_answer;
   std::function<Status(const pb::WorkpieceRequest&)> ik_error;
+  // The outcome of a failing segment: a verdict the gateway does not retry, unless a test says.
+  pb::SegmentOutcome fail_outcome = pb::SEGMENT_DISCONNECTED;
   int extra_candidates = 0;
   std::vector<std::vector<double>> extra_grasp_configs;  // added as-is to every workpiece
   int hold_successes_until_failures = 0;
   std::atomic<int> failures_returned{0};  // more grasp candidates per workpiece, on branches 1..
 
+  // Scenes: off unless a test turns them on.
+  bool scenes = false;
+  std::atomic<int> registered{0}, unregistered{0};
+  std::atomic<int> carried_scene{0}, named_scene{0};  // requests with robot+cell / scene_hash only
+  bool RegisterScene(const std::string& hash, const pb::RobotModel&, const pb::CellModel&) override {
+    if (!scenes) return false;
+    EXPECT_EQ(hash.size(), 16u);
+    registered++;
+    return true;
+  }
+  void UnregisterScene(const std::string&) override { unregistered++; }
+  template <class Req>
+  void CountScene(const Req& r) {
+    if (r.has_robot() && r.has_cell() && r.scene_hash().empty()) carried_scene++;
+    if (!r.has_robot() && !r.has_cell() && r.scene_hash().size() == 16) named_scene++;
+  }
+
   Status SolveWorkpieces(const pb::SolveWorkpiecesRequest& req, pb::SolveWorkpiecesResponse* resp,
                          Clock::time_point deadline) override {
     Record(deadline);
+    CountScene(req);
     ik_calls++;
     for (const auto& w : req.workpieces()) {
       if (ik_error) {
@@ -137,10 +160,12 @@ class FakeBackends : public Backends {
   Status PlanSegment(const pb::PlanSegmentRequest& req, pb::PlanSegmentResponse* resp,
                      Clock::time_point deadline) override {
     Record(deadline);
+    CountScene(req);
     const auto& spec = req.segment();
     {
       std::lock_guard<std::mutex> lock(mu);
       path_requests.push_back(spec);
+      path_budgets.push_back(req.options().time_budget_ms());
     }
     const int now_in_flight = ++path_in_flight;
     for (int seen = max_path_in_flight.load(); now_in_flight > seen &&
@@ -153,15 +178,28 @@ class FakeBackends : public Backends {
     std::this_thread::sleep_for(path_delay);
     // Later dispatches answer first, so the gateway must re-order.
     std::this_thread::sleep_for(std::chrono::microseconds(300 * std::max(0, 12 - int(spec.index()))));
-    if (fail_segment(spec)) {
+    if (segment_answer) {
+      pb::SegmentOutcome o = pb::SEGMENT_PLANNED;
+      const Status st = segment_answer(req, &o);
+      if (!st.ok()) return st;
+      if (o != pb::SEGMENT_PLANNED) {
+        failures_returned++;
+        resp->set_outcome(o);
+        resp->set_detail("no path within " + std::to_string(req.options().time_budget_ms()) + " ms");
+        return Status::Ok();
+      }
+    } else if (fail_segment(spec)) {
       failures_returned++;
-      return {StatusCode::kDeadlineExceeded, "no path within 50 ms", ""};
+      resp->set_outcome(fail_outcome);
+      resp->set_detail("no path: tried direct:blocked(forearm/post)");
+      return Status::Ok();
     }
     // Optionally, successes wait until so many failures have been answered (a fixed interleaving).
     for (int i = 0; i < 2000 && failures_returned.load() < hold_successes_until_failures; ++i)
       std::this_thread::sleep_for(std::chrono::milliseconds(1));
     // ... and a little longer, so the gateway has recorded those failures too.
     if (hold_successes_until_failures > 0) std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    resp->set_outcome(pb::SEGMENT_PLANNED);
     auto* seg = resp->mutable_segment();
     seg->set_planner("direct");
     for (int i = 0; i <= 2; ++i) {
@@ -183,6 +221,7 @@ class FakeBackends : public Backends {
   Status LocateConfigs(const pb::LocateConfigsRequest& req, pb::LocateConfigsResponse* resp,
                        Clock::time_point deadline) override {
     Record(deadline);
+    CountScene(req);
     locate_calls++;
     resp->set_roadmap_complete(static_cast<bool>(component_of));
     resp->set_roadmap_fingerprint(fingerprint_of ? fingerprint_of(locate_calls.load()) : 7);
@@ -204,11 +243,13 @@ class FakeBackends : public Backends {
   std::mutex mu;
   std::vector<pb::SequenceRequest> seq_requests;
   std::vector<pb::SegmentSpec> path_requests;
+  std::vector<double> path_budgets;  // options.time_budget_ms of each, in the same order
   std::vector<Clock::time_point> deadlines;
   std::atomic<int> ik_calls{0};
   std::atomic<int> locate_calls{0};
   std::chrono::milliseconds path_delay{0};  // every PlanSegment takes at least this long
   std::atomic<int> path_in_flight{0};
+  std::atomic<int> in_flight{0};  // PlanSegment calls under way through a cancellable view
   std::atomic<int> max_path_in_flight{0};
 };
 
@@ -416,6 +457,84 @@ TEST(Orchestrator, FailedCarryMoveIsForbiddenAndTheRestResequenced) {
 
 bool Is(const pb::JointConfig& q, double q0, double q1, double q2) {
   return std::abs(q.q(0) - q0) < 1e-9 && std::abs(q.q(1) - q1) < 1e-9 && std::abs(q.q(2) - q2) < 1e-9;
+}
+
+// b's carry move with grasp candidate 0 to put-down candidate 0.
+bool IsCarryB00(const pb::SegmentSpec& spec) {
+  return std::abs(spec.start().q(0) - 0.2) < 1e-9 && spec.start().q(2) == 0 &&
+         std::abs(spec.goal().q(0) + 0.2) < 1e-9 && spec.goal().q(2) == 0;
+}
+
+int CountCarryB00(const FakeBackends& fake) {
+  int n = 0;
+  for (const auto& spec : fake.path_requests) n += IsCarryB00(spec);
+  return n;
+}
+
+TEST(Orchestrator, BudgetSpentSegmentIsRetriedOnceWithMoreBudgetAndThenUsed) {
+  FakeBackends fake;
+  auto req = Request({"a", "b", "c"});
+  req.mutable_options()->set_segment_budget_ms(100);
+  // The carry move needs more than 100 ms: found with the retry's larger budget.
+  fake.segment_answer = [](const pb::PlanSegmentRequest& r, pb::SegmentOutcome* o) {
+    if (IsCarryB00(r.segment()) && r.options().time_budget_ms() < 150)
+      *o = pb::SEGMENT_NO_PATH_IN_BUDGET;
+    return Status::Ok();
+  };
+  Status s;
+  Events ev = RunIt(req, fake, &s);
+  ASSERT_TRUE(s.ok()) << s.ToString();
+  EXPECT_EQ(ev.summary.status(), pb::PLAN_OK);
+  EXPECT_EQ(ev.summary.resequence_rounds(), 0u);  // not forbidden
+  EXPECT_EQ(fake.seq_requests.size(), 1u);
+  EXPECT_EQ(CountCarryB00(fake), 2);
+  std::vector<double> budgets;
+  for (size_t i = 0; i < fake.path_requests.size(); ++i)
+    if (IsCarryB00(fake.path_requests[i])) budgets.push_back(fake.path_budgets[i]);
+  ASSERT_EQ(budgets.size(), 2u);
+  EXPECT_DOUBLE_EQ(budgets[0], 100);
+  EXPECT_DOUBLE_EQ(budgets[1], 200);  // OrchestratorOptions::segment_retry_budget_factor
+  EXPECT_EQ(ev.segments[3].from(), "grasp:b");
+  EXPECT_EQ(ev.summary.picks(1).putaway_config().q(2), 0.0);  // the retried move was used
+}
+
+TEST(Orchestrator, BudgetSpentTwiceForbidsTheMoveAndDisconnectedIsNotRetried) {
+  for (const pb::SegmentOutcome outcome : {pb::SEGMENT_NO_PATH_IN_BUDGET, pb::SEGMENT_DISCONNECTED,
+                                           pb::SEGMENT_START_OR_GOAL_INVALID}) {
+    SCOPED_TRACE(pb::SegmentOutcome_Name(outcome));
+    FakeBackends fake;
+    auto req = Request({"a", "b", "c"});
+    fake.segment_answer = [outcome](const pb::PlanSegmentRequest& r, pb::SegmentOutcome* o) {
+      if (IsCarryB00(r.segment())) *o = outcome;
+      return Status::Ok();
+    };
+    Status s;
+    Events ev = RunIt(req, fake, &s);
+    ASSERT_TRUE(s.ok()) << s.ToString();
+    EXPECT_EQ(ev.summary.status(), pb::PLAN_OK);
+    EXPECT_EQ(ev.summary.resequence_rounds(), 1u);
+    EXPECT_EQ(CountCarryB00(fake), outcome == pb::SEGMENT_NO_PATH_IN_BUDGET ? 2 : 1);
+    ASSERT_EQ(fake.seq_requests.size(), 2u);
+    EXPECT_NE(ev.summary.picks(1).putaway_config().q(2), 0.0);  // the other put-down
+  }
+}
+
+TEST(Orchestrator, TransportErrorOfASegmentEndsThePlanInsteadOfForbiddingTheMove) {
+  // DEADLINE_EXCEEDED as a status is the call's deadline, never "no path": it is not guessed at.
+  FakeBackends fake;
+  auto req = Request({"a", "b", "c"});
+  fake.segment_answer = [](const pb::PlanSegmentRequest& r, pb::SegmentOutcome*) {
+    if (IsCarryB00(r.segment()))
+      return Status{StatusCode::kDeadlineExceeded, "deadline exceeded waiting for PlanSegment", ""};
+    return Status::Ok();
+  };
+  Status s;
+  Events ev = RunIt(req, fake, &s);
+  EXPECT_EQ(s.code, StatusCode::kDeadlineExceeded) << s.ToString();
+  EXPECT_NE(s.message.find("path: "), std::string::npos) << s.message;
+  EXPECT_EQ(fake.seq_requests.size(), 1u);  // no re-sequencing around it
+  EXPECT_EQ(CountCarryB00(fake), 1);        // and no retry
+  EXPECT_FALSE(ev.summary.has_timing());
 }
 
 TEST(Orchestrator, CandidateOutsideTheStartsComponentIsLeftOutBeforeAnyPathIsAsked) {
@@ -720,6 +839,99 @@ TEST(Orchestrator, DeadlineIsPassedToEveryCall) {
   EXPECT_GT(fake.locate_calls.load(), 0);
   EXPECT_EQ(fake.deadlines.size(), 2u + 1u + 5u + static_cast<size_t>(fake.locate_calls.load()));
   for (auto d : fake.deadlines) EXPECT_EQ(d, deadline);
+}
+
+TEST(Orchestrator, WithoutSceneSupportEveryCallCarriesTheRobotAndCell) {
+  FakeBackends fake;
+  Status s;
+  RunIt(Request({"a", "b"}), fake, &s);
+  ASSERT_TRUE(s.ok()) << s.ToString();
+  EXPECT_EQ(fake.named_scene.load(), 0);
+  EXPECT_EQ(fake.carried_scene.load(), 2 + 5 + fake.locate_calls.load());
+}
+
+TEST(Orchestrator, ARegisteredSceneIsNamedByHashInEveryCall) {
+  FakeBackends fake;
+  fake.scenes = true;
+  Status s;
+  RunIt(Request({"a", "b"}), fake, &s);
+  ASSERT_TRUE(s.ok()) << s.ToString();
+  EXPECT_EQ(fake.registered.load(), 1);
+  EXPECT_EQ(fake.unregistered.load(), 1);  // for the plan's duration only
+  EXPECT_EQ(fake.carried_scene.load(), 0);
+  EXPECT_EQ(fake.named_scene.load(), 2 + 5 + fake.locate_calls.load());
+  // Turned off: carried as before.
+  FakeBackends off;
+  off.scenes = true;
+  OrchestratorOptions o;
+  o.scenes = false;
+  RunIt(Request({"a", "b"}), off, &s, Clock::time_point::max(), o);
+  ASSERT_TRUE(s.ok()) << s.ToString();
+  EXPECT_EQ(off.registered.load(), 0);
+  EXPECT_EQ(off.named_scene.load(), 0);
+}
+
+// The fake's calls through a cancellable view: CANCELLED once the flag is raised, also while a
+// slow call is under way (as rpc::Client does).
+class CancellableFake : public Backends {
+ public:
+  CancellableFake(FakeBackends& inner, const std::atomic<bool>* cancel) : inner_(inner), cancel_(cancel) {}
+  Status SolveWorkpieces(const pb::SolveWorkpiecesRequest& r, pb::SolveWorkpiecesResponse* o,
+                         Clock::time_point d) override {
+    return Cut(inner_.SolveWorkpieces(r, o, d));
+  }
+  Status Sequence(const pb::SequenceRequest& r, pb::SequenceResponse* o, Clock::time_point d) override {
+    return Cut(inner_.Sequence(r, o, d));
+  }
+  Status PlanSegment(const pb::PlanSegmentRequest& r, pb::PlanSegmentResponse* o,
+                     Clock::time_point d) override {
+    if (cancel_->load()) return Cut(Status::Ok());
+    inner_.in_flight++;
+    Status s = inner_.PlanSegment(r, o, d);
+    inner_.in_flight--;
+    return Cut(s);
+  }
+  Status LocateConfigs(const pb::LocateConfigsRequest& r, pb::LocateConfigsResponse* o,
+                       Clock::time_point d) override {
+    return Cut(inner_.LocateConfigs(r, o, d));
+  }
+
+ private:
+  Status Cut(Status s) const {
+    return cancel_->load() ? Status{StatusCode::kCancelled, "cancelled by the caller", ""} : s;
+  }
+  FakeBackends& inner_;
+  const std::atomic<bool>* cancel_;
+};
+
+class FakeWithCancel : public FakeBackends {
+ public:
+  std::unique_ptr<Backends> WithCancel(const std::atomic<bool>* cancel) override {
+    return std::make_unique<CancellableFake>(*this, cancel);
+  }
+};
+
+TEST(Orchestrator, CancelStopsThePlanWithCancelledAndNoFurtherCalls) {
+  FakeWithCancel fake;
+  fake.path_delay = std::chrono::milliseconds(20);
+  std::atomic<bool> cancel{false};
+  Events ev;
+  const Status s = RunPlan(Request({"a", "b", "c", "d"}), Clock::time_point::max(), fake,
+                           [&](const pb::PlanEvent& e) {
+                             ev.all.push_back(e);
+                             if (e.has_segment()) cancel = true;  // the caller gives up
+                           },
+                           {}, &cancel);
+  EXPECT_EQ(s.code, StatusCode::kCancelled) << s.ToString();
+  EXPECT_NE(s.message.find("cancelled"), std::string::npos) << s.message;
+  int segments = 0, summaries = 0;
+  for (const auto& e : ev.all) {
+    segments += e.has_segment();
+    summaries += e.has_summary();
+  }
+  EXPECT_EQ(segments, 1);
+  EXPECT_EQ(summaries, 0);
+  EXPECT_EQ(fake.in_flight.load(), 0);  // nothing left running behind the plan
 }
 
 TEST(Orchestrator, PassedDeadlineFailsWithDeadlineExceeded) {

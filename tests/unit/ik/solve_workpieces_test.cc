@@ -273,6 +273,45 @@ TEST(SolveWorkpieces, ModelCacheByContent) {
   EXPECT_EQ(solver.cache().misses(), 3u);
 }
 
+TEST(SolveWorkpieces, SceneByHashAloneIsUnknownUntilSentOnce) {
+  WorkpieceSolver solver(SolverOptions{.cache_capacity = 2, .threads = 1});
+  const SolveWorkpiecesRequest full = DemoRequest(2);
+  SolveWorkpiecesRequest by_hash = full;
+  by_hash.clear_robot();
+  by_hash.clear_cell();
+  by_hash.set_scene_hash(config::CellContentHash(full.robot(), full.cell()));
+  SolveWorkpiecesResponse r = solver.Solve(by_hash);
+  EXPECT_EQ(r.scene(), cellplan::v1::SCENE_UNKNOWN);
+  EXPECT_EQ(r.workpieces_size(), 0);
+  SolveWorkpiecesResponse a = solver.Solve(full);
+  EXPECT_EQ(a.scene(), cellplan::v1::SCENE_OK);
+  SolveWorkpiecesResponse b = solver.Solve(by_hash);
+  EXPECT_EQ(b.scene(), cellplan::v1::SCENE_OK);
+  a.clear_solve_ms();
+  b.clear_solve_ms();
+  EXPECT_EQ(a.SerializeAsString(), b.SerializeAsString());  // the same answer by hash
+  SolveWorkpiecesRequest wrong = full;
+  wrong.set_scene_hash("00000000deadbeef");
+  ExpectInvalid(solver, wrong, "scene_hash");
+  // Evicted (capacity 2): unknown again, the caller sends it again.
+  for (const char* name : {"mast", "pole"}) {
+    SolveWorkpiecesRequest other = full;
+    other.mutable_cell()->mutable_obstacles(4)->set_name(name);
+    solver.Solve(other);
+  }
+  EXPECT_EQ(solver.Solve(by_hash).scene(), cellplan::v1::SCENE_UNKNOWN);
+}
+
+TEST(SolveWorkpieces, TheCellsNameIsNotPartOfTheScene) {
+  WorkpieceSolver solver(SolverOptions{.cache_capacity = 2, .threads = 1});
+  SolveWorkpiecesRequest req = DemoRequest(1);
+  const std::string h1 = solver.Solve(req).cell_hash();
+  req.mutable_cell()->set_name("renamed");
+  EXPECT_EQ(solver.Solve(req).cell_hash(), h1);
+  EXPECT_EQ(solver.cache().misses(), 1u);
+  EXPECT_EQ(solver.cache().hits(), 1u);
+}
+
 TEST(SolveWorkpieces, ThreadedResultEqualsSequential) {
   WorkpieceSolver one(SolverOptions{.cache_capacity = 4, .threads = 1});
   WorkpieceSolver two(SolverOptions{.cache_capacity = 4, .threads = 2});

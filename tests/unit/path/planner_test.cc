@@ -287,16 +287,13 @@ TEST(SegmentPlanner, CompleteRoadmapWithoutAPathEndsEarlyAndSaysSo) {
   req.goal = J(1.2, 0);
   req.time_budget_ms = 60000;  // never reached: the fallback gets disconnected_fallback_ms
   req.disconnected_fallback_ms = 50;
-  try {
-    PlanOneSegment(s, rm.get(), req);
-    FAIL() << "expected DEADLINE_EXCEEDED";
-  } catch (const StatusError& e) {
-    EXPECT_EQ(e.status().code, StatusCode::kDeadlineExceeded);
-    EXPECT_NE(e.status().message.find("complete roadmap has none"), std::string::npos)
-        << e.status().message;
-    EXPECT_NE(e.status().message.find("in 50 ms"), std::string::npos) << e.status().message;
-    EXPECT_NE(e.status().message.find("roadmap:disconnected"), std::string::npos);
-  }
+  const SegmentResult r = PlanOneSegment(s, rm.get(), req);
+  EXPECT_EQ(r.outcome, SegmentOutcome::kDisconnected);
+  EXPECT_TRUE(r.waypoints.empty());
+  EXPECT_NE(r.detail.find("complete roadmap has none"), std::string::npos) << r.detail;
+  EXPECT_NE(r.detail.find("in 50 ms"), std::string::npos) << r.detail;
+  EXPECT_NE(r.detail.find("roadmap:disconnected"), std::string::npos);
+  EXPECT_LT(r.plan_ms, 5000);  // not the 60 s budget
 }
 
 TEST(SegmentPlanner, GoalThatLinksToNoRoadmapNodeKeepsTheWholeBudget) {
@@ -318,14 +315,10 @@ TEST(SegmentPlanner, GoalThatLinksToNoRoadmapNodeKeepsTheWholeBudget) {
   req.goal = J(2, 2, 2, 2, 2, 2);
   req.time_budget_ms = 150;
   req.disconnected_fallback_ms = 1;
-  try {
-    PlanOneSegment(s, rm.get(), req);
-    FAIL();
-  } catch (const StatusError& e) {
-    EXPECT_EQ(e.status().code, StatusCode::kDeadlineExceeded);
-    EXPECT_NE(e.status().message.find("no path within 150 ms"), std::string::npos) << e.status().message;
-    EXPECT_NE(e.status().message.find("roadmap:unlinked"), std::string::npos) << e.status().message;
-  }
+  const SegmentResult r = PlanOneSegment(s, rm.get(), req);
+  EXPECT_EQ(r.outcome, SegmentOutcome::kNoPathInBudget);
+  EXPECT_NE(r.detail.find("no path within 150 ms"), std::string::npos) << r.detail;
+  EXPECT_NE(r.detail.find("roadmap:unlinked"), std::string::npos) << r.detail;
 }
 
 TEST(SegmentPlanner, FallsBackToRrtConnectWhenRoadmapCannotConnect) {
@@ -358,22 +351,18 @@ TEST(SegmentPlanner, DeterministicForAGivenSeed) {
   EXPECT_EQ(a.waypoints, b.waypoints);
 }
 
-TEST(SegmentPlanner, EndInCollisionIsFailedPreconditionNamingTheBodies) {
+TEST(SegmentPlanner, EndInCollisionIsStartOrGoalInvalidNamingTheBodies) {
   PlanningSpace s = WallSpace();
   SegmentRequest req;
   req.start = J(-1, 0);
   req.goal = J(0, 0);
   req.field = "segments[4]";
-  try {
-    PlanOneSegment(s, nullptr, req);
-    FAIL() << "expected FAILED_PRECONDITION";
-  } catch (const StatusError& e) {
-    EXPECT_EQ(e.status().code, StatusCode::kFailedPrecondition);
-    EXPECT_EQ(e.status().field, "segments[4].goal");
-    EXPECT_NE(e.status().message.find("goal"), std::string::npos);
-    EXPECT_NE(e.status().message.find("upper_arm"), std::string::npos);
-    EXPECT_NE(e.status().message.find("wall"), std::string::npos);
-  }
+  const SegmentResult r = PlanOneSegment(s, nullptr, req);
+  EXPECT_EQ(r.outcome, SegmentOutcome::kStartOrGoalInvalid);
+  EXPECT_EQ(r.field, "segments[4].goal");
+  EXPECT_NE(r.detail.find("goal"), std::string::npos);
+  EXPECT_NE(r.detail.find("upper_arm"), std::string::npos);
+  EXPECT_NE(r.detail.find("wall"), std::string::npos);
 }
 
 TEST(SegmentPlanner, OutsideLimitsIsInvalidArgumentWithField) {
@@ -390,7 +379,7 @@ TEST(SegmentPlanner, OutsideLimitsIsInvalidArgumentWithField) {
   }
 }
 
-TEST(SegmentPlanner, UnreachableGoalIsDeadlineExceededSayingWhatWasTried) {
+TEST(SegmentPlanner, UnreachableGoalIsNoPathInBudgetSayingWhatWasTried) {
   // The goal sits in a closed pocket: free inside, walled off all around.
   PlanningSpace s = WallSpace();
   s.check = [](const Joints& q) {
@@ -401,14 +390,10 @@ TEST(SegmentPlanner, UnreachableGoalIsDeadlineExceededSayingWhatWasTried) {
   req.start = J(0, 0);
   req.goal = J(2, 2, 2, 2, 2, 2);
   req.time_budget_ms = 150;
-  try {
-    PlanOneSegment(s, nullptr, req);
-    FAIL();
-  } catch (const StatusError& e) {
-    EXPECT_EQ(e.status().code, StatusCode::kDeadlineExceeded);
-    EXPECT_NE(e.status().message.find("direct:blocked"), std::string::npos) << e.status().message;
-    EXPECT_NE(e.status().message.find("rrtconnect:timeout"), std::string::npos);
-  }
+  const SegmentResult r = PlanOneSegment(s, nullptr, req);
+  EXPECT_EQ(r.outcome, SegmentOutcome::kNoPathInBudget);
+  EXPECT_NE(r.detail.find("direct:blocked"), std::string::npos) << r.detail;
+  EXPECT_NE(r.detail.find("rrtconnect:timeout"), std::string::npos);
 }
 
 TEST(Smoothing, ShortensAndStaysValid) {

@@ -5,6 +5,7 @@
 #include <fstream>
 
 #include "common/collision/collision_model.h"
+#include "common/config/cell_file.h"
 #include "common/kinematics/forward_kinematics.h"
 #include "services/path/lib/path_service.h"
 #include "tests/unit/path/demo_util.h"
@@ -159,16 +160,14 @@ TEST_F(DemoCell, CacheIsReusedAndACorruptFileIsRebuilt) {
 
 TEST_F(DemoCell, BadInputIsReportedAndStreamingTagsEachSegment) {
   PathService svc(options_);
-  // Goal inside the post: FAILED_PRECONDITION naming the goal and the bodies.
+  // Goal inside the post: the outcome SEGMENT_START_OR_GOAL_INVALID naming the goal and the bodies.
   const Joints blocked = InsidePost();
   ASSERT_TRUE(model_->Check(blocked, "").in_collision);
-  try {
-    svc.PlanSegment(Request(testing::Home(), blocked, ""));
-    FAIL();
-  } catch (const StatusError& e) {
-    EXPECT_EQ(e.status().code, StatusCode::kFailedPrecondition);
-    EXPECT_EQ(e.status().field, "segment.goal");
-  }
+  const v1::PlanSegmentResponse invalid = svc.PlanSegment(Request(testing::Home(), blocked, ""));
+  EXPECT_EQ(invalid.outcome(), v1::SEGMENT_START_OR_GOAL_INVALID);
+  EXPECT_EQ(invalid.field(), "segment.goal");
+  EXPECT_NE(invalid.detail().find("in collision"), std::string::npos) << invalid.detail();
+  EXPECT_FALSE(invalid.has_segment());
   auto req = Request(testing::Home(), grasp_, "");
   req.mutable_segment()->mutable_goal()->add_q(0.0);
   try {
@@ -196,8 +195,11 @@ TEST_F(DemoCell, BadInputIsReportedAndStreamingTagsEachSegment) {
   EXPECT_TRUE(items[10].ok());
   EXPECT_TRUE(items[11].ok());
   EXPECT_FALSE(items[12].ok());
-  EXPECT_EQ(items[12].error_code(), static_cast<uint32_t>(StatusCode::kFailedPrecondition));
+  EXPECT_EQ(items[12].outcome(), v1::SEGMENT_START_OR_GOAL_INVALID);
+  EXPECT_EQ(items[12].error_code(), 0u);
+  EXPECT_NE(items[12].error_message().find("goal configuration is in collision"), std::string::npos);
   EXPECT_TRUE(items[13].ok());
+  EXPECT_EQ(items[13].outcome(), v1::SEGMENT_PLANNED);
   ExpectValid(items[11].segment(), grasp_, put_, "box");
 }
 
@@ -246,6 +248,139 @@ TEST_F(DemoCell, LocateConfigsAnswersPerConfigAndNamesBadFields) {
   } catch (const StatusError& e) {
     EXPECT_EQ(e.status().field, "holding");
   }
+}
+
+// The demo cell with its post moved by `dx`: other geometry, another scene.
+v1::CellModel Moved(v1::CellModel cell, double dx) {
+  for (auto& o : *cell.mutable_obstacles()) {
+    if (o.pose().m_size() == 16) o.mutable_pose()->set_m(3, o.pose().m(3) + dx);
+  }
+  return cell;
+}
+
+TEST_F(DemoCell, SceneByHashAloneIsUnknownUntilSentOnce) {
+  PathService svc(options_);
+  const std::string hash = config::CellContentHash(file_.robot, file_.cell);
+  v1::PlanSegmentRequest by_hash = Request(testing::Home(), grasp_, "");
+  by_hash.clear_robot();
+  by_hash.clear_cell();
+  by_hash.set_scene_hash(hash);
+  v1::PlanSegmentResponse r = svc.PlanSegment(by_hash);
+  EXPECT_EQ(r.scene(), v1::SCENE_UNKNOWN);
+  EXPECT_EQ(r.outcome(), v1::SEGMENT_OUTCOME_UNSPECIFIED);
+  EXPECT_FALSE(r.has_segment());
+  v1::LocateConfigsRequest locate;
+  locate.set_scene_hash(hash);
+  kinematics::JointsToProto(grasp_, locate.add_configs());
+  EXPECT_EQ(svc.LocateConfigs(locate).scene(), v1::SCENE_UNKNOWN);
+  v1::RoadmapStatusRequest status;
+  status.set_scene_hash(hash);
+  EXPECT_EQ(svc.RoadmapStatus(status).scene(), v1::SCENE_UNKNOWN);
+  EXPECT_EQ(svc.cell_cache().cells, 0u);  // nothing was built for them
+
+  // Sent once (with the hash, which must match) ...
+  v1::PlanSegmentRequest full = Request(testing::Home(), grasp_, "");
+  full.set_scene_hash(hash);
+  const v1::PlanSegmentResponse first = svc.PlanSegment(full);
+  EXPECT_EQ(first.scene(), v1::SCENE_OK);
+  ASSERT_EQ(first.outcome(), v1::SEGMENT_PLANNED) << first.detail();
+  // ... then named by hash alone, with the same answer.
+  r = svc.PlanSegment(by_hash);
+  EXPECT_EQ(r.scene(), v1::SCENE_OK);
+  ASSERT_EQ(r.outcome(), v1::SEGMENT_PLANNED) << r.detail();
+  EXPECT_EQ(r.segment().waypoints_size(), first.segment().waypoints_size());
+  EXPECT_EQ(svc.RoadmapStatus(status).cell_hash(), hash);
+  EXPECT_EQ(svc.LocateConfigs(locate).locations_size(), 1);
+
+  // A hash that is not the scene's, or not a hash at all.
+  for (const std::string& wrong : {std::string("0123456789abcdef"), std::string("/etc/passwd")}) {
+    full.set_scene_hash(wrong);
+    try {
+      svc.PlanSegment(full);
+      ADD_FAILURE() << wrong;
+    } catch (const StatusError& e) {
+      EXPECT_EQ(e.status().code, StatusCode::kInvalidArgument);
+      EXPECT_EQ(e.status().field, "scene_hash");
+    }
+  }
+}
+
+TEST_F(DemoCell, CellsDifferingOnlyInNameAreOneScene) {
+  PathService svc(options_);
+  v1::RoadmapStatusRequest a;
+  *a.mutable_robot() = file_.robot;
+  *a.mutable_cell() = file_.cell;
+  v1::RoadmapStatusRequest b = a;
+  b.mutable_cell()->set_name("another name");
+  EXPECT_EQ(svc.RoadmapStatus(a).cell_hash(), svc.RoadmapStatus(b).cell_hash());
+  EXPECT_EQ(svc.cell_cache().cells, 1u);
+}
+
+TEST_F(DemoCell, CellCacheIsBoundedAndAnEvictedCellsBuildsStop) {
+  options_.max_cells = 2;
+  options_.cache_dir.clear();
+  options_.roadmap.num_nodes = 20000;  // minutes to build: only a cancelled build ends soon
+  PathService svc(options_);
+  std::vector<std::string> hashes;
+  for (int i = 0; i < 3; ++i) {
+    v1::RoadmapStatusRequest req;
+    *req.mutable_robot() = file_.robot;
+    *req.mutable_cell() = Moved(file_.cell, 0.01 * i);
+    const auto t0 = std::chrono::steady_clock::now();
+    hashes.push_back(svc.RoadmapStatus(req).cell_hash());  // starts every context's build
+    // The third evicts the first, whose builds stop and are joined here.
+    EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), 20.0);
+  }
+  const CellCacheStats st = svc.cell_cache();
+  EXPECT_EQ(st.cells, 2u);
+  EXPECT_EQ(st.evictions, 1u);
+  EXPECT_GT(st.bytes, 0u);
+  v1::RoadmapStatusRequest first;
+  first.set_scene_hash(hashes[0]);
+  EXPECT_EQ(svc.RoadmapStatus(first).scene(), v1::SCENE_UNKNOWN);
+  first.set_scene_hash(hashes[2]);
+  EXPECT_EQ(svc.RoadmapStatus(first).scene(), v1::SCENE_OK);
+}
+
+TEST_F(DemoCell, CellCacheIsBoundedByBytes) {
+  options_.max_cells = 100;
+  options_.max_cell_bytes = 1;  // every cell is over it alone: only the newest is kept
+  options_.cache_dir.clear();
+  PathService svc(options_);
+  for (int i = 0; i < 3; ++i) {
+    v1::RoadmapStatusRequest req;
+    *req.mutable_robot() = file_.robot;
+    *req.mutable_cell() = Moved(file_.cell, 0.01 * i);
+    svc.RoadmapStatus(req);
+  }
+  EXPECT_EQ(svc.cell_cache().cells, 1u);
+  EXPECT_EQ(svc.cell_cache().evictions, 2u);
+}
+
+TEST(CacheDir, OldestRoadmapFilesGoFirstAndOthersAreKept) {
+  const fs::path dir = fs::path(::testing::TempDir()) / ("cache_dir_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const auto now = fs::file_time_type::clock::now();
+  for (int i = 0; i < 5; ++i) {  // roadmap-0 oldest
+    const fs::path f = dir / ("roadmap-" + std::to_string(i) + "-empty.bin");
+    std::ofstream(f) << std::string(100, 'x');
+    fs::last_write_time(f, now - std::chrono::hours(10 - i));
+  }
+  std::ofstream(dir / "notes.txt") << std::string(1000, 'y');
+  const std::string keep = (dir / "roadmap-0-empty.bin").string();  // just written, though oldest
+  EXPECT_EQ(BoundCacheDir(dir.string(), keep, CacheDirLimits{.max_bytes = 1 << 20, .max_files = 3}), 2);
+  EXPECT_TRUE(fs::exists(dir / "roadmap-0-empty.bin"));
+  EXPECT_FALSE(fs::exists(dir / "roadmap-1-empty.bin"));
+  EXPECT_FALSE(fs::exists(dir / "roadmap-2-empty.bin"));
+  EXPECT_TRUE(fs::exists(dir / "roadmap-3-empty.bin"));
+  EXPECT_TRUE(fs::exists(dir / "roadmap-4-empty.bin"));
+  EXPECT_TRUE(fs::exists(dir / "notes.txt"));
+  // By bytes: 250 bytes leave room for two of the three.
+  EXPECT_EQ(BoundCacheDir(dir.string(), "", CacheDirLimits{.max_bytes = 250, .max_files = 10}), 1);
+  EXPECT_FALSE(fs::exists(dir / "roadmap-0-empty.bin"));
+  EXPECT_TRUE(fs::exists(dir / "roadmap-4-empty.bin"));
+  fs::remove_all(dir);
 }
 
 }  // namespace
