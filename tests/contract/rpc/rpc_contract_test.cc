@@ -224,7 +224,8 @@ TEST_F(EchoServerProcess, ExplicitCancelEndsTheCallAndStopsTheHandler) {
   const Status s = client->Call(kEcho, UntilCancelled(30000), &out, o);
   canceller.join();
   EXPECT_EQ(s.code, StatusCode::kCancelled) << s.ToString();
-  EXPECT_LT(std::chrono::duration<double, std::milli>(Clock::now() - t0).count(), 2000);
+  const double waited_ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+  EXPECT_LT(waited_ms, 2000);
   // The server was told: its handler (30 s otherwise) stops.
   EXPECT_TRUE(WaitIdle(*client, milliseconds(2000)));
   // Cancelled before it starts: not sent at all.
