@@ -107,6 +107,7 @@ class GatewayContract : public ::testing::Test {
       s.AddUnary<pb::PlanSegmentRequest, pb::PlanSegmentResponse>(
           "cellplan.v1.PathService/PlanSegment",
           [](rpc::CallContext&, const pb::PlanSegmentRequest& req, pb::PlanSegmentResponse* resp) {
+            resp->set_outcome(pb::SEGMENT_PLANNED);  // every answer carries its outcome
             auto* seg = resp->mutable_segment();
             seg->set_planner("direct");
             for (int i = 0; i < 2; ++i) {
