@@ -1,5 +1,6 @@
 add_subdirectory(status)
 add_subdirectory(concurrency)
+add_subdirectory(cache)
 add_subdirectory(motion)
 add_subdirectory(kinematics)
 add_subdirectory(collision)

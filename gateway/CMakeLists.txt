@@ -12,6 +12,8 @@ target_link_libraries(cellplan_client
 # The gateway's orchestration: RunPlan, a loop over the stages of plan/ (no sockets).
 add_library(cellplan_gateway STATIC
   plan_orchestrator.cc
+  plan_scene.cc
+  segment_call.cc
   plan/plan_context.cc
   plan/plan_input.cc
   plan/ik_stage.cc
@@ -26,7 +28,7 @@ add_library(cellplan_gateway STATIC
 target_include_directories(cellplan_gateway PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(cellplan_gateway
   PUBLIC proto cellplan_status cellplan_kinematics cellplan_concurrency Eigen3::Eigen
-  PRIVATE cellplan_motion)
+  PRIVATE cellplan_config cellplan_motion Threads::Threads)
 
 # The same over cellplan::rpc clients, and the executable.
 add_library(cellplan_gateway_rpc STATIC rpc_backends.cc)

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <atomic>
 #include <exception>
+#include <memory>
 #include <optional>
 #include <thread>
 #include <vector>
@@ -17,6 +18,7 @@
 #include "gateway/plan/segment_dispatcher.h"
 #include "gateway/plan/sequencer_stage.h"
 #include "gateway/plan/trajectory_stream.h"
+#include "gateway/plan_scene.h"
 
 namespace cellplan::gateway {
 namespace {
@@ -198,11 +200,12 @@ Status PlanPicks(const PlanContext& ctx, const PickGraph& graph, const PlanInput
     const uint32_t count = static_cast<uint32_t>(stream.emitted() + segs);
     size_t next = 0;
     Status failure;
-    bool failed = false;
+    bool failed = false, failure_fatal = false;
     while (next < segs) {
       if (!dispatcher.WaitDone(results[next])) return SegmentDeadlinePassed();
       if (!results[next]->status.ok()) {
         failure = results[next]->status;
+        failure_fatal = IsFatal(*results[next], ctx.deadline);
         failed = true;
         break;
       }
@@ -215,7 +218,7 @@ Status PlanPicks(const PlanContext& ctx, const PickGraph& graph, const PlanInput
       at = path[next];
     }
     if (!failed) break;  // all streamed
-    if (IsFatal(failure, ctx.deadline)) {
+    if (failure_fatal) {
       failure.message = "path: " + failure.message;
       return failure;
     }
@@ -256,7 +259,8 @@ Status PlanPicks(const PlanContext& ctx, const PickGraph& graph, const PlanInput
 Status Plan(const pb::PlanRequest& request, Clock::time_point deadline, Backends& backends,
             const EventSink& sink, const OrchestratorOptions& options) {
   const Clock::time_point t_begin = Clock::now();
-  const PlanContext ctx{request, options, backends, deadline};
+  const PlanScene scene(backends, request, options.scenes);
+  const PlanContext ctx{request, options, backends, deadline, scene};
   PlanInput input;
   Status s = CheckInput(request, options, &input);
   if (!s.ok()) return s;
@@ -286,9 +290,17 @@ Status Plan(const pb::PlanRequest& request, Clock::time_point deadline, Backends
 }  // namespace
 
 Status RunPlan(const pb::PlanRequest& request, Clock::time_point deadline, Backends& backends,
-               const EventSink& sink, const OrchestratorOptions& options) {
+               const EventSink& sink, const OrchestratorOptions& options,
+               const std::atomic<bool>* cancel) {
   try {
-    return Plan(request, deadline, backends, sink, options);
+    // Once cancelled, every call in flight or still to come ends with CANCELLED, which ends the
+    // plan like any other service error.
+    const std::unique_ptr<Backends> cancellable = cancel ? backends.WithCancel(cancel) : nullptr;
+    Backends& calls = cancellable ? *cancellable : backends;
+    Status s = Plan(request, deadline, calls, sink, options);
+    if (!s.ok() && cancel && cancel->load())
+      return {StatusCode::kCancelled, "the plan was cancelled (" + s.message + ")", s.field};
+    return s;
   } catch (const StatusError& e) {
     return e.status();
   } catch (const std::exception& e) {

@@ -55,8 +55,7 @@ void ConnectivityAdvisor::Locate(const PlanContext& ctx, const PickGraph& graph,
     for (auto& c : calls) {
       pool.Submit([&, call = c.get()] {
         pb::LocateConfigsRequest request;
-        *request.mutable_robot() = ctx.request.robot();
-        *request.mutable_cell() = ctx.request.cell();
+        ctx.scene.Fill(&request);
         request.set_holding(call->holding);
         for (const NodeId& n : call->nodes) *request.add_configs() = graph.Config(n);
         call->status = ctx.backends.LocateConfigs(request, &call->response, ctx.deadline);

@@ -22,11 +22,11 @@ struct Batch {
   bool done = false;
 };
 
-pb::SolveWorkpiecesRequest BatchRequest(const pb::PlanRequest& req, const PlanInput& input,
+pb::SolveWorkpiecesRequest BatchRequest(const PlanContext& ctx, const PlanInput& input,
                                         const std::vector<int>& wps) {
+  const pb::PlanRequest& req = ctx.request;
   pb::SolveWorkpiecesRequest call;
-  *call.mutable_robot() = req.robot();
-  *call.mutable_cell() = req.cell();
+  ctx.scene.Fill(&call);
   for (int i : wps) {
     const auto& w = req.task().workpieces(i);
     auto* out = call.add_workpieces();
@@ -76,7 +76,7 @@ Status SolveIk(const PlanContext& ctx, const PlanInput& input,
     concurrency::TaskPool pool(ctx.options.max_parallel_calls);
     for (auto& r : batches) {
       pool.Submit([&, r] {
-        const pb::SolveWorkpiecesRequest call = BatchRequest(ctx.request, input, r->wps);
+        const pb::SolveWorkpiecesRequest call = BatchRequest(ctx, input, r->wps);
         pb::SolveWorkpiecesResponse response;
         Status s = ctx.backends.SolveWorkpieces(call, &response, ctx.deadline);
         std::lock_guard<std::mutex> lock(mu);

@@ -1,6 +1,8 @@
 #pragma once
 // In-process stand-ins for the three services, for the gateway's orchestrator and stage tests,
 // and the small request builders those tests share.
+#include <gtest/gtest.h>
+
 #include <algorithm>
 #include <atomic>
 #include <chrono>
@@ -30,15 +32,38 @@ class FakeBackends : public Backends {
   std::function<bool(const pb::SegmentSpec&)> fail_segment = [](const pb::SegmentSpec&) {
     return false;
   };
+  // Overrides fail_segment/fail_outcome when set: the outcome of a whole request (PLANNED to
+  // succeed), or a non-OK status for a transport error.
+  std::function<Status(const pb::PlanSegmentRequest&, pb::SegmentOutcome*)> segment_answer;
   std::function<Status(const pb::WorkpieceRequest&)> ik_error;
+  // The outcome of a failing segment: a verdict the gateway does not retry, unless a test says.
+  pb::SegmentOutcome fail_outcome = pb::SEGMENT_DISCONNECTED;
   int extra_candidates = 0;
   std::vector<std::vector<double>> extra_grasp_configs;  // added as-is to every workpiece
   int hold_successes_until_failures = 0;
   std::atomic<int> failures_returned{0};  // more grasp candidates per workpiece, on branches 1..
 
+  // Scenes: off unless a test turns them on.
+  bool scenes = false;
+  std::atomic<int> registered{0}, unregistered{0};
+  std::atomic<int> carried_scene{0}, named_scene{0};  // requests with robot+cell / scene_hash only
+  bool RegisterScene(const std::string& hash, const pb::RobotModel&, const pb::CellModel&) override {
+    if (!scenes) return false;
+    EXPECT_EQ(hash.size(), 16u);
+    registered++;
+    return true;
+  }
+  void UnregisterScene(const std::string&) override { unregistered++; }
+  template <class Req>
+  void CountScene(const Req& r) {
+    if (r.has_robot() && r.has_cell() && r.scene_hash().empty()) carried_scene++;
+    if (!r.has_robot() && !r.has_cell() && r.scene_hash().size() == 16) named_scene++;
+  }
+
   Status SolveWorkpieces(const pb::SolveWorkpiecesRequest& req, pb::SolveWorkpiecesResponse* resp,
                          Clock::time_point deadline) override {
     Record(deadline);
+    CountScene(req);
     ik_calls++;
     for (const auto& w : req.workpieces()) {
       if (ik_error) {
@@ -137,10 +162,12 @@ class FakeBackends : public Backends {
   Status PlanSegment(const pb::PlanSegmentRequest& req, pb::PlanSegmentResponse* resp,
                      Clock::time_point deadline) override {
     Record(deadline);
+    CountScene(req);
     const auto& spec = req.segment();
     {
       std::lock_guard<std::mutex> lock(mu);
       path_requests.push_back(spec);
+      path_budgets.push_back(req.options().time_budget_ms());
     }
     const int now_in_flight = ++path_in_flight;
     for (int seen = max_path_in_flight.load(); now_in_flight > seen &&
@@ -153,15 +180,28 @@ class FakeBackends : public Backends {
     std::this_thread::sleep_for(path_delay);
     // Later dispatches answer first, so the gateway must re-order.
     std::this_thread::sleep_for(std::chrono::microseconds(300 * std::max(0, 12 - int(spec.index()))));
-    if (fail_segment(spec)) {
+    if (segment_answer) {
+      pb::SegmentOutcome o = pb::SEGMENT_PLANNED;
+      const Status st = segment_answer(req, &o);
+      if (!st.ok()) return st;
+      if (o != pb::SEGMENT_PLANNED) {
+        failures_returned++;
+        resp->set_outcome(o);
+        resp->set_detail("no path within " + std::to_string(req.options().time_budget_ms()) + " ms");
+        return Status::Ok();
+      }
+    } else if (fail_segment(spec)) {
       failures_returned++;
-      return {StatusCode::kDeadlineExceeded, "no path within 50 ms", ""};
+      resp->set_outcome(fail_outcome);
+      resp->set_detail("no path: tried direct:blocked(forearm/post)");
+      return Status::Ok();
     }
     // Optionally, successes wait until so many failures have been answered (a fixed interleaving).
     for (int i = 0; i < 2000 && failures_returned.load() < hold_successes_until_failures; ++i)
       std::this_thread::sleep_for(std::chrono::milliseconds(1));
     // ... and a little longer, so the gateway has recorded those failures too.
     if (hold_successes_until_failures > 0) std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    resp->set_outcome(pb::SEGMENT_PLANNED);
     auto* seg = resp->mutable_segment();
     seg->set_planner("direct");
     for (int i = 0; i <= 2; ++i) {
@@ -183,6 +223,7 @@ class FakeBackends : public Backends {
   Status LocateConfigs(const pb::LocateConfigsRequest& req, pb::LocateConfigsResponse* resp,
                        Clock::time_point deadline) override {
     Record(deadline);
+    CountScene(req);
     locate_calls++;
     resp->set_roadmap_complete(static_cast<bool>(component_of));
     resp->set_roadmap_fingerprint(fingerprint_of ? fingerprint_of(locate_calls.load()) : 7);
@@ -204,11 +245,13 @@ class FakeBackends : public Backends {
   std::mutex mu;
   std::vector<pb::SequenceRequest> seq_requests;
   std::vector<pb::SegmentSpec> path_requests;
+  std::vector<double> path_budgets;  // options.time_budget_ms of each, in the same order
   std::vector<Clock::time_point> deadlines;
   std::atomic<int> ik_calls{0};
   std::atomic<int> locate_calls{0};
   std::chrono::milliseconds path_delay{0};  // every PlanSegment takes at least this long
   std::atomic<int> path_in_flight{0};
+  std::atomic<int> in_flight{0};  // PlanSegment calls under way through a cancellable view
   std::atomic<int> max_path_in_flight{0};
 };
 

@@ -53,10 +53,39 @@ TEST(SegmentDispatcher, FailuresAreKnownAndNotCovered) {
   const SegmentTicket ok = d.Dispatch({NodeId::Start(), NodeId::Grasp(0, 0)});
   ASSERT_TRUE(d.WaitAnyPathOrAll({a, b}));  // none has a path: all answered
   EXPECT_TRUE(d.DoneFailed(a));
-  EXPECT_EQ(a->status.code, StatusCode::kDeadlineExceeded);
+  EXPECT_EQ(a->status.code, StatusCode::kNotFound);
+  EXPECT_TRUE(a->no_path);  // the path service's typed verdict, not a guess
   EXPECT_FALSE(d.Covered(carry0));
   ASSERT_TRUE(d.WaitDone(ok));
   EXPECT_EQ(d.KnownFailures(), (std::vector<Arc>{carry0, carry1}));  // in a fixed order
+}
+
+TEST(SegmentDispatcher, BudgetSpentIsRetriedOnceAndTransportErrorsAreNoVerdict) {
+  StagePlan p({"a"});
+  p.Solve();
+  // The carry move needs more than the first budget; the way to the grasp has a broken transport.
+  p.backends.segment_answer = [](const pb::PlanSegmentRequest& r, pb::SegmentOutcome* o) {
+    if (r.segment().holding().empty())
+      return Status{StatusCode::kUnavailable, "path: no replica answered", ""};
+    if (r.options().time_budget_ms() < 600) *o = pb::SEGMENT_NO_PATH_IN_BUDGET;
+    return Status::Ok();
+  };
+  const PlanContext ctx = p.ctx();
+  SegmentDispatcher d(ctx, *p.graph);
+  const SegmentTicket carry = d.Dispatch({NodeId::Grasp(0, 0), NodeId::Putaway(0, 0)});
+  const SegmentTicket reach = d.Dispatch({NodeId::Start(), NodeId::Grasp(0, 0)});
+  ASSERT_TRUE(d.WaitDone(carry));
+  ASSERT_TRUE(d.WaitDone(reach));
+  EXPECT_TRUE(d.DoneOk(carry));  // found with the retry's budget
+  {
+    std::lock_guard<std::mutex> lock(p.backends.mu);
+    ASSERT_EQ(p.backends.path_budgets.size(), 3u);
+  }
+  EXPECT_TRUE(d.DoneFailed(reach));
+  EXPECT_FALSE(reach->no_path);
+  EXPECT_TRUE(IsFatal(*reach, ctx.deadline));
+  EXPECT_EQ(reach->status.code, StatusCode::kUnavailable);
+  EXPECT_TRUE(d.KnownFailures().empty());  // a transport error forbids nothing
 }
 
 TEST(SegmentDispatcher, WaitingEndsAtThePlansDeadline) {

@@ -25,7 +25,7 @@ struct StagePlan {
     ASSERT_TRUE(SolveIk(ctx(), input, [](const cellplan::v1::WorkpieceSolution&) {}, &ik).ok());
     graph.emplace(request.task(), input.types, std::move(ik.solutions));
   }
-  PlanContext ctx() { return PlanContext{request, options, backends, deadline}; }
+  PlanContext ctx() { return PlanContext{request, options, backends, deadline, scene}; }
 
   cellplan::v1::PlanRequest request;
   OrchestratorOptions options;
@@ -33,6 +33,9 @@ struct StagePlan {
   Clock::time_point deadline = Clock::now() + std::chrono::seconds(30);
   PlanInput input;
   std::optional<PickGraph> graph;
+  // After request, options and backends: it refers to them (registers nothing with the fake,
+  // which supports scenes only when a test turns them on).
+  PlanScene scene{backends, request, options.scenes};
 };
 
 }  // namespace cellplan::gateway::plan
