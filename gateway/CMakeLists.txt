@@ -21,6 +21,7 @@ add_library(cellplan_gateway STATIC
   plan/pick_graph.cc
   plan/sequencer_stage.cc
   plan/connectivity_advisor.cc
+  plan/first_segment.cc
   plan/segment_dispatcher.cc
   plan/trajectory_stream.cc
   plan/recovery.cc
