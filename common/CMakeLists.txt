@@ -1,6 +1,7 @@
 add_subdirectory(status)
 add_subdirectory(concurrency)
 add_subdirectory(limits)
+add_subdirectory(cache)
 add_subdirectory(motion)
 add_subdirectory(kinematics)
 add_subdirectory(collision)

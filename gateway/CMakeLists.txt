@@ -16,6 +16,8 @@ add_subdirectory(client/view)
 add_library(cellplan_gateway STATIC
   plan_orchestrator.cc
   request_limits.cc
+  plan_scene.cc
+  segment_call.cc
   plan/plan_context.cc
   plan/plan_input.cc
   plan/ik_stage.cc
@@ -23,6 +25,7 @@ add_library(cellplan_gateway STATIC
   plan/pick_graph.cc
   plan/sequencer_stage.cc
   plan/connectivity_advisor.cc
+  plan/first_segment.cc
   plan/segment_dispatcher.cc
   plan/trajectory_stream.cc
   plan/recovery.cc
@@ -30,7 +33,7 @@ add_library(cellplan_gateway STATIC
 target_include_directories(cellplan_gateway PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(cellplan_gateway
   PUBLIC proto cellplan_status cellplan_limits cellplan_kinematics cellplan_concurrency Eigen3::Eigen
-  PRIVATE cellplan_motion)
+  PRIVATE cellplan_config cellplan_motion Threads::Threads)
 
 # The same over cellplan::rpc clients, and the executable.
 add_library(cellplan_gateway_rpc STATIC rpc_backends.cc)

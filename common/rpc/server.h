@@ -4,6 +4,7 @@
 // an end marker.
 #include <google/protobuf/message.h>
 
+#include <atomic>
 #include <chrono>
 #include <cstdint>
 #include <functional>
@@ -50,6 +51,11 @@ class CallContext {
   virtual limits::MemoryBudget& memory() const = 0;
   // The largest reply payload the server sends (ServerOptions::max_payload_bytes).
   virtual size_t max_payload_bytes() const = 0;
+  // Raised when the caller gave up: it sent a cancel for this call (its deadline passed or it
+  // cancelled explicitly), or it is gone (a reply or stream item could not be routed to it).
+  // Long handlers check it and stop; the flag lives as long as the call. Thread-safe.
+  virtual const std::atomic<bool>& cancelled() const = 0;
+  bool Cancelled() const { return cancelled().load(std::memory_order_relaxed); }
   // Streaming methods only: sends one item now. Thread-safe.
   virtual void Write(const google::protobuf::Message& item) = 0;
 };

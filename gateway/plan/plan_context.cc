@@ -5,9 +5,7 @@ namespace cellplan::gateway::plan {
 bool IsFatal(const Status& s, Clock::time_point deadline) {
   if (Clock::now() >= deadline) return true;
   switch (s.code) {
-    case StatusCode::kDeadlineExceeded:    // the path service's "no path within the budget"
-    case StatusCode::kFailedPrecondition:  // e.g. an end configuration in collision
-    case StatusCode::kNotFound:
+    case StatusCode::kFailedPrecondition:  // every order is forbidden
     case StatusCode::kAborted:
     case StatusCode::kOutOfRange:
       return false;

@@ -22,7 +22,7 @@ Status RecoverCarry(const PickGraph& graph, SegmentDispatcher& dispatcher, const
       out->any_path = true;
     } else {
       // Done results are immutable: their status may be read without the lock.
-      if (dispatcher.Done(r) && IsFatal(r->status, dispatcher.deadline())) fatal = r->status;
+      if (dispatcher.Done(r) && IsFatal(*r, dispatcher.deadline())) fatal = r->status;
       out->no_path.push_back(r->move);
     }
   }

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <tuple>
 
+#include "gateway/segment_call.h"
+
 namespace cellplan::gateway::plan {
 
 namespace pb = cellplan::v1;
@@ -20,8 +22,7 @@ SegmentTicket SegmentDispatcher::Dispatch(const Arc& move) {
   slot->move = move;
   std::shared_ptr<SegmentResult> result = slot;
   pb::PlanSegmentRequest call;
-  *call.mutable_robot() = ctx_.request.robot();
-  *call.mutable_cell() = ctx_.request.cell();
+  ctx_.scene.Fill(&call);
   auto* spec = call.mutable_segment();
   spec->set_index(dispatched_++);
   *spec->mutable_start() = graph_.Config(move.from);
@@ -32,11 +33,17 @@ SegmentTicket SegmentDispatcher::Dispatch(const Arc& move) {
       o.segment_budget_ms() > 0 ? o.segment_budget_ms() : ctx_.options.default_segment_budget_ms);
   call.mutable_options()->set_seed(o.seed());
   pool_.Submit([this, result, call = std::move(call)] {
-    pb::PlanSegmentResponse response;
-    Status s = ctx_.backends.PlanSegment(call, &response, ctx_.deadline);
+    SegmentAnswer a = PlanSegmentWithRetry(ctx_.backends, call, ctx_.deadline,
+                                           ctx_.options.segment_retry_budget_factor);
     std::lock_guard<std::mutex> lock(mu_);
-    result->status = s;
-    if (s.ok()) result->segment = std::move(*response.mutable_segment());
+    if (a.planned()) {
+      result->segment = std::move(a.segment);
+    } else if (a.no_path()) {
+      result->no_path = true;
+      result->status = {StatusCode::kNotFound, a.detail, ""};
+    } else {
+      result->status = a.status;
+    }
     result->done = true;
     cv_.notify_all();
   });
@@ -85,7 +92,7 @@ std::vector<Arc> SegmentDispatcher::KnownFailures() const {
   std::lock_guard<std::mutex> lock(mu_);
   std::vector<Arc> out;
   for (const auto& [move, r] : cache_) {
-    if (!r->done || r->status.ok() || IsFatal(r->status, ctx_.deadline)) continue;
+    if (!r->done || r->status.ok() || IsFatal(*r, ctx_.deadline)) continue;
     out.push_back(move);
   }
   // In a fixed order, so that the sequencer's requests do not depend on the hash.

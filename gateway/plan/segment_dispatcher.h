@@ -1,6 +1,7 @@
 #pragma once
 // Stage 5: path planning. Each move goes to the path service once per plan (later asks for the
-// same move get the same result); calls run on the dispatcher's own pool, any number at once.
+// same move get the same result; a move whose budget ran out is asked once more with more budget,
+// PlanSegmentWithRetry); calls run on the dispatcher's own pool, any number at once.
 #include <condition_variable>
 #include <memory>
 #include <mutex>
@@ -19,10 +20,17 @@ namespace cellplan::gateway::plan {
 struct SegmentResult {
   Arc move;
   bool done = false;
-  Status status;
+  Status status;          // not OK: failed, for the reason in `message`
+  bool no_path = false;   // the failure is the path service's typed verdict on this move
   cellplan::v1::Segment segment;
 };
 using SegmentTicket = std::shared_ptr<const SegmentResult>;
+
+// A failed segment that ends the plan (transport, bad input, the deadline), as opposed to a move
+// the path service found no path for, which is forbidden and re-sequenced around.
+inline bool IsFatal(const SegmentResult& r, Clock::time_point deadline) {
+  return !r.no_path || Clock::now() >= deadline;
+}
 
 // Thread model: every method may be called from any thread of the plan. The dispatcher is the
 // only owner of its mutex, which guards the cache, the results' `done` and the dispatch count.

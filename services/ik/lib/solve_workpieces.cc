@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "common/concurrency/task_pool.h"
+#include "common/config/scene.h"
 #include "common/kinematics/inverse_kinematics.h"
 #include "common/kinematics/robot_proto.h"
 #include "common/status/status.h"
@@ -59,6 +60,13 @@ class ReplyMeter {
     }
   }
   void CheckDeadline(int workpiece, int n) const {
+    if (limits_.cancel && limits_.cancel->load(std::memory_order_relaxed)) {
+      throw StatusError(Status{StatusCode::kCancelled,
+                               "cancelled by the caller after " + std::to_string(steps_.load()) +
+                                   " of " + std::to_string(total_steps_) + " pose steps (in workpiece " +
+                                   std::to_string(workpiece) + " of " + std::to_string(n) + ")",
+                               ""});
+    }
     if (std::chrono::steady_clock::now() >= limits_.deadline) {
       throw StatusError(Status{StatusCode::kDeadlineExceeded,
                                "deadline passed after " + std::to_string(steps_.load()) + " of " +
@@ -195,7 +203,7 @@ double ReadTolerance(double v, const std::string& field) {
 }  // namespace
 
 WorkpieceSolver::WorkpieceSolver(SolverOptions options)
-    : options_(options), cache_(options.cache_capacity) {}
+    : options_(options), cache_(options.cache_capacity, options.cache_max_bytes) {}
 
 cellplan::v1::SolveWorkpiecesResponse WorkpieceSolver::Solve(
     const cellplan::v1::SolveWorkpiecesRequest& request,
@@ -207,9 +215,11 @@ cellplan::v1::SolveWorkpiecesResponse WorkpieceSolver::Solve(
 
 void WorkpieceSolver::SolveInto(const cellplan::v1::SolveWorkpiecesRequest& request,
                                 cellplan::v1::SolveWorkpiecesResponse* out,
-                                std::chrono::steady_clock::time_point deadline) {
+                                std::chrono::steady_clock::time_point deadline,
+                                const std::atomic<bool>* cancel) {
   SolveLimits limits;
   limits.deadline = deadline;
+  limits.cancel = cancel;
   SolveInto(request, out, limits);
 }
 
@@ -246,7 +256,14 @@ void WorkpieceSolver::SolveInto(const cellplan::v1::SolveWorkpiecesRequest& requ
   opt.rotation_tolerance =
       ReadTolerance(request.options().rotation_tolerance(), "options.rotation_tolerance");
 
-  const std::shared_ptr<const CellContext> ctx = cache_.Get(request.robot(), request.cell());
+  const config::SceneRef scene = config::ResolveSceneRef(request);
+  const std::shared_ptr<const CellContext> ctx =
+      scene.carried ? cache_.Get(request.robot(), request.cell(), scene.hash) : cache_.Find(scene.hash);
+  if (!ctx) {
+    out->Clear();
+    out->set_scene(cellplan::v1::SCENE_UNKNOWN);
+    return;
+  }
 
   // Validate the whole batch before solving anything.
   const int n = request.workpieces_size();

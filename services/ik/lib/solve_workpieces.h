@@ -8,6 +8,7 @@
 // (the workpiece being grasped is not an obstacle); put-down configurations holding the
 // workpiece's type. The 2pi variants of a branch share one geometry, so a branch is checked once
 // and a colliding branch gives ONE rejection (its first variant as config).
+#include <atomic>
 #include <chrono>
 #include <memory>
 
@@ -27,15 +28,18 @@ inline constexpr uint64_t kMaxIkPoseSteps = 50000;  // sum of (grasp + put-down 
 
 // What one call may spend. The reply is measured while it is built: when it would pass
 // `max_reply_bytes` (the server's payload limit) or the memory budget, the call stops with
-// RESOURCE_EXHAUSTED naming the limit; `deadline` is checked every few pose steps.
+// RESOURCE_EXHAUSTED naming the limit; `deadline` and `cancel` are checked every few pose steps.
 struct SolveLimits {
   std::chrono::steady_clock::time_point deadline = std::chrono::steady_clock::time_point::max();
   size_t max_reply_bytes = 64u << 20;
   limits::MemoryBudget* memory = nullptr;  // null = not accounted
+  // Raised when the caller gave up (rpc::CallContext::cancelled): CANCELLED at the next check.
+  const std::atomic<bool>* cancel = nullptr;
 };
 
 struct SolverOptions {
   size_t cache_capacity = 4;  // distinct (robot, cell) pairs kept
+  size_t cache_max_bytes = size_t{512} << 20;  // and their estimated size (ModelCache)
   // Threads per request, working over workpieces (ParallelFor). 1 = on the calling thread only.
   int threads = 1;
 };
@@ -53,14 +57,19 @@ class WorkpieceSolver {
   // a valid grasp or put-down is reported (feasible = false, reason), not an error. Past
   // `deadline` (checked every few pose steps) it throws StatusError(DEADLINE_EXCEEDED); over a
   // cap or a limit of SolveLimits, StatusError(RESOURCE_EXHAUSTED).
+  // A request naming its scene by scene_hash alone that is not cached gets a response with only
+  // scene = SCENE_UNKNOWN (the caller resends it with robot and cell); a scene_hash that does not
+  // match the robot and cell sent is INVALID_ARGUMENT "scene_hash".
   cellplan::v1::SolveWorkpiecesResponse Solve(
       const cellplan::v1::SolveWorkpiecesRequest& request,
       std::chrono::steady_clock::time_point deadline = std::chrono::steady_clock::time_point::max());
   // The same, into `*response` (no copy of the large answer; untouched when it throws).
+  // `cancel` raised (the caller gave up): StatusError CANCELLED at the next check.
   void SolveInto(
       const cellplan::v1::SolveWorkpiecesRequest& request,
       cellplan::v1::SolveWorkpiecesResponse* response,
-      std::chrono::steady_clock::time_point deadline = std::chrono::steady_clock::time_point::max());
+      std::chrono::steady_clock::time_point deadline = std::chrono::steady_clock::time_point::max(),
+      const std::atomic<bool>* cancel = nullptr);
   void SolveInto(const cellplan::v1::SolveWorkpiecesRequest& request,
                  cellplan::v1::SolveWorkpiecesResponse* response, const SolveLimits& limits);
 

@@ -15,10 +15,12 @@
 #include <unistd.h>
 #include <thread>
 
+#include "common/cache/lru_cache.h"
 #include "common/collision/collision_model.h"
 #include "common/concurrency/task_pool.h"
 #include "services/path/lib/move_estimator.h"
 #include "common/config/cell_file.h"
+#include "common/config/scene.h"
 #include "common/kinematics/forward_kinematics.h"
 #include "common/kinematics/inverse_kinematics.h"
 #include "common/kinematics/robot_proto.h"
@@ -90,6 +92,8 @@ std::vector<Joints> TopDownSeeds(const kinematics::RobotModel& robot,
 struct RoadmapEntry {
   std::string context;
   std::string cache_file;
+  std::string cache_dir;
+  CacheDirLimits cache_dir_limits;
   PlanningSpace space;
   RoadmapOptions options;
   // When set, Build fills options.seeds with TopDownSeeds first (owned by the CellEntry).
@@ -121,19 +125,45 @@ struct CellEntry {
   collision::CellModel cell;
   std::unique_ptr<collision::CollisionModel> model;
   std::mutex mu;
-  std::map<std::string, std::unique_ptr<RoadmapEntry>> roadmaps;
-  limits::Reservation memory;  // the parsed cell's estimated size
+  limits::Reservation memory;  // the parsed cell's estimated size (the process's memory budget)
+  // Destroyed first (declared last): joins the builders, which use the fields above.
+  std::map<std::string, std::unique_ptr<RoadmapEntry>> roadmaps;  // guarded by mu
+  bool evicted = false;  // guarded by mu: builds cancelled, no new ones started
+
+  // Evicted from the cache: stop the builds now rather than when the last request lets go.
+  void Cancel() {
+    std::lock_guard lock(mu);
+    evicted = true;
+    for (auto& [context, e] : roadmaps) {
+      std::lock_guard entry_lock(e->mu);  // so that WaitUntilBuilt sees it
+      e->stop = true;
+      e->cv.notify_all();
+    }
+  }
 };
 
-// A parsed cell and its collision model take a few times the message (meshes become BVHs).
+// A parsed cell and its collision model take a few times the message (meshes become BVHs); an
+// estimate reserved against the process's memory budget.
 uint64_t EstimateCellBytes(const v1::RobotModel& robot, const v1::CellModel& cell) {
   return limits::SatAdd(limits::SatMul(robot.ByteSizeLong() + cell.ByteSizeLong(), 8), 256u << 10);
 }
 
-// Nodes (configuration, label, bookkeeping) and k-nearest edges stored both ways.
+// Nodes (configuration, label, bookkeeping) and k-nearest edges stored both ways; reserved against
+// the memory budget before a roadmap is built.
 uint64_t EstimateRoadmapBytes(const RoadmapOptions& o) {
   const uint64_t per_node = kDof * sizeof(double) + 64 + 2ull * o.k_neighbors * 16;
   return limits::SatMul(static_cast<uint64_t>(std::max(0, o.num_nodes)), per_node);
+}
+
+// Estimated memory of a cell with a roadmap per context, for the cache's byte bound: messages and
+// collision model a few times the wire bytes, each roadmap about 1 KiB per node (configuration,
+// k edges each way, labels).
+size_t EstimatedCellBytes(const v1::RobotModel& robot, const v1::CellModel& cell,
+                          const RoadmapOptions& roadmap) {
+  const size_t contexts = 1 + static_cast<size_t>(cell.workpiece_types_size());
+  const size_t per_node = sizeof(Joints) + 2 * static_cast<size_t>(roadmap.k_neighbors) * 48 + 64;
+  return (size_t{256} << 10) + 4 * (robot.ByteSizeLong() + cell.ByteSizeLong()) +
+         contexts * static_cast<size_t>(std::max(0, roadmap.num_nodes)) * per_node;
 }
 
 PlanningSpace SpaceFor(const CellEntry& c, const std::string& holding) {
@@ -195,8 +225,12 @@ void Build(RoadmapEntry* e, std::string hash) {
   const bool done = e->roadmap->ValidateAllEdges(e->space, &e->stop);
   if (!done) return;
   std::string save_error;
-  if (!e->cache_file.empty() && !e->roadmap->Save(e->cache_file, key, &save_error)) {
-    spdlog::warn("roadmap {}: not saved: {}", e->context, save_error);
+  if (!e->cache_file.empty()) {
+    if (e->roadmap->Save(e->cache_file, key, &save_error)) {
+      BoundCacheDir(e->cache_dir, e->cache_file, e->cache_dir_limits);
+    } else {
+      spdlog::warn("roadmap {}: not saved: {}", e->context, save_error);
+    }
   }
   std::lock_guard lock(e->mu);
   e->built = true;
@@ -218,32 +252,49 @@ std::string DefaultCacheDir() {
 }
 
 struct PathService::Impl {
-  PathServiceOptions options;
-  std::mutex mu;
-  std::map<std::string, std::unique_ptr<CellEntry>> cells;
+  explicit Impl(PathServiceOptions o)
+      : options(std::move(o)),
+        cells(cache::LruLimits{.max_entries = options.max_cells, .max_bytes = options.max_cell_bytes},
+              [](const std::string& hash, const std::shared_ptr<CellEntry>& c) {
+                spdlog::info("cell {} evicted from the cache; its roadmap builds stop", hash);
+                c->Cancel();
+              }) {}
 
-  CellEntry* Cell(const v1::RobotModel& robot_msg, const v1::CellModel& cell_msg) {
-    const std::string hash = config::CellContentHash(robot_msg, cell_msg);
-    {
-      std::lock_guard lock(mu);
-      auto it = cells.find(hash);
-      if (it != cells.end()) return it->second.get();
-    }
+  PathServiceOptions options;
+  cache::LruCache<std::string, CellEntry> cells;
+
+  // The request's scene, built and cached on a miss; null when it names a scene by scene_hash
+  // alone that is not cached (answer SCENE_UNKNOWN).
+  template <class Request>
+  std::shared_ptr<CellEntry> Cell(const Request& request) {
+    return CellOf(config::ResolveSceneRef(request), request);
+  }
+  // A request that always carries its robot and cell (EstimateMovesRequest has no scene_hash).
+  template <class Request>
+  std::shared_ptr<CellEntry> CarriedCell(const Request& request) {
+    return CellOf(config::ResolveSceneRef(request.has_robot(), request.robot(), request.has_cell(),
+                                          request.cell(), ""),
+                  request);
+  }
+  template <class Request>
+  std::shared_ptr<CellEntry> CellOf(const config::SceneRef& scene, const Request& request) {
+    if (auto hit = cells.Get(scene.hash)) return hit;
+    if (!scene.carried) return nullptr;
     // Parse outside the lock (meshes can be large); the first insert wins.
-    auto c = std::make_unique<CellEntry>();
+    auto c = std::make_shared<CellEntry>();
     if (options.memory) {
-      c->memory = options.memory->Reserve(EstimateCellBytes(robot_msg, cell_msg), "a new cell");
+      c->memory = options.memory->Reserve(EstimateCellBytes(request.robot(), request.cell()),
+                                          "a new cell");
     }
-    c->hash = hash;
+    c->hash = scene.hash;
     // The same constructor as the IK service's (link meshes and URDF links included).
-    c->model = collision::CollisionModelFromProto(robot_msg, cell_msg);
+    c->model = collision::CollisionModelFromProto(request.robot(), request.cell());
     c->robot = c->model->robot();
     c->cell = c->model->cell();
     // Task seeds (IK over a grid) are computed by the background builds, not here: the first
     // request for a cell should not wait for them.
-    std::lock_guard lock(mu);
-    auto [it, inserted] = cells.emplace(hash, std::move(c));
-    return it->second.get();
+    return cells.Insert(scene.hash, std::move(c),
+                        EstimatedCellBytes(request.robot(), request.cell(), options.roadmap));
   }
 
   RoadmapEntry* Roadmap(CellEntry* c, const std::string& holding) {
@@ -263,17 +314,26 @@ struct PathService::Impl {
       if (!options.cache_dir.empty()) {
         e->cache_file = options.cache_dir + "/roadmap-" + c->hash.substr(0, 32) + "-" +
                         FileSafe(context) + ".bin";
+        e->cache_dir = options.cache_dir;
+        e->cache_dir_limits = options.cache_dir_limits;
       }
-      Status fits;
-      if (options.memory) {
-        fits = options.memory->TryReserve(EstimateRoadmapBytes(e->options),
-                                          "the roadmap " + context, &e->memory);
-      }
-      if (fits.ok()) {
-        e->builder = std::thread(Build, e.get(), c->hash);
+      // An evicted cell still serves the requests that hold it, without a roadmap.
+      if (c->evicted) {
+        e->stop = true;
       } else {
-        e->note = "not built: " + fits.message;
-        spdlog::warn("roadmap {} {}: {}", c->hash.substr(0, 12), context, e->note);
+        Status fits;
+        if (options.memory) {
+          fits = options.memory->TryReserve(EstimateRoadmapBytes(e->options),
+                                            "the roadmap " + context, &e->memory);
+        }
+        if (fits.ok()) {
+          e->builder = std::thread(Build, e.get(), c->hash);
+        } else {
+          // Not built: its segments are planned directly or by RRTConnect.
+          e->note = "not built: " + fits.message;
+          e->stop = true;
+          spdlog::warn("roadmap {} {}: {}", c->hash.substr(0, 12), context, e->note);
+        }
       }
       slot = std::move(e);
     }
@@ -286,6 +346,16 @@ struct PathService::Impl {
       if (w.name == holding) return;
     }
     ThrowInvalidArgument(field, "unknown workpiece type '" + holding + "' (not in cell.workpiece_types)");
+  }
+
+  static v1::SegmentOutcome OutcomeToProto(SegmentOutcome o) {
+    switch (o) {
+      case SegmentOutcome::kPlanned: return v1::SEGMENT_PLANNED;
+      case SegmentOutcome::kNoPathInBudget: return v1::SEGMENT_NO_PATH_IN_BUDGET;
+      case SegmentOutcome::kDisconnected: return v1::SEGMENT_DISCONNECTED;
+      case SegmentOutcome::kStartOrGoalInvalid: return v1::SEGMENT_START_OR_GOAL_INVALID;
+    }
+    return v1::SEGMENT_OUTCOME_UNSPECIFIED;
   }
 
   void ToProto(const SegmentResult& r, uint32_t index, v1::Segment* s) {
@@ -314,7 +384,8 @@ struct PathService::Impl {
   }
 
   SegmentResult PlanSpec(CellEntry* c, const v1::SegmentSpec& spec, const v1::PathOptions& opt,
-                         const std::string& field, Clock::time_point deadline) {
+                         const std::string& field, Clock::time_point deadline,
+                         const std::atomic<bool>* cancel) {
     CheckHolding(*c, spec.holding(), field + ".holding");
     SegmentRequest req;
     req.start = kinematics::JointsFromProto(spec.start(), field + ".start");
@@ -323,6 +394,7 @@ struct PathService::Impl {
     req.skip_smoothing = opt.skip_smoothing();
     req.timing.method = options.timing;
     req.field = field;
+    req.cancel = cancel;
     double budget = limits::BudgetMsOrDefault(opt.time_budget_ms(), kDefaultBudgetMs, "options.time_budget_ms");
     if (deadline != Clock::time_point::max()) {
       const double left = std::chrono::duration<double, std::milli>(deadline - Clock::now()).count();
@@ -341,26 +413,36 @@ struct PathService::Impl {
   }
 };
 
-PathService::PathService(PathServiceOptions options) : impl_(std::make_unique<Impl>()) {
-  impl_->options = std::move(options);
-}
+PathService::PathService(PathServiceOptions options)
+    : impl_(std::make_unique<Impl>(std::move(options))) {}
 
 PathService::~PathService() = default;
 
 v1::PlanSegmentResponse PathService::PlanSegment(const v1::PlanSegmentRequest& request,
-                                                 Clock::time_point deadline) {
+                                                 Clock::time_point deadline,
+                                                 const std::atomic<bool>* cancel) {
   limits::BudgetMsOrDefault(request.options().time_budget_ms(), kDefaultBudgetMs, "options.time_budget_ms");
-  CellEntry* c = impl_->Cell(request.robot(), request.cell());
-  const SegmentResult r =
-      impl_->PlanSpec(c, request.segment(), request.options(), "segment", deadline);
   v1::PlanSegmentResponse resp;
-  impl_->ToProto(r, request.segment().index(), resp.mutable_segment());
+  const std::shared_ptr<CellEntry> c = impl_->Cell(request);
+  if (!c) {
+    resp.set_scene(v1::SCENE_UNKNOWN);
+    return resp;
+  }
+  const SegmentResult r =
+      impl_->PlanSpec(c.get(), request.segment(), request.options(), "segment", deadline, cancel);
+  resp.set_outcome(Impl::OutcomeToProto(r.outcome));
+  if (r.outcome == SegmentOutcome::kPlanned) {
+    impl_->ToProto(r, request.segment().index(), resp.mutable_segment());
+  } else {
+    resp.set_detail(r.detail);
+    resp.set_field(r.field);
+  }
   return resp;
 }
 
 void PathService::PlanSegments(const v1::PlanSegmentsRequest& request,
                                const std::function<void(const v1::PlanSegmentsItem&)>& emit,
-                               Clock::time_point deadline) {
+                               Clock::time_point deadline, const std::atomic<bool>* cancel) {
   // Request-wide checks first: they fail the call, not one item per segment.
   limits::BudgetMsOrDefault(request.options().time_budget_ms(), kDefaultBudgetMs, "options.time_budget_ms");
   if (request.segments_size() > kMaxPlanSegments) {
@@ -369,7 +451,13 @@ void PathService::PlanSegments(const v1::PlanSegmentsRequest& request,
                                  std::to_string(kMaxPlanSegments) + " per call",
                              "segments"});
   }
-  CellEntry* c = impl_->Cell(request.robot(), request.cell());
+  const std::shared_ptr<CellEntry> c = impl_->Cell(request);
+  if (!c) {
+    v1::PlanSegmentsItem item;
+    item.set_scene(v1::SCENE_UNKNOWN);
+    emit(item);
+    return;
+  }
   const int n = request.segments_size();
   std::mutex emit_mu;
   const auto plan_one = [&](int i) {
@@ -377,10 +465,16 @@ void PathService::PlanSegments(const v1::PlanSegmentsRequest& request,
     v1::PlanSegmentsItem item;
     item.set_index(spec.index());
     try {
-      const SegmentResult r = impl_->PlanSpec(c, spec, request.options(),
-                                              "segments[" + std::to_string(i) + "]", deadline);
-      item.set_ok(true);
-      impl_->ToProto(r, spec.index(), item.mutable_segment());
+      const SegmentResult r = impl_->PlanSpec(c.get(), spec, request.options(),
+                                              "segments[" + std::to_string(i) + "]", deadline,
+                                              cancel);
+      item.set_outcome(Impl::OutcomeToProto(r.outcome));
+      item.set_ok(r.outcome == SegmentOutcome::kPlanned);
+      if (item.ok()) {
+        impl_->ToProto(r, spec.index(), item.mutable_segment());
+      } else {
+        item.set_error_message(r.detail);
+      }
     } catch (const StatusError& e) {
       item.set_ok(false);
       item.set_error_code(static_cast<uint32_t>(e.status().code));
@@ -398,7 +492,12 @@ void PathService::PlanSegments(const v1::PlanSegmentsRequest& request,
 
 v1::LocateConfigsResponse PathService::LocateConfigs(const v1::LocateConfigsRequest& request,
                                                      Clock::time_point deadline) {
-  CellEntry* c = impl_->Cell(request.robot(), request.cell());
+  v1::LocateConfigsResponse resp;
+  const std::shared_ptr<CellEntry> c = impl_->Cell(request);
+  if (!c) {
+    resp.set_scene(v1::SCENE_UNKNOWN);
+    return resp;
+  }
   impl_->CheckHolding(*c, request.holding(), "holding");
   if (request.configs_size() > kMaxLocateConfigs) {
     throw StatusError(Status{StatusCode::kResourceExhausted,
@@ -411,9 +510,8 @@ v1::LocateConfigsResponse PathService::LocateConfigs(const v1::LocateConfigsRequ
   for (int i = 0; i < request.configs_size(); ++i) {
     qs.push_back(kinematics::JointsFromProto(request.configs(i), "configs[" + std::to_string(i) + "]"));
   }
-  RoadmapEntry* e = impl_->Roadmap(c, request.holding());
+  RoadmapEntry* e = impl_->Roadmap(c.get(), request.holding());
   const Roadmap* rm = e->ready.load();
-  v1::LocateConfigsResponse resp;
   const bool complete = rm && rm->Complete();
   resp.set_roadmap_complete(complete);
   {
@@ -459,7 +557,7 @@ v1::LocateConfigsResponse PathService::LocateConfigs(const v1::LocateConfigsRequ
 
 v1::EstimateMovesResponse PathService::EstimateMoves(const v1::EstimateMovesRequest& request,
                                                      Clock::time_point deadline) {
-  CellEntry* c = impl_->Cell(request.robot(), request.cell());
+  const std::shared_ptr<CellEntry> c = impl_->CarriedCell(request);
   impl_->CheckHolding(*c, request.holding(), "holding");
   if (request.configs_size() > kMaxEstimateConfigs) {
     ThrowInvalidArgument("configs", std::to_string(request.configs_size()) +
@@ -470,7 +568,7 @@ v1::EstimateMovesResponse PathService::EstimateMoves(const v1::EstimateMovesRequ
     ThrowInvalidArgument("moves", std::to_string(request.moves_size()) + " moves; at most " +
                                       std::to_string(kMaxEstimateMoves) + " per call");
   }
-  RoadmapEntry* e = impl_->Roadmap(c, request.holding());
+  RoadmapEntry* e = impl_->Roadmap(c.get(), request.holding());
   std::vector<Joints> qs;
   qs.reserve(request.configs_size());
   for (int i = 0; i < request.configs_size(); ++i) {
@@ -522,13 +620,17 @@ v1::EstimateMovesResponse PathService::EstimateMoves(const v1::EstimateMovesRequ
 }
 
 v1::RoadmapStatusResponse PathService::RoadmapStatus(const v1::RoadmapStatusRequest& request) {
-  CellEntry* c = impl_->Cell(request.robot(), request.cell());
+  v1::RoadmapStatusResponse resp;
+  const std::shared_ptr<CellEntry> c = impl_->Cell(request);
+  if (!c) {
+    resp.set_scene(v1::SCENE_UNKNOWN);
+    return resp;
+  }
   std::vector<std::string> holdings{""};
   for (const auto& w : c->cell.workpiece_types) holdings.push_back(w.name);
-  v1::RoadmapStatusResponse resp;
   resp.set_cell_hash(c->hash);
   for (const std::string& h : holdings) {
-    RoadmapEntry* e = impl_->Roadmap(c, h);
+    RoadmapEntry* e = impl_->Roadmap(c.get(), h);
     v1::RoadmapInfo* info = resp.add_roadmaps();
     info->set_context(e->context);
     info->set_cache_file(e->cache_file);
@@ -549,10 +651,18 @@ v1::RoadmapStatusResponse PathService::RoadmapStatus(const v1::RoadmapStatusRequ
 
 bool PathService::WaitUntilBuilt(const v1::RobotModel& robot, const v1::CellModel& cell,
                                  const std::string& context, std::chrono::milliseconds timeout) {
-  CellEntry* c = impl_->Cell(robot, cell);
-  RoadmapEntry* e = impl_->Roadmap(c, HoldingOf(context));
+  v1::RoadmapStatusRequest request;
+  *request.mutable_robot() = robot;
+  *request.mutable_cell() = cell;
+  const std::shared_ptr<CellEntry> c = impl_->Cell(request);
+  RoadmapEntry* e = impl_->Roadmap(c.get(), HoldingOf(context));
   std::unique_lock lock(e->mu);
-  return e->cv.wait_for(lock, timeout, [&] { return e->built; });
+  return e->cv.wait_for(lock, timeout, [&] { return e->built || e->stop.load(); }) && e->built;
+}
+
+CellCacheStats PathService::cell_cache() const {
+  const cache::LruStats s = impl_->cells.stats();
+  return CellCacheStats{s.entries, s.bytes, s.evictions};
 }
 
 }  // namespace cellplan::path
