@@ -11,15 +11,6 @@
 namespace cellplan::collision {
 namespace {
 
-double DistanceToSurface(const TriangleMesh& mesh, const Eigen::Vector3d& p) {
-  double best = INFINITY;
-  for (const Eigen::Vector3i& t : mesh.triangles) {
-    best = std::min(best, PointTriangleDistanceSquared(p, mesh.vertices[t.x()], mesh.vertices[t.y()],
-                                                       mesh.vertices[t.z()]));
-  }
-  return std::sqrt(best);
-}
-
 // Uniform hash of points for radius queries.
 class PointGrid {
  public:
@@ -59,6 +50,15 @@ class PointGrid {
 };
 
 }  // namespace
+
+double DistanceToSurface(const TriangleMesh& mesh, const Eigen::Vector3d& p) {
+  double best = INFINITY;
+  for (const Eigen::Vector3i& t : mesh.triangles) {
+    best = std::min(best, PointTriangleDistanceSquared(p, mesh.vertices[t.x()], mesh.vertices[t.y()],
+                                                       mesh.vertices[t.z()]));
+  }
+  return std::sqrt(best);
+}
 
 std::vector<Eigen::Vector3d> SampleSurface(const TriangleMesh& mesh, double spacing) {
   std::vector<Eigen::Vector3d> out(mesh.vertices.begin(), mesh.vertices.end());

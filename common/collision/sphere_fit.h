@@ -40,6 +40,8 @@ double MeasurePadding(const SphereSet& spheres, const TriangleMesh& mesh, int di
 
 // Even-odd ray tests along two oblique directions, which must agree (a mesh with holes answers
 // false where they differ): a candidate centre outside the solid would break the padding bound.
+// Distance from p to the nearest point of the mesh surface (every triangle; for reports and tests).
+double DistanceToSurface(const TriangleMesh& mesh, const Eigen::Vector3d& p);
 bool InsideMesh(const TriangleMesh& mesh, const Eigen::Vector3d& p);
 
 }  // namespace cellplan::collision

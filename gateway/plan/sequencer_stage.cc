@@ -83,25 +83,22 @@ SequenceCall BuildSequenceRequest(const PlanContext& ctx, const PickGraph& graph
   call.set_time_budget_ms(o.sequencing_budget_ms() > 0 ? o.sequencing_budget_ms()
                                                        : ctx.options.default_sequencing_budget_ms);
   call.set_seed(o.seed());
-  for (const Arc& a : q.forbidden) {
+  // A move of the pick graph as the request names it: from `at` it starts at START; a move that
+  // touches a workpiece not in this request is left out.
+  const auto sent_arc = [&](const Arc& a, pb::SeqNode* from_out, pb::SeqNode* to_out) {
     NodeId from = a.from;
     if (from == q.at && !out.holding) from = NodeId::Start();
-    else if (!from.IsCandidate() || !in.count(from.workpiece)) continue;
-    if (a.to.kind != pb::SeqNode::END && !in.count(a.to.workpiece)) continue;
+    else if (!from.IsCandidate() || !in.count(from.workpiece)) return false;
+    if (a.to.kind != pb::SeqNode::END && !in.count(a.to.workpiece)) return false;
+    return ToSent(out, graph, from, from_out) && ToSent(out, graph, a.to, to_out);
+  };
+  for (const Arc& a : q.forbidden) {
     pb::ForbiddenArc f;
-    if (!ToSent(out, graph, from, f.mutable_from()) || !ToSent(out, graph, a.to, f.mutable_to()))
-      continue;
-    *call.add_forbidden() = std::move(f);
+    if (sent_arc(a, f.mutable_from(), f.mutable_to())) *call.add_forbidden() = std::move(f);
   }
   for (const auto& [a, time_s] : q.planned) {
-    if (a.from == a.to) continue;
-    NodeId from = a.from;
-    if (from == q.at && !out.holding) from = NodeId::Start();
-    else if (!from.IsCandidate() || !in.count(from.workpiece)) continue;
-    if (a.to.kind != pb::SeqNode::END && !in.count(a.to.workpiece)) continue;
     pb::ArcCost c;
-    if (!ToSent(out, graph, from, c.mutable_from()) || !ToSent(out, graph, a.to, c.mutable_to()))
-      continue;
+    if (a.from == a.to || !sent_arc(a, c.mutable_from(), c.mutable_to())) continue;
     c.set_time_s(time_s);
     *call.add_arc_costs() = std::move(c);
   }

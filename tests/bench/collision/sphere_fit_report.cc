@@ -17,15 +17,6 @@
 namespace cellplan::collision {
 namespace {
 
-double DistanceToSurface(const TriangleMesh& mesh, const Eigen::Vector3d& p) {
-  double best = INFINITY;
-  for (const Eigen::Vector3i& t : mesh.triangles) {
-    best = std::min(best, PointTriangleDistanceSquared(p, mesh.vertices[t.x()], mesh.vertices[t.y()],
-                                                       mesh.vertices[t.z()]));
-  }
-  return std::sqrt(best);
-}
-
 TriangleMesh Transformed(const TriangleMesh& m, const Eigen::Isometry3d& t) {
   TriangleMesh out = m;
   for (auto& v : out.vertices) v = t * v;
