@@ -387,7 +387,9 @@ TEST(Orchestrator, RoadmapAdviceThatLeavesNoOrderIsTakenBack) {
 
 TEST(Orchestrator, SegmentsAfterTheFirstArePlannedConcurrently) {
   FakeBackends fake;
-  fake.path_delay = std::chrono::milliseconds(20);
+  // Long enough that every job of the burst has started before the first ends, also under
+  // ThreadSanitizer's slow thread start (20 ms gave 7 of 8 there).
+  fake.path_delay = std::chrono::milliseconds(200);
   auto req = Request({"a", "b", "c", "d", "e"});
   Status s;
   Events ev = RunIt(req, fake, &s);
