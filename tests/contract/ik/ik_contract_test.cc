@@ -12,6 +12,7 @@
 #include "cellplan/v1/ik.pb.h"
 #include "common/config/cell_file.h"
 #include "common/rpc/client.h"
+#include "tests/support/mesh_path_request.h"
 #include "tests/support/service_process.h"
 #include "tests/unit/ik/demo_workpieces.h"
 
@@ -120,18 +121,8 @@ TEST_F(IkProcess, MeshPathsAreRefusedWithoutTouchingTheFileSystem) {
   for (const char* path : {"/etc/shadow", "/dev/zero"}) {
     for (const bool on_robot : {false, true}) {
       v1::SolveWorkpiecesRequest req = DemoBatch(1);
-      std::string field;
-      if (on_robot && req.robot().links_size() > 0) {
-        auto* mesh = req.mutable_robot()->mutable_links(0)->mutable_collision(0)->mutable_shape()->mutable_mesh();
-        mesh->clear_stl();
-        mesh->set_path(path);
-        field = "robot.links[0].collision[0].shape.mesh.path";
-      } else {
-        auto* o = req.mutable_cell()->add_obstacles();
-        o->set_name("scan");
-        o->mutable_shape()->mutable_mesh()->set_path(path);
-        field = "cell.obstacles[" + std::to_string(req.cell().obstacles_size() - 1) + "].shape.mesh.path";
-      }
+      const std::string field =
+          cellplan::testing::PutMeshPath(path, on_robot, req.mutable_robot(), req.mutable_cell());
       v1::SolveWorkpiecesResponse resp;
       const auto t0 = Clock::now();
       const Status s = client_->Call(kSolve, req, &resp, {milliseconds(10000), false});

@@ -14,6 +14,7 @@
 #include "common/collision/collision_model.h"
 #include "common/config/cell_file.h"
 #include "common/rpc/client.h"
+#include "tests/support/mesh_path_request.h"
 #include "tests/support/service_process.h"
 #include "tests/unit/path/demo_util.h"
 
@@ -424,18 +425,8 @@ TEST_F(PathContract, MeshPathsAreRefusedWithoutTouchingTheFileSystem) {
       v1::PlanSegmentRequest req;
       *req.mutable_robot() = file_.robot;
       *req.mutable_cell() = file_.cell;
-      std::string field;
-      if (on_robot && req.robot().links_size() > 0) {
-        auto* mesh = req.mutable_robot()->mutable_links(0)->mutable_collision(0)->mutable_shape()->mutable_mesh();
-        mesh->clear_stl();
-        mesh->set_path(path);
-        field = "robot.links[0].collision[0].shape.mesh.path";
-      } else {
-        auto* o = req.mutable_cell()->add_obstacles();
-        o->set_name("scan");
-        o->mutable_shape()->mutable_mesh()->set_path(path);
-        field = "cell.obstacles[" + std::to_string(req.cell().obstacles_size() - 1) + "].shape.mesh.path";
-      }
+      const std::string field =
+          cellplan::testing::PutMeshPath(path, on_robot, req.mutable_robot(), req.mutable_cell());
       Fill(req.mutable_segment(), 0, testing::Home(), grasp_, "");
       v1::PlanSegmentResponse resp;
       const auto t0 = std::chrono::steady_clock::now();
