@@ -43,7 +43,17 @@ target_link_libraries(cellplan_gateway_rpc PUBLIC cellplan_gateway cellplan_rpc)
 add_executable(cellplan-gateway main.cc)
 target_link_libraries(cellplan-gateway PRIVATE cellplan_gateway_rpc cellplan_rpc CLI11::CLI11)
 
-add_executable(cellplan client/main.cc)
+add_executable(cellplan client/main.cc
+  client/cli/exit_status.cc
+  client/cli/write_file.cc
+  client/cli/curve_args.cc
+  client/cli/plan_progress.cc
+  client/cli/plan_command.cc
+  client/cli/view_command.cc
+  client/cli/gen_task_command.cc
+  client/cli/keygen_command.cc
+  client/cli/health_command.cc
+)
 target_link_libraries(cellplan PRIVATE
   cellplan_client cellplan_view cellplan_config cellplan_kinematics cellplan_rpc CLI11::CLI11
   nlohmann_json::nlohmann_json)

@@ -1,0 +1,12 @@
+#pragma once
+// `cellplan gen-task --workpieces N --seed S [--format yaml|txt] [--out FILE]`: a random task for
+// the demo cell (the generator itself is gateway/client/gen_task.h).
+#include <cstdint>
+#include <string>
+
+namespace cellplan::client::cli {
+
+// `format` "txt" or "yaml"; `out` empty: standard output. Returns the exit code.
+int RunGenTask(int n, uint64_t seed, const std::string& format, const std::string& out);
+
+}  // namespace cellplan::client::cli
