@@ -25,7 +25,18 @@ add_custom_command(
   COMMENT "Embedding the viewer page and three.js"
   VERBATIM)
 
-add_library(cellplan_view STATIC view_data.cc view_page.cc ${_generated})
+add_library(cellplan_view STATIC
+  view_data.cc
+  float32_base64.cc
+  plan_fields.cc
+  plan_segments.cc
+  shape_json.cc
+  robot_bodies_json.cc
+  cell_json.cc
+  trajectory_json.cc
+  workpieces_json.cc
+  view_page.cc
+  ${_generated})
 target_include_directories(cellplan_view PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(cellplan_view
   PUBLIC proto cellplan_status cellplan_kinematics cellplan_collision nlohmann_json::nlohmann_json

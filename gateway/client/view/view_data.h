@@ -13,6 +13,7 @@
 #include "cellplan/v1/gateway.pb.h"
 #include "cellplan/v1/types.pb.h"
 #include "common/kinematics/robot_model.h"
+#include "gateway/client/view/float32_base64.h"  // how `doc` holds its large arrays
 
 namespace cellplan::client::view {
 
@@ -56,9 +57,5 @@ struct ViewData {
 ViewData BuildViewData(const nlohmann::json& plan, const cellplan::v1::RobotModel& robot,
                        const cellplan::v1::CellModel& cell, const cellplan::v1::Task* task,
                        const ViewOptions& options = {});
-
-// Base64 of float32 values (what `doc` holds) and back; for the page and for tests.
-std::string Float32Base64(const std::vector<float>& values);
-std::vector<float> Float32FromBase64(const std::string& text);
 
 }  // namespace cellplan::client::view
