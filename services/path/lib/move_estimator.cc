@@ -17,15 +17,28 @@ double CruiseToMoveTime(double d, double ramp) {
 
 MoveEstimator::MoveEstimator(const PlanningSpace& space, const Roadmap& roadmap,
                              std::vector<Joints> configs, const MoveEstimatorOptions& options)
-    : space_(space), roadmap_(roadmap), configs_(std::move(configs)), options_(options) {
-  links_.resize(configs_.size());
-  dist_.resize(configs_.size());
+    : space_(space),
+      roadmap_(roadmap),
+      configs_(std::move(configs)),
+      options_(options),
+      links_({.max_entries = configs_.size(), .max_bytes = options.max_cache_bytes}),
+      dist_({.max_entries = configs_.size(), .max_bytes = options.max_cache_bytes}) {
   ramp_s_ = (space.v_max.array() / space.a_max.array()).maxCoeff();
 }
 
-const std::vector<std::pair<uint32_t, double>>& MoveEstimator::LinksOf(size_t i) {
-  if (!links_[i]) links_[i] = roadmap_.Links(space_, configs_[i], options_.links, options_.check);
-  return *links_[i];
+std::shared_ptr<const MoveEstimator::Links> MoveEstimator::LinksOf(size_t i) {
+  if (auto hit = links_.Get(i)) return hit;
+  auto links = std::make_shared<const Links>(
+      roadmap_.Links(space_, configs_[i], options_.links, options_.check));
+  const size_t bytes = sizeof(Links) + links->size() * sizeof(Links::value_type);
+  return links_.Insert(i, std::move(links), bytes);
+}
+
+std::shared_ptr<const std::vector<double>> MoveEstimator::DistancesFrom(size_t i, const Links& links) {
+  if (auto hit = dist_.Get(i)) return hit;
+  auto dist = std::make_shared<const std::vector<double>>(roadmap_.CruiseTimesFrom(space_, links));
+  const size_t bytes = sizeof(std::vector<double>) + dist->size() * sizeof(double);
+  return dist_.Insert(i, std::move(dist), bytes);
 }
 
 MoveEstimate MoveEstimator::Estimate(size_t from, size_t to) {
@@ -41,11 +54,13 @@ MoveEstimate MoveEstimator::Estimate(size_t from, size_t to) {
     out.time_s = straight;
     return out;
   }
-  const auto& lb = LinksOf(to);
-  if (lb.empty() || LinksOf(from).empty()) return out;
-  if (dist_[from].empty()) dist_[from] = roadmap_.CruiseTimesFrom(space_, LinksOf(from));
+  const auto lb = LinksOf(to);
+  if (lb->empty()) return out;
+  const auto la = LinksOf(from);
+  if (la->empty()) return out;
+  const auto dist = DistancesFrom(from, *la);
   double best = std::numeric_limits<double>::infinity();
-  for (const auto& [node, t] : lb) best = std::min(best, dist_[from][node] + t);
+  for (const auto& [node, t] : *lb) best = std::min(best, (*dist)[node] + t);
   if (!std::isfinite(best)) return out;
   out.source = EstimateSource::kRoadmap;
   // Never below the straight move, which no path beats.

@@ -3,7 +3,9 @@
 // sequencer's cost matrix: the straight joint move when it is free, else the roadmap's shortest
 // path. Each configuration is linked to the roadmap once (a few coarse straight checks); each
 // source configuration costs one Dijkstra over the roadmap (~1500 nodes), cached; a pair then
-// costs one coarse straight check and a minimum over the target's links.
+// costs one coarse straight check and a minimum over the target's links. Both caches are the
+// common bounded LRU: a request's distances were up to 10000 sources x 1500 nodes x 8 B = 120 MB
+// unbounded; now a source evicted past max_cache_bytes is searched again.
 //
 // The roadmap path's time is its cruise time D (sum over its edges of the slowest joint's travel
 // over v_max) timed as one straight move of that length: D + v/a when D >= v/a, else 2 sqrt(D v/a)
@@ -11,11 +13,13 @@
 // path the planner returns; roadmap_scale = 0.8 is measured (path_bench: the unscaled estimate
 // summed to 1.25x the planned durations of 100 task-like detours).
 //
-// Thread model: not thread-safe (it caches); one per request.
+// Thread model: one per request, used by one thread (its LRU caches would guard themselves, but
+// the per-request memo is not meant to be shared).
 #include <cstdint>
-#include <optional>
+#include <memory>
 #include <vector>
 
+#include "common/cache/lru_cache.h"
 #include "services/path/lib/planning_space.h"
 #include "services/path/lib/roadmap.h"
 
@@ -32,6 +36,7 @@ struct MoveEstimatorOptions {
   int links = 5;                              // roadmap nodes each configuration is linked to
   DenseCheckOptions check = kLocateCheck;     // straight moves and links: coarse, as Locate
   double roadmap_scale = 0.8;                 // planned / graph-path time, measured (see above)
+  size_t max_cache_bytes = size_t{32} << 20;  // per cache; distances: 1500 nodes -> ~2700 sources
 };
 
 class MoveEstimator {
@@ -42,14 +47,16 @@ class MoveEstimator {
   MoveEstimate Estimate(size_t from, size_t to);
 
  private:
-  const std::vector<std::pair<uint32_t, double>>& LinksOf(size_t i);
+  using Links = std::vector<std::pair<uint32_t, double>>;  // roadmap node, cruise time
+  std::shared_ptr<const Links> LinksOf(size_t i);
+  std::shared_ptr<const std::vector<double>> DistancesFrom(size_t i, const Links& links);
   const PlanningSpace& space_;
   const Roadmap& roadmap_;
   std::vector<Joints> configs_;
   MoveEstimatorOptions options_;
-  std::vector<std::optional<std::vector<std::pair<uint32_t, double>>>> links_;
-  std::vector<std::vector<double>> dist_;  // per source config, empty until needed
-  double ramp_s_ = 0;                      // max over joints of v_max / a_max
+  cache::LruCache<size_t, const Links> links_;                 // per config
+  cache::LruCache<size_t, const std::vector<double>> dist_;   // per source config: per node
+  double ramp_s_ = 0;                                          // max over joints of v_max / a_max
 };
 
 // The time of one straight move of cruise time d (s) with ramp v/a (s).
