@@ -23,6 +23,7 @@ add_library(cellplan_gateway STATIC
   plan/ik_stage.cc
   plan/candidates.cc
   plan/pick_graph.cc
+  plan/linear_moves.cc
   plan/sequencer_stage.cc
   plan/connectivity_advisor.cc
   plan/first_segment.cc

@@ -10,6 +10,7 @@
 #include "gateway/plan/connectivity_advisor.h"
 #include "gateway/plan/first_segment.h"
 #include "gateway/plan/ik_stage.h"
+#include "gateway/plan/linear_moves.h"
 #include "gateway/plan/pick_graph.h"
 #include "gateway/plan/plan_context.h"
 #include "gateway/plan/plan_input.h"
@@ -46,7 +47,7 @@ Status PlanPicks(const PlanContext& ctx, const PickGraph& graph, const PlanInput
   uint32_t round = 0;
   const auto put_back = [&](const std::string& why) {
     const int k = stream.holding();
-    stream.PutBack(at, why);
+    stream.PutBack(at, why, dispatcher.Linear(at, pb::SEGMENT_KIND_GRASP_RETREAT));
     remaining.erase(std::remove(remaining.begin(), remaining.end(), k), remaining.end());
   };
   for (;;) {
@@ -122,7 +123,7 @@ Status PlanPicks(const PlanContext& ctx, const PickGraph& graph, const PlanInput
       if (k == 0 && dispatcher.DoneFailed(results[0])) break;
     }
     const size_t segs = results.size();
-    const uint32_t count = static_cast<uint32_t>(stream.emitted() + segs);
+    const uint32_t count = stream.emitted() + SegmentCount(graph, path, segs);
     size_t next = 0;
     Status failure;
     bool failed = false, failure_fatal = false;
@@ -138,7 +139,7 @@ Status PlanPicks(const PlanContext& ctx, const PickGraph& graph, const PlanInput
       size_t until = next + 1;
       while (until < segs && dispatcher.DoneOk(results[until])) ++until;
       for (size_t k = next; k < until; ++k)
-        stream.Emit(path[k], path[k + 1], results[k]->segment, count);
+        stream.Emit(path[k], path[k + 1], *results[k], count);
       next = until;
       at = path[next];
     }

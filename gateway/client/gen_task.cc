@@ -122,6 +122,10 @@ cellplan::v1::Task GenerateDemoTask(const GenTaskOptions& options) {
     posemath::ToProto(DownPose(x, y, kGraspZ, yaw), wp->add_grasp_poses());
     posemath::ToProto(DownPose(sx, sy, kPutawayZ, 0), wp->add_putaway_poses());
   }
+  // Approach and retreat at the defaults, written out so that the task shows them.
+  task.mutable_linear()->set_approach(0.05);
+  task.mutable_linear()->set_retreat(0.05);
+  for (double c : {0.0, 0.0, 1.0}) task.mutable_linear()->add_retreat_direction(c);
   return task;
 }
 
@@ -146,6 +150,22 @@ std::string TaskToYaml(const cellplan::v1::Task& task) {
     out += ", putaway: ";
     FormatNumber(&out, task.putaway_dwell_s());
     out += "}\n";
+  }
+  const auto& lin = task.linear();
+  if (lin.has_approach()) {
+    out += "approach: ";  // m back along the tool z
+    FormatNumber(&out, lin.approach());
+    out += "\n";
+  }
+  if (lin.has_retreat()) {
+    out += "retreat: ";
+    FormatNumber(&out, lin.retreat());
+    out += "\n";
+  }
+  if (lin.retreat_direction_size() == 3) {
+    out += "retreat_direction: ";
+    list(lin.retreat_direction());
+    out += "\n";
   }
   out += task.workpieces().empty() ? "workpieces: []\n" : "workpieces:\n";
   for (const auto& w : task.workpieces()) {

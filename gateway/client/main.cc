@@ -169,6 +169,7 @@ void PrintSummary(const CollectedPlan& plan) {
               s.unreachable_size(), plan.workpieces);
   std::printf("  %-28s %.3f s (straight-line sequence %.3f s)\n", "motion time", s.motion_time_s(),
               s.sequence_motion_time_s());
+  std::printf("  %-28s %.3f s\n", "of which linear moves", s.linear_motion_s());
   std::printf("  %-28s %s%s, %u re-sequencing rounds\n", "sequencing solver", s.solver().c_str(),
               s.proven_optimal() ? " (proven optimal)" : "", s.resequence_rounds());
   std::printf("  %-28s %9.1f ms\n", "planning: inverse kinematics", t.ik_ms());
@@ -244,6 +245,7 @@ struct CurveArgs {
 struct PlanArgs {
   std::string cell, task, out, urscript, view, gateway = "tcp://127.0.0.1:5600";
   int deadline_ms = 60000;
+  bool urscript_movel = false;
   CurveArgs curve;
 };
 
@@ -302,7 +304,8 @@ int RunPlanCommand(const PlanArgs& a) {
     return ExitCodeFor(s);
   }
   if (!WriteFile(a.out, PlanJsonText(plan, robot))) return kExitOther;
-  if (!a.urscript.empty() && !WriteFile(a.urscript, PlanToUrScript(plan))) return kExitOther;
+  if (!a.urscript.empty() && !WriteFile(a.urscript, PlanToUrScript(plan, {.movel = a.urscript_movel})))
+    return kExitOther;
   if (!a.view.empty()) {
     try {
       if (!WriteFile(a.view, ViewPageText(PlanToJson(plan, robot), request.robot(), request.cell(),
@@ -426,6 +429,8 @@ int main(int argc, char** argv) {
   p->add_option("--task", plan.task, "task file: YAML, or the thesis's plain-text format")->required();
   p->add_option("--out", plan.out, "plan.json to write")->required();
   p->add_option("--urscript", plan.urscript, "URScript program to write");
+  p->add_flag("--urscript-movel", plan.urscript_movel,
+              "linear moves as movel (the controller times them: the timing differs from the plan)");
   p->add_option("--view", plan.view, "viewer page to write (self-contained HTML, as `cellplan view`)");
   p->add_option("--gateway", plan.gateway, "gateway endpoint");
   p->add_option("--deadline-ms", plan.deadline_ms, "deadline for the whole plan")

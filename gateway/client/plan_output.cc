@@ -43,7 +43,40 @@ std::vector<double> Vec(const google::protobuf::RepeatedField<double>& f) {
   return std::vector<double>(f.begin(), f.end());
 }
 
+// The gripper action due before segment k: at a grasp or put-down pose, before the first move
+// that leaves it (its retreat, or the next transfer when the retreat is off).
+const char* GripperBefore(const CollectedPlan& plan, size_t k) {
+  using cellplan::v1::SegmentKind;
+  const auto& cur = plan.segments[k];
+  const auto& prev = plan.segments[k - 1];
+  if (cur.kind() == cellplan::v1::SEGMENT_KIND_GRASP_RETREAT) return "close";
+  if (cur.kind() == cellplan::v1::SEGMENT_KIND_PUT_RETREAT) return "open";
+  if (cur.kind() != cellplan::v1::SEGMENT_KIND_TRANSFER) return nullptr;
+  switch (prev.kind()) {
+    case cellplan::v1::SEGMENT_KIND_GRASP_APPROACH: return "close";
+    case cellplan::v1::SEGMENT_KIND_PUT_APPROACH: return "open";
+    case cellplan::v1::SEGMENT_KIND_TRANSFER: break;
+    default: return nullptr;  // done before the retreat
+  }
+  // A put-back (grasp:ID -> grasp:ID, holding ID: its carry move had no path) ends with the
+  // workpiece released where it was picked.
+  if (!prev.holding().empty() && prev.from() == prev.to()) return "open";
+  if (prev.to().rfind("grasp:", 0) == 0) return "close";
+  if (prev.to().rfind("putaway:", 0) == 0) return "open";
+  return nullptr;
+}
+
 }  // namespace
+
+std::string KindName(cellplan::v1::SegmentKind kind) {
+  switch (kind) {
+    case cellplan::v1::SEGMENT_KIND_GRASP_APPROACH: return "grasp_approach";
+    case cellplan::v1::SEGMENT_KIND_GRASP_RETREAT: return "grasp_retreat";
+    case cellplan::v1::SEGMENT_KIND_PUT_APPROACH: return "put_approach";
+    case cellplan::v1::SEGMENT_KIND_PUT_RETREAT: return "put_retreat";
+    default: return "transfer";
+  }
+}
 
 std::vector<double> InterpolateTrajectory(const cellplan::v1::TrajectoryPoint& a,
                                 const cellplan::v1::TrajectoryPoint& b, double t) {
@@ -88,7 +121,7 @@ void CollectedPlan::Add(const cellplan::v1::PlanEvent& event) {
 json PlanToJson(const CollectedPlan& plan, const RobotInfo& robot) {
   const auto& s = plan.summary;
   json j;
-  j["format"] = "cellplan.plan/1";
+  j["format"] = "cellplan.plan/2";
   j["status"] = s.status() == cellplan::v1::PLAN_PARTIAL ? "PARTIAL" : "OK";
   j["robot"] = {{"model", robot.model},        {"joint_names", robot.joint_names},
                 {"v_max", robot.v_max},        {"a_max", robot.a_max},
@@ -108,14 +141,24 @@ json PlanToJson(const CollectedPlan& plan, const RobotInfo& robot) {
     json points = json::array();
     for (const auto& pt : seg.segment().points())
       points.push_back({{"t", pt.t()}, {"q", Numbers(pt.q())}, {"qd", Numbers(pt.qd())}});
-    j["segments"].push_back({{"from", seg.from()},
-                             {"to", seg.to()},
-                             {"holding", NullableHolding(seg.holding())},
-                             {"planner", seg.segment().planner()},
-                             {"points", std::move(points)},
-                             {"duration_s", seg.segment().duration_s()}});
+    json out = {{"kind", KindName(seg.kind())},
+                {"from", seg.from()},
+                {"to", seg.to()},
+                {"holding", NullableHolding(seg.holding())},
+                {"planner", seg.segment().planner()},
+                {"points", std::move(points)},
+                {"duration_s", seg.segment().duration_s()}};
+    if (seg.kind() != cellplan::v1::SEGMENT_KIND_TRANSFER) {
+      // The Cartesian path: the TCP pose (cell frame, 16 numbers row-major) at each point.
+      json tcp = json::array();
+      for (const auto& pose : seg.segment().tcp_path()) tcp.push_back(Numbers(pose.m()));
+      out["tcp_path"] = std::move(tcp);
+      out["max_line_deviation_m"] = seg.segment().max_line_deviation_m();
+    }
+    j["segments"].push_back(std::move(out));
   }
   j["motion_time_s"] = s.motion_time_s();
+  j["linear_motion_s"] = s.linear_motion_s();
   j["sequence_motion_time_s"] = s.sequence_motion_time_s();
   j["unreachable"] = json::array();
   for (const auto& u : s.unreachable())
@@ -142,7 +185,13 @@ std::string PlanToUrScript(const CollectedPlan& plan, const UrScriptOptions& o) 
   AppendNumber(&out, plan.summary.motion_time_s());
   out += " s.\n# The trajectory is streamed with servoj at the planned timing (servo period ";
   AppendNumber(&out, o.servo_dt);
-  out += " s).\n# Gripper actions are HOOK functions below: replace their bodies for your gripper.\n";
+  out += " s).\n";
+  if (o.movel) {
+    out += "# Linear moves (approach / retreat) are movel to the planned pose (the controller's TCP\n"
+           "# must be the plan's tcp_offset_z): the controller times them, so the timing DIFFERS\n"
+           "# from the plan's from the first linear move on.\n";
+  }
+  out += "# Gripper actions are HOOK functions below: replace their bodies for your gripper.\n";
   out += "def cellplan_program():\n";
   out += "  # ===== HOOK: gripper close (called on arrival at every grasp configuration) =====\n";
   out += "  def cellplan_gripper_close():\n";
@@ -189,22 +238,30 @@ std::string PlanToUrScript(const CollectedPlan& plan, const UrScriptOptions& o) 
       // Dwell between segments: the gripper acts, then waits out what the plan left for it.
       // A put-back (grasp:ID -> grasp:ID, holding ID: its carry move had no path) ends with the
       // workpiece released where it was picked.
-      const auto& prev = plan.segments[k - 1];
-      const std::string& prev_to = prev.to();
-      const bool put_back = !prev.holding().empty() && prev.from() == prev.to();
-      if (put_back) out += "  cellplan_gripper_open()\n";
-      else if (prev_to.rfind("grasp:", 0) == 0) out += "  cellplan_gripper_close()\n";
-      else if (prev_to.rfind("putaway:", 0) == 0) out += "  cellplan_gripper_open()\n";
+      if (const char* action = GripperBefore(plan, k))
+        out += std::string("  cellplan_gripper_") + action + "()\n";
       if (t0 - last_end_t > 1e-6) {
         out += "  sleep(";
         AppendNumber(&out, t0 - last_end_t);
         out += ")\n";
       }
     }
-    out += "  # segment " + std::to_string(sp.index()) + ": " + sp.from() + " -> " + sp.to() +
+    out += "  # segment " + std::to_string(sp.index()) + " " + KindName(sp.kind()) + ": " +
+           sp.from() + " -> " + sp.to() +
            (sp.holding().empty() ? "" : " holding " + sp.holding()) + " (" + seg.planner() + ", ";
     AppendNumber(&out, seg.duration_s());
     out += " s)\n";
+    if (o.movel && sp.kind() != cellplan::v1::SEGMENT_KIND_TRANSFER) {
+      // The controller times the line itself: the plan's timing no longer holds after it.
+      out += "  movel(get_forward_kin(" + ScriptList(Vec(seg.points(seg.points_size() - 1).q())) +
+             "), a=";
+      AppendNumber(&out, o.movel_accel);
+      out += ", v=";
+      AppendNumber(&out, o.movel_speed);
+      out += ")\n";
+      last_end_t = t1;
+      continue;
+    }
     int p = 0;
     for (double t = t0 + o.servo_dt; t < t1 + 1e-9; t += o.servo_dt) {
       while (p + 2 < seg.points_size() && seg.points(p + 1).t() < t) ++p;

@@ -1,6 +1,6 @@
 #pragma once
 // What `cellplan plan` makes of the gateway's event stream: the collected plan, plan.json
-// ("cellplan.plan/1") and a URScript program.
+// ("cellplan.plan/2", gateway/client/PLAN_FORMAT.md) and a URScript program.
 #include <nlohmann/json_fwd.hpp>
 #include <string>
 #include <vector>
@@ -31,6 +31,10 @@ struct CollectedPlan {
   void Add(const cellplan::v1::PlanEvent& event);
 };
 
+// plan.json's name of a segment kind: transfer, grasp_approach, grasp_retreat, put_approach,
+// put_retreat.
+std::string KindName(cellplan::v1::SegmentKind kind);
+
 nlohmann::json PlanToJson(const CollectedPlan& plan, const RobotInfo& robot);
 std::string PlanJsonText(const CollectedPlan& plan, const RobotInfo& robot);  // pretty, 2 spaces
 
@@ -45,11 +49,17 @@ struct UrScriptOptions {
   double gain = 300;
   double approach_speed = 0.5;   // rad/s, movej to the start configuration
   double approach_accel = 1.0;   // rad/s^2
+  // Linear moves as movel (the controller times them; the plan's timing then differs) instead
+  // of servoj at the planned times.
+  bool movel = false;
+  double movel_speed = 0.25;  // m/s
+  double movel_accel = 1.2;   // m/s^2
 };
 
 // A URScript program: movej to the start, then every segment resampled (cubic Hermite on q, qd) at
-// servo_dt and streamed with servoj; the gripper hooks cellplan_gripper_close() /
-// cellplan_gripper_open() at every grasp / put-down, then the planned dwell.
+// servo_dt and streamed with servoj (linear moves too, unless options.movel); the gripper hooks
+// cellplan_gripper_close() / cellplan_gripper_open() at every grasp / put-down pose, before the
+// move that leaves it, then the planned dwell.
 std::string PlanToUrScript(const CollectedPlan& plan, const UrScriptOptions& options = {});
 
 }  // namespace cellplan::client

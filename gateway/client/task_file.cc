@@ -65,6 +65,11 @@ class YamlReader {
     return out;
   }
 
+  // A direction of the file's frame in the cell frame.
+  Eigen::Vector3d Direction(const Eigen::Vector3d& d) const {
+    return to_cell_.topLeftCorner<3, 3>() * d;
+  }
+
   void Joints(const YAML::Node& n, const std::string& field, cellplan::v1::JointConfig* q) const {
     for (double v : Numbers(n, field, 6)) q->add_q(v);
   }
@@ -243,6 +248,29 @@ Task ParseTaskText(const std::string& text, const std::string& source, const Tas
   return task;
 }
 
+namespace {
+
+// approach / retreat (m, 0 = off) and retreat_direction (3 numbers in the file's frame) of a task
+// or of one workpiece (`prefix` "" or "workpieces[2].").
+void ReadLinear(const YamlReader& r, const YAML::Node& n, const std::string& prefix,
+                cellplan::v1::LinearMoves* out) {
+  for (const char* key : {"approach", "retreat"}) {
+    const YAML::Node v = n[key];
+    if (!v) continue;
+    const double d = r.Number(v, prefix + key);
+    if (d < 0 || d > 1) r.Fail(v, prefix + key, "must be a distance in metres, 0..1 (0 turns the move off)");
+    std::string(key) == "approach" ? out->set_approach(d) : out->set_retreat(d);
+  }
+  if (const YAML::Node v = n["retreat_direction"]) {
+    const std::vector<double> d = r.Numbers(v, prefix + "retreat_direction", 3);
+    const Eigen::Vector3d dir = r.Direction(Eigen::Vector3d(d[0], d[1], d[2]));
+    if (dir.norm() < 1e-9) r.Fail(v, prefix + "retreat_direction", "must not be the zero vector");
+    for (int k = 0; k < 3; ++k) out->add_retreat_direction(dir[k]);
+  }
+}
+
+}  // namespace
+
 Task ParseTaskYaml(const std::string& text, const std::string& source, const TaskContext& context) {
   YAML::Node root;
   try {
@@ -262,7 +290,8 @@ Task ParseTaskYaml(const std::string& text, const std::string& source, const Tas
   }
   YamlReader r(source, to_cell);
   r.CheckKeys(root, "", {"frame", "start", "end", "workpieces", "precedence", "dwell",
-                         "grasp_dwell_s", "putaway_dwell_s"});
+                         "grasp_dwell_s", "putaway_dwell_s", "approach", "retreat",
+                         "retreat_direction", "linear_speed"});
   Task task;
   for (const char* key : {"start", "end", "workpieces"})
     if (!root[key]) Fail(source, 1, key, std::string("missing key '") + key + "'");
@@ -286,6 +315,13 @@ Task ParseTaskYaml(const std::string& text, const std::string& source, const Tas
   if (task.grasp_dwell_s() < 0) r.Fail(root, "grasp_dwell_s", "dwell must not be negative");
   if (task.putaway_dwell_s() < 0) r.Fail(root, "putaway_dwell_s", "dwell must not be negative");
 
+  ReadLinear(r, root, "", task.mutable_linear());
+  if (const auto v = root["linear_speed"]) {
+    const double speed = r.Number(v, "linear_speed");
+    if (speed <= 0 || speed > 2) r.Fail(v, "linear_speed", "must be a TCP speed in m/s, above 0 and at most 2");
+    task.set_linear_speed(speed);
+  }
+
   const YAML::Node wps = root["workpieces"];
   if (!wps.IsSequence()) r.Fail(wps, "workpieces", "expected a list of workpieces");
   std::set<std::string> ids;
@@ -293,7 +329,8 @@ Task ParseTaskYaml(const std::string& text, const std::string& source, const Tas
     const YAML::Node w = wps[i];
     std::string f = "workpieces[" + std::to_string(i) + "]";
     if (!w.IsMap()) r.Fail(w, f, "expected a mapping (id, grasp_poses, putaway_poses, ...)");
-    r.CheckKeys(w, f, {"id", "type", "grasp_poses", "putaway_poses", "symmetry"});
+    r.CheckKeys(w, f, {"id", "type", "grasp_poses", "putaway_poses", "symmetry", "approach",
+                       "retreat", "retreat_direction"});
     auto* out = task.add_workpieces();
     out->set_id(w["id"] ? r.String(w["id"], f + ".id") : "wp" + std::to_string(i));
     if (out->id().empty()) r.Fail(w["id"], f + ".id", "must not be empty");
@@ -311,6 +348,7 @@ Task ParseTaskYaml(const std::string& text, const std::string& source, const Tas
         r.Fail(w["symmetry"], f + ".symmetry", "must be a whole number 1..360");
       out->set_symmetry(static_cast<uint32_t>(s));
     }
+    ReadLinear(r, w, f + ".", out->mutable_linear());
   }
 
   if (const auto p = root["precedence"]) {

@@ -5,6 +5,8 @@
 #include <optional>
 #include <thread>
 
+#include "gateway/plan/linear_moves.h"
+
 namespace cellplan::gateway::plan {
 
 Status StreamFirstWhileChoosing(const PlanContext& ctx, const PickGraph& graph,
@@ -39,8 +41,8 @@ Status StreamFirstWhileChoosing(const PlanContext& ctx, const PickGraph& graph,
     }
   } join{chooser, stop};
   const bool in_time = dispatcher.WaitDone(first);
-  const uint32_t count = static_cast<uint32_t>(path->size() - 1);
-  if (in_time && first->status.ok()) stream.Emit((*path)[0], pin, first->segment, count);
+  const uint32_t count = SegmentCount(graph, *path, path->size() - 1);
+  if (in_time && first->status.ok()) stream.Emit((*path)[0], pin, *first, count);
   // A failed segment 0 makes the pinned order moot: no further rounds around it.
   if (!in_time || !first->status.ok()) stop = true;
   chooser.join();

@@ -35,6 +35,7 @@ pb::SolveWorkpiecesRequest BatchRequest(const PlanContext& ctx, const PlanInput&
     *out->mutable_grasp_poses() = w.grasp_poses();
     *out->mutable_putaway_poses() = w.putaway_poses();
     out->set_symmetry(w.symmetry());
+    *out->mutable_linear() = input.linear[i];
   }
   return call;
 }

@@ -27,6 +27,16 @@ const pb::JointConfig& PickGraph::Config(const NodeId& n) const {
   }
 }
 
+const pb::JointConfig& PickGraph::Entry(const NodeId& n) const {
+  if (!n.IsCandidate() || !Candidate(n).has_approach_config()) return Config(n);
+  return Candidate(n).approach_config();
+}
+
+const pb::JointConfig& PickGraph::Exit(const NodeId& n) const {
+  if (!n.IsCandidate() || !Candidate(n).has_retreat_config()) return Config(n);
+  return Candidate(n).retreat_config();
+}
+
 std::string PickGraph::Label(const NodeId& n) const {
   switch (n.kind) {
     case pb::SeqNode::START: return "start";

@@ -67,6 +67,10 @@ class PickGraph {
   const cellplan::v1::IkCandidate& Candidate(const NodeId& n) const;
 
   const cellplan::v1::JointConfig& Config(const NodeId& n) const;
+  // Where a free move arrives at n (its approach start) and leaves it from (its retreat end):
+  // the candidate's approach_config / retreat_config, or Config(n) when that move is off.
+  const cellplan::v1::JointConfig& Entry(const NodeId& n) const;
+  const cellplan::v1::JointConfig& Exit(const NodeId& n) const;
   // "start", "end", "grasp:ID", "putaway:ID": the names segments carry on the wire.
   std::string Label(const NodeId& n) const;
   // The type held on the move from -> to: the workpiece's on a carry move, else "".

@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "common/kinematics/robot_proto.h"
+#include "gateway/plan/linear_moves.h"
 #include "gateway/request_limits.h"
 
 namespace cellplan::gateway::plan {
@@ -23,6 +24,7 @@ Status CheckInput(const cellplan::v1::PlanRequest& request, const OrchestratorOp
   if (task.grasp_dwell_s() < 0 || task.putaway_dwell_s() < 0 ||
       !std::isfinite(task.grasp_dwell_s()) || !std::isfinite(task.putaway_dwell_s()))
     return InvalidArgument("task.grasp_dwell_s", "dwell times must be finite and >= 0");
+  if (Status s = ResolveLinearMoves(task, &out->linear, &out->linear_speed); !s.ok()) return s;
   const std::string first_type =
       request.cell().workpiece_types_size() > 0 ? request.cell().workpiece_types(0).name() : "";
   for (int i = 0; i < n; ++i) {

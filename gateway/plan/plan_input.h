@@ -15,6 +15,8 @@ struct PlanInput {
   kinematics::Joints start, end;
   std::map<std::string, int> index;  // workpiece id -> index in the task
   std::vector<std::string> types;    // the type each workpiece is held as
+  std::vector<cellplan::v1::LinearMoves> linear;  // each workpiece's approach / retreat, resolved
+  double linear_speed = 0.25;        // TCP speed of the linear moves, m/s
 };
 
 // INVALID_ARGUMENT naming the field, or OK with `*out` filled.

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <tuple>
 
+#include "gateway/plan/linear_moves.h"
 #include "gateway/segment_call.h"
 
 namespace cellplan::gateway::plan {
@@ -25,8 +26,8 @@ SegmentTicket SegmentDispatcher::Dispatch(const Arc& move) {
   ctx_.scene.Fill(&call);
   auto* spec = call.mutable_segment();
   spec->set_index(dispatched_++);
-  *spec->mutable_start() = graph_.Config(move.from);
-  *spec->mutable_goal() = graph_.Config(move.to);
+  *spec->mutable_start() = graph_.Exit(move.from);
+  *spec->mutable_goal() = graph_.Entry(move.to);
   if (move.to.kind == pb::SeqNode::PUTAWAY) spec->set_holding(graph_.Type(move.to.workpiece));
   const auto& o = ctx_.request.options();
   call.mutable_options()->set_time_budget_ms(
@@ -35,9 +36,21 @@ SegmentTicket SegmentDispatcher::Dispatch(const Arc& move) {
   pool_.Submit([this, result, call = std::move(call)] {
     SegmentAnswer a = PlanSegmentWithRetry(ctx_.backends, call, ctx_.deadline,
                                            ctx_.options.segment_retry_budget_factor);
-    std::lock_guard<std::mutex> lock(mu_);
+    Status linear_status;
+    bool linear_no_path = false;
+    std::vector<LinearPiece> pieces;
     if (a.planned()) {
+      SegmentResult scratch;
+      PlanLinear(result->move.to, &scratch, &linear_status, &linear_no_path);
+      pieces = std::move(scratch.linear);
+    }
+    std::lock_guard<std::mutex> lock(mu_);
+    if (a.planned() && !linear_status.ok()) {
+      result->no_path = linear_no_path;
+      result->status = linear_status;
+    } else if (a.planned()) {
       result->segment = std::move(a.segment);
+      result->linear = std::move(pieces);
     } else if (a.no_path()) {
       result->no_path = true;
       result->status = {StatusCode::kNotFound, a.detail, ""};
@@ -48,6 +61,48 @@ SegmentTicket SegmentDispatcher::Dispatch(const Arc& move) {
     cv_.notify_all();
   });
   return result;
+}
+
+void SegmentDispatcher::PlanLinear(const NodeId& to, SegmentResult* result, Status* status,
+                                   bool* no_path) {
+  const double speed = LinearSpeed(ctx_.request.task());
+  for (const pb::SegmentKind kind : LinearKinds(graph_, to)) {
+    const LinearKey key{to.kind, to.workpiece, to.candidate, kind};
+    pb::PlanSegmentRequest call;
+    {
+      std::lock_guard<std::mutex> lock(mu_);
+      const auto it = linear_.find(key);
+      if (it != linear_.end()) {
+        result->linear.push_back({kind, *it->second});
+        continue;
+      }
+      ctx_.scene.Fill(&call);
+      call.mutable_segment()->set_index(dispatched_++);
+    }
+    FillLinearSpec(graph_, to, kind, speed, call.mutable_segment());
+    call.mutable_options()->set_seed(ctx_.request.options().seed());
+    // A line has no search: its answer does not depend on the budget, so no retry.
+    SegmentAnswer a = PlanSegmentWithRetry(ctx_.backends, call, ctx_.deadline, 0);
+    const std::string what = pb::SegmentKind_Name(kind) + " of " + graph_.Label(to);
+    if (!a.planned()) {
+      *no_path = a.no_path();
+      *status = a.no_path() ? Status{StatusCode::kNotFound, what + ": " + a.detail, ""} : a.status;
+      if (!a.no_path()) status->message = what + ": " + status->message;
+      return;
+    }
+    auto planned = std::make_shared<const pb::Segment>(std::move(a.segment));
+    {
+      std::lock_guard<std::mutex> lock(mu_);
+      linear_.emplace(key, planned);
+    }
+    result->linear.push_back({kind, *planned});
+  }
+}
+
+const pb::Segment* SegmentDispatcher::Linear(const NodeId& n, pb::SegmentKind kind) const {
+  std::lock_guard<std::mutex> lock(mu_);
+  const auto it = linear_.find(LinearKey{n.kind, n.workpiece, n.candidate, kind});
+  return it == linear_.end() ? nullptr : it->second.get();
 }
 
 bool SegmentDispatcher::WaitDone(const SegmentTicket& t) {

@@ -3,7 +3,9 @@
 // same move get the same result; a move whose budget ran out is asked once more with more budget,
 // PlanSegmentWithRetry); calls run on the dispatcher's own pool, any number at once.
 #include <condition_variable>
+#include <map>
 #include <memory>
+#include <tuple>
 #include <mutex>
 #include <unordered_map>
 #include <vector>
@@ -17,12 +19,22 @@ namespace cellplan::gateway::plan {
 // One move's answer. Thread model: written once, by its pool job under the dispatcher's mutex,
 // which then sets `done`; `done` is read through the dispatcher only (Done, WaitDone, ...), and the
 // other fields are immutable once it is true, so they may then be read without a lock.
+// A linear move of a pick (approach or retreat, linear_moves.h) and its planned segment.
+struct LinearPiece {
+  cellplan::v1::SegmentKind kind = cellplan::v1::SEGMENT_KIND_TRANSFER;
+  cellplan::v1::Segment segment;
+};
+
+// One move's answer: the free transfer from the retreat end of `move.from` to the approach start
+// of `move.to` (`segment`), then the linear moves of `move.to` in execution order (`linear`),
+// planned in the same job. A linear move without a path fails the move like its transfer would.
 struct SegmentResult {
   Arc move;
   bool done = false;
   Status status;          // not OK: failed, for the reason in `message`
   bool no_path = false;   // the failure is the path service's typed verdict on this move
   cellplan::v1::Segment segment;
+  std::vector<LinearPiece> linear;
 };
 using SegmentTicket = std::shared_ptr<const SegmentResult>;
 
@@ -52,8 +64,10 @@ class SegmentDispatcher {
   bool Covered(const Arc& move) const;
   // Every move known to have no path (failed, not fatally), in no particular order.
   std::vector<Arc> KnownFailures() const;
-  // Every move planned so far with its planned duration, in the same fixed order.
+  // Every move planned so far with its planned duration (the transfer's), in the same fixed order.
   std::vector<std::pair<Arc, double>> KnownDurations() const;
+  // The planned linear move of `kind` at node n, once some move into n was planned; else null.
+  const cellplan::v1::Segment* Linear(const NodeId& n, cellplan::v1::SegmentKind kind) const;
   Clock::time_point deadline() const { return ctx_.deadline; }
 
  private:
@@ -63,6 +77,12 @@ class SegmentDispatcher {
   std::condition_variable cv_;
   std::unordered_map<Arc, std::shared_ptr<SegmentResult>, ArcHash> cache_;  // guarded by mu_
   uint32_t dispatched_ = 0;                                                 // guarded by mu_
+  // Linear moves are the node's, whatever the move into it: planned once per node and kind.
+  using LinearKey = std::tuple<int, int, uint32_t, int>;  // node kind, workpiece, candidate, kind
+  std::map<LinearKey, std::shared_ptr<const cellplan::v1::Segment>> linear_;  // guarded by mu_
+
+  // In a pool job: the linear moves of `to` into `result` (from linear_ or planned now).
+  void PlanLinear(const NodeId& to, SegmentResult* result, Status* status, bool* no_path);
   concurrency::TaskPool pool_;  // last: joined before the rest goes
 };
 

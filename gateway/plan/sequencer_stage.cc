@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <set>
 
+#include "gateway/plan/linear_moves.h"
+
 namespace cellplan::gateway::plan {
 
 namespace pb = cellplan::v1;
@@ -30,7 +32,7 @@ SequenceCall BuildSequenceRequest(const PlanContext& ctx, const PickGraph& graph
   const pb::Task& task = graph.task();
   SequenceCall out;
   pb::SequenceRequest& call = out.request;
-  *call.mutable_start() = graph.Config(q.at);
+  *call.mutable_start() = graph.Exit(q.at);
   *call.mutable_end() = task.end();
   for (int j = 0; j < kinematics::kDof; ++j) {
     call.add_v_max(input.robot.v_max[j]);
@@ -47,13 +49,13 @@ SequenceCall BuildSequenceRequest(const PlanContext& ctx, const PickGraph& graph
       const NodeId n = NodeId::Grasp(i, c);
       if (q.excluded.count(n) && !(n == q.at) && !(q.first && n == *q.first)) continue;
       m.grasp.push_back(c);
-      *w->add_grasp() = graph.Config(n);
+      AddSeqCandidate(graph, n, input.robot, input.linear_speed, w);
     }
     for (uint32_t c = 0; c < graph.Candidates(pb::SeqNode::PUTAWAY, i); ++c) {
       const NodeId n = NodeId::Putaway(i, c);
       if (q.excluded.count(n)) continue;
       m.putaway.push_back(c);
-      *w->add_putaway() = graph.Config(n);
+      AddSeqCandidate(graph, n, input.robot, input.linear_speed, w);
     }
   }
   for (const auto& p : task.precedence()) {

@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "common/motion/motion_time.h"
+#include "gateway/plan/linear_moves.h"
 #include "gateway/pose_math.h"
 
 namespace cellplan::gateway::plan {
@@ -14,20 +15,53 @@ TrajectoryStream::TrajectoryStream(const PickGraph& graph, const PlanInput& inpu
                                    const EventSink& sink, Clock::time_point t_begin)
     : graph_(graph), input_(input), sink_(sink), t_begin_(t_begin) {}
 
-void TrajectoryStream::Emit(const NodeId& from, const NodeId& to, const pb::Segment& planned,
-                            uint32_t count, double hold_s) {
-  const pb::Task& task = graph_.task();
-  const bool put_back = from == to;
+void TrajectoryStream::Push(const std::string& from, const std::string& to,
+                            const std::string& holding, pb::SegmentKind kind,
+                            const pb::Segment& planned, uint32_t count, double hold) {
   pb::PlanEvent event;
   auto* out = event.mutable_segment();
   out->set_index(emitted_);
   out->set_count(count);
-  out->set_from(graph_.Label(from));
-  out->set_to(graph_.Label(to));
-  if (to.kind == pb::SeqNode::PUTAWAY || put_back) out->set_holding(graph_.Id(to.workpiece));
+  out->set_from(from);
+  out->set_to(to);
+  out->set_holding(holding);
+  out->set_kind(kind);
   pb::Segment* seg = out->mutable_segment();
   *seg = planned;
   seg->set_index(emitted_);
+  seg->clear_points();
+  seg->clear_tcp_path();
+  if (hold > 0 && planned.points_size() > 0) {
+    auto* p = seg->add_points();
+    p->set_t(t_);
+    *p->mutable_q() = planned.points(0).q();
+    p->mutable_qd()->Resize(planned.points(0).q_size(), 0.0);
+    p->mutable_qdd()->Resize(planned.points(0).q_size(), 0.0);
+    // The TCP path stays aligned with the points.
+    if (planned.tcp_path_size() > 0) *seg->add_tcp_path() = planned.tcp_path(0);
+  }
+  double last = 0;
+  for (const auto& p : planned.points()) {
+    auto* q = seg->add_points();
+    *q = p;
+    q->set_t(t_ + hold + p.t());
+    last = p.t();
+  }
+  for (const auto& pose : planned.tcp_path()) *seg->add_tcp_path() = pose;
+  seg->set_duration_s(hold + last);
+  t_ += hold + last;
+  if (kind != pb::SEGMENT_KIND_TRANSFER) linear_s_ += last;
+  if (emitted_ == 0) first_segment_ms_ = MsBetween(t_begin_, Clock::now());
+  ++emitted_;
+  sink_(event);
+}
+
+void TrajectoryStream::Emit(const NodeId& from, const NodeId& to, const pb::Segment& planned,
+                            uint32_t count, double hold_s) {
+  const pb::Task& task = graph_.task();
+  const bool put_back = from == to;
+  const std::string holding =
+      (to.kind == pb::SeqNode::PUTAWAY || put_back) ? graph_.Id(to.workpiece) : std::string();
   // The dwell at a grasp or put-down is a hold at the start of the next move, so that t runs
   // on without gaps and motion_time_s covers it.
   const bool after_put_back = put_back_at_ && *put_back_at_ == from;
@@ -38,23 +72,6 @@ void TrajectoryStream::Emit(const NodeId& from, const NodeId& to, const pb::Segm
                                                           : 0.0;
   put_back_at_.reset();
   if (put_back) put_back_at_ = from;
-  seg->clear_points();
-  if (hold > 0 && planned.points_size() > 0) {
-    auto* p = seg->add_points();
-    p->set_t(t_);
-    *p->mutable_q() = planned.points(0).q();
-    p->mutable_qd()->Resize(planned.points(0).q_size(), 0.0);
-    p->mutable_qdd()->Resize(planned.points(0).q_size(), 0.0);
-  }
-  double last = 0;
-  for (const auto& p : planned.points()) {
-    auto* q = seg->add_points();
-    *q = p;
-    q->set_t(t_ + hold + p.t());
-    last = p.t();
-  }
-  seg->set_duration_s(hold + last);
-  t_ += hold + last;
   if (to.kind == pb::SeqNode::PUTAWAY) {
     RecordPick(from, to);
     done_.insert(to.workpiece);
@@ -62,14 +79,46 @@ void TrajectoryStream::Emit(const NodeId& from, const NodeId& to, const pb::Segm
   } else if (to.kind == pb::SeqNode::GRASP && !put_back) {
     holding_wp_ = to.workpiece;
   }
-  if (emitted_ == 0) first_segment_ms_ = MsBetween(t_begin_, Clock::now());
-  ++emitted_;
-  sink_(event);
+  Push(graph_.Label(from), graph_.Label(to), holding, pb::SEGMENT_KIND_TRANSFER, planned, count,
+       hold);
 }
 
-void TrajectoryStream::PutBack(const NodeId& at, const std::string& why) {
+void TrajectoryStream::Emit(const NodeId& from, const NodeId& to, const SegmentResult& planned,
+                            uint32_t count) {
+  const pb::Task& task = graph_.task();
+  const auto has_retreat = [&](const NodeId& n) {
+    for (pb::SegmentKind k : LinearKinds(graph_, n))
+      if (k == pb::SEGMENT_KIND_GRASP_RETREAT || k == pb::SEGMENT_KIND_PUT_RETREAT) return true;
+    return false;
+  };
+  // The dwell of `from` was the hold at the start of its retreat.
+  Emit(from, to, planned.segment, count, has_retreat(from) ? 0.0 : -1.0);
+  const std::string label = graph_.Label(to);
+  for (const LinearPiece& p : planned.linear) {
+    const bool held = p.kind == pb::SEGMENT_KIND_GRASP_RETREAT || p.kind == pb::SEGMENT_KIND_PUT_APPROACH;
+    const double hold = p.kind == pb::SEGMENT_KIND_GRASP_RETREAT ? task.grasp_dwell_s()
+                        : p.kind == pb::SEGMENT_KIND_PUT_RETREAT ? task.putaway_dwell_s()
+                                                                 : 0.0;
+    Push(label, label, held ? graph_.Id(to.workpiece) : std::string(), p.kind, p.segment, count,
+         hold);
+  }
+}
+
+void TrajectoryStream::PutBack(const NodeId& at, const std::string& why,
+                               const pb::Segment* retreat) {
   const int k = holding_wp_;
   const pb::Task& task = graph_.task();
+  if (retreat) {
+    const std::string label = graph_.Label(at);
+    Push(label, label, graph_.Id(at.workpiece), pb::SEGMENT_KIND_PUT_APPROACH, Reversed(*retreat),
+         emitted_ + 2, 0.0);
+    Push(label, label, "", pb::SEGMENT_KIND_PUT_RETREAT, *retreat, emitted_ + 1,
+         task.putaway_dwell_s());
+    put_back_at_ = at;
+    holding_wp_ = -1;
+    Drop(k, why);
+    return;
+  }
   const pb::JointConfig& q = graph_.Config(at);
   pb::Segment planned;
   planned.set_planner("put-back");
@@ -139,6 +188,7 @@ void TrajectoryStream::EmitSummary(SummaryInputs in) {
   s->set_status(unreachable_.empty() ? pb::PLAN_OK : pb::PLAN_PARTIAL);
   for (const auto& p : picks_) s->add_order(p.workpiece());
   s->set_motion_time_s(t_);
+  s->set_linear_motion_s(linear_s_);
   s->set_sequence_motion_time_s(SequenceTime());
   *s->mutable_unreachable() = unreachable_;
   if (emitted_ > 0) in.timing.set_first_segment_ms(first_segment_ms_);

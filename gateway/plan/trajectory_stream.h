@@ -10,6 +10,7 @@
 #include "gateway/plan/pick_graph.h"
 #include "gateway/plan/plan_context.h"
 #include "gateway/plan/plan_input.h"
+#include "gateway/plan/segment_dispatcher.h"
 #include "gateway/plan/sequencer_stage.h"
 
 namespace cellplan::gateway::plan {
@@ -35,9 +36,16 @@ class TrajectoryStream {
   // node the move leaves (a grasp's or a put-down's; none right after a put-back).
   void Emit(const NodeId& from, const NodeId& to, const cellplan::v1::Segment& planned,
             uint32_t count, double hold_s = -1);
-  // The held workpiece goes back where it was picked: a move that stays at `at` (its grasp),
-  // held for the grasp and release dwell, planner "put-back"; it is reported unreachable.
-  void PutBack(const NodeId& at, const std::string& why);
+  // Streams a planned move: its transfer, then the linear moves of `to` (segments emitted() ..
+  // emitted() + linear.size()). The dwell of a node with a retreat is a hold at the retreat's
+  // start (the gripper closes or opens at the grasp or put-down pose), else at the next move's.
+  void Emit(const NodeId& from, const NodeId& to, const SegmentResult& planned, uint32_t count);
+  // The held workpiece goes back where it was picked; it is reported unreachable. With the
+  // grasp's `retreat` (planned) the arm goes down it backwards holding the piece (PUT_APPROACH),
+  // releases it (release dwell) and goes up it again (PUT_RETREAT); without, a move that stays at
+  // `at` (its grasp), held for the grasp and release dwell, planner "put-back".
+  void PutBack(const NodeId& at, const std::string& why,
+               const cellplan::v1::Segment* retreat = nullptr);
   // Reports workpiece `wp` unreachable with `why` (once).
   void Drop(int wp, const std::string& why);
   // Writes the summary (PLAN_OK, or PLAN_PARTIAL if anything was dropped).
@@ -51,6 +59,10 @@ class TrajectoryStream {
 
  private:
   void RecordPick(const NodeId& grasp, const NodeId& putaway);
+  // Writes one segment event with t running on after a hold of `hold` s.
+  void Push(const std::string& from, const std::string& to, const std::string& holding,
+            cellplan::v1::SegmentKind kind, const cellplan::v1::Segment& planned, uint32_t count,
+            double hold);
 
   const PickGraph& graph_;
   const PlanInput& input_;
@@ -58,6 +70,7 @@ class TrajectoryStream {
   const Clock::time_point t_begin_;
   uint32_t emitted_ = 0;
   double t_ = 0;                        // trajectory time so far
+  double linear_s_ = 0;                 // of which linear moves (their planned durations)
   double first_segment_ms_ = 0;
   int holding_wp_ = -1;
   std::optional<NodeId> put_back_at_;  // the last segment streamed was a put-back there

@@ -9,6 +9,7 @@ add_library(cellplan_path STATIC
   lib/path_velocity.cc
   lib/time_parameterization.cc
   lib/segment_planner.cc
+  lib/linear_move.cc
   lib/cache_dir.cc
   lib/path_service.cc
 )

@@ -40,7 +40,7 @@ std::vector<std::string> CheckPlan(const json& plan, const PlanExpectations& exp
   std::vector<std::string> problems;
   auto fail = [&](const std::string& s) { problems.push_back(s); };
   try {
-    if (plan.value("format", "") != "cellplan.plan/1") fail("format is not cellplan.plan/1");
+    if (plan.value("format", "") != "cellplan.plan/2") fail("format is not cellplan.plan/2");
     const std::string status = plan.at("status");
     const auto& robot_j = plan.at("robot");
     kinematics::RobotModel robot = kinematics::MakePresetRobot(robot_j.at("model").get<std::string>());
@@ -98,36 +98,76 @@ std::vector<std::string> CheckPlan(const json& plan, const PlanExpectations& exp
       }
     }
 
-    // Segments: chained, timed, within speed limits.
+    // Segments: chained, timed, within speed limits. Format 2: every segment has a kind; a
+    // transfer joins two picks (2N+1 of them), each pick's linear moves follow the transfer into
+    // its grasp or put-down (approach, then retreat), from = to = that node.
     const auto& segments = plan.at("segments");
-    // A piece whose every put-down failed is put back where it was picked: two extra segments
-    // (the move to its grasp, then "grasp:X -> grasp:X" holding X), and it is reported unreachable.
-    size_t put_backs = 0;
-    for (const auto& seg : segments) put_backs += seg.value("planner", "") == "put-back";
-    if (segments.size() != 2 * order.size() + 1 + 2 * put_backs) fail("expected 2N+1 segments");
+    // A piece whose every put-down failed is put back where it was picked, and reported
+    // unreachable: one more transfer (to its grasp) and, without a retreat, the segment
+    // "grasp:X -> grasp:X" holding X (planner "put-back"); with one, put_approach then put_retreat
+    // at grasp:X.
+    size_t put_backs = 0, transfers = 0;
+    for (const auto& seg : segments) {
+      const bool old_put_back = seg.value("planner", "") == "put-back";
+      put_backs += old_put_back;
+      if (seg.value("kind", "") == "put_approach" && seg.value("to", "").rfind("grasp:", 0) == 0)
+        ++put_backs;
+      transfers += seg.value("kind", "") == "transfer" && !old_put_back;
+    }
+    if (transfers != 2 * order.size() + 1 + put_backs)
+      fail("expected 2N+1 transfers (plus one per put-back), got " + std::to_string(transfers));
     std::vector<double> expected_from = expect.start;
     double t_prev = 0.0;
-    std::string prev_to = "start";
+    std::string prev_to = "start", prev_kind = "transfer";
     for (size_t s = 0; s < segments.size(); ++s) {
       const auto& seg = segments[s];
       const std::string tag = "segments[" + std::to_string(s) + "]";
       const std::string from = seg.at("from"), to = seg.at("to");
+      const std::string kind = seg.value("kind", "");
+      const bool linear = kind != "transfer";
+      if (kind != "transfer" && kind != "grasp_approach" && kind != "grasp_retreat" &&
+          kind != "put_approach" && kind != "put_retreat")
+        fail(tag + " has no valid kind");
       if (from != prev_to) fail(tag + " starts at " + from + ", previous ended at " + prev_to);
+      const bool at_grasp = to.rfind("grasp:", 0) == 0, at_put = to.rfind("putaway:", 0) == 0;
+      const std::string id = at_grasp ? to.substr(6) : at_put ? to.substr(8) : "";
+      // Kinds in order: approach right after the transfer into its node, retreat after the
+      // approach (or the transfer); a put-back's put_approach after the grasp's retreat.
+      if (linear) {
+        if (from != to) fail(tag + " is a linear move between two nodes");
+        const bool ok_order =
+            (kind == "grasp_approach" && at_grasp && prev_kind == "transfer") ||
+            (kind == "grasp_retreat" && at_grasp && (prev_kind == "transfer" || prev_kind == "grasp_approach")) ||
+            (kind == "put_approach" && at_put && prev_kind == "transfer") ||
+            (kind == "put_approach" && at_grasp && prev_kind == "grasp_retreat" && unreachable.count(id)) ||
+            (kind == "put_retreat" && at_put && (prev_kind == "transfer" || prev_kind == "put_approach")) ||
+            (kind == "put_retreat" && at_grasp && prev_kind == "put_approach");
+        if (!ok_order) fail(tag + " " + kind + " at " + to + " after " + prev_kind + " is out of order");
+      }
       prev_to = to;
+      prev_kind = kind;
+      // Where the segment must end: a node's configuration at the end of its approach, or of
+      // the transfer into it when the approach is off.
+      const bool next_is_approach =
+          s + 1 < segments.size() && segments[s + 1].value("to", "") == to &&
+          (segments[s + 1].value("kind", "") == "grasp_approach" ||
+           segments[s + 1].value("kind", "") == "put_approach");
       std::vector<double> goal;
+      const bool reaches_node = (kind == "transfer" && !next_is_approach) ||
+                                kind == "grasp_approach" || kind == "put_approach";
       if (to == "end") goal = expect.end;
-      else if (to.rfind("grasp:", 0) == 0 && configs.count(to.substr(6))) goal = configs[to.substr(6)].first;
-      else if (to.rfind("putaway:", 0) == 0) goal = configs[to.substr(8)].second;
+      else if (reaches_node && at_grasp && configs.count(id)) goal = configs[id].first;
+      else if (reaches_node && at_put) goal = configs[id].second;
       const bool put_back = seg.value("planner", "") == "put-back";
       if (put_back) {
         if (from != to || seg.at("holding") != to.substr(6) || !unreachable.count(to.substr(6)))
           fail(tag + " is a put-back that does not return an unreachable piece to its grasp");
         goal = expected_from;  // it ends where it starts
       }
-      const bool carrying = to.rfind("putaway:", 0) == 0 || put_back;
+      const bool carrying = (kind == "transfer" && at_put) || put_back || kind == "grasp_retreat" ||
+                            kind == "put_approach";
       if (carrying != !seg.at("holding").is_null()) fail(tag + " holding is wrong");
-      if (carrying && !put_back && seg.at("holding") != to.substr(8))
-        fail(tag + " holds the wrong workpiece");
+      if (carrying && !put_back && seg.at("holding") != id) fail(tag + " holds the wrong workpiece");
       const auto& pts = seg.at("points");
       if (pts.size() < 2) { fail(tag + " has fewer than 2 points"); continue; }
       auto near = [](const std::vector<double>& a, const std::vector<double>& b) {
@@ -146,6 +186,36 @@ std::vector<std::string> CheckPlan(const json& plan, const PlanExpectations& exp
         const std::vector<double> qd = Vec(pts[k].at("qd"));
         for (size_t j = 0; j < qd.size(); ++j)
           if (std::abs(qd[j]) > v_max[j] * (1 + 1e-6)) { fail(tag + " exceeds v_max"); break; }
+      }
+      if (linear) {
+        // Straight within 1 mm: FK of every point (and of the midpoint between neighbours) from
+        // the line between the first and the last; the Cartesian path is FK of the points.
+        const auto tcp_of = [&](const std::vector<double>& q) {
+          kinematics::Joints j;
+          for (int k = 0; k < 6; ++k) j[k] = q.at(k);
+          return Eigen::Vector3d(kinematics::ForwardKinematics(robot, j).translation());
+        };
+        const Eigen::Vector3d a = tcp_of(Vec(pts.front().at("q"))), b = tcp_of(Vec(pts.back().at("q")));
+        const auto off_line = [&](const Eigen::Vector3d& p) {
+          const double len2 = (b - a).squaredNorm();
+          const double u = len2 > 0 ? std::clamp((p - a).dot(b - a) / len2, 0.0, 1.0) : 0.0;
+          return (a + u * (b - a) - p).norm();
+        };
+        const auto& tcp = seg.at("tcp_path");
+        if (tcp.size() != pts.size()) fail(tag + " tcp_path does not match its points");
+        for (size_t k = 0; k < pts.size(); ++k) {
+          const std::vector<double> q = Vec(pts[k].at("q"));
+          if (off_line(tcp_of(q)) > 0.001) { fail(tag + " leaves its line by more than 1 mm"); break; }
+          if (k > 0) {
+            std::vector<double> mid = Vec(pts[k - 1].at("q"));
+            for (size_t j = 0; j < mid.size(); ++j) mid[j] = 0.5 * (mid[j] + q[j]);
+            if (off_line(tcp_of(mid)) > 0.001) { fail(tag + " leaves its line between points"); break; }
+          }
+          if (k < tcp.size()) {
+            const Eigen::Isometry3d reported = ToPose(Vec(tcp[k]));
+            if ((reported.translation() - tcp_of(q)).norm() > 1e-6) { fail(tag + " tcp_path is not FK of its points"); break; }
+          }
+        }
       }
     }
     if (std::abs(plan.at("motion_time_s").get<double>() - t_prev) > 1e-6)

@@ -1,5 +1,5 @@
 #pragma once
-// Checks a plan.json ("cellplan.plan/1") against what any valid plan must satisfy.
+// Checks a plan.json ("cellplan.plan/2") against what any valid plan must satisfy.
 #include <nlohmann/json.hpp>
 
 #include <map>

@@ -73,6 +73,47 @@ class PlanE2E : public ::testing::Test {
 };
 
 TEST_F(PlanE2E, OneWorkpieceYaml) { PlanYamlAndCheck(1, 11); }
+
+// Issue #15: gen-task tasks use approach and retreat (0.05 m each); every pick is transfer,
+// grasp_approach, grasp_retreat, transfer, put_approach, put_retreat, and every linear segment is
+// a straight TCP line within 1 mm (CheckPlan re-checks each by FK). 0 turns the moves off.
+TEST_F(PlanE2E, ApproachAndRetreatAreStraightLinesInOrder) {
+  const std::string task = GenTask(5, 16, "yaml");
+  ASSERT_NE(task.find("approach: 0.05"), std::string::npos) << task;
+  json plan;
+  const RunResult r = PlanTask(task, "yaml", &plan);
+  ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
+  for (const auto& p : CheckPlan(plan, FromYaml(task))) ADD_FAILURE() << p;
+  const auto& segs = plan["segments"];
+  ASSERT_EQ(plan["order"].size(), 5u);
+  ASSERT_EQ(segs.size(), 6u * 5 + 1);  // 2N+1 transfers and 4N linear moves
+  const std::vector<std::string> pick = {"transfer",     "grasp_approach", "grasp_retreat",
+                                         "transfer",     "put_approach",   "put_retreat"};
+  for (size_t k = 0; k + 1 < segs.size(); ++k)
+    EXPECT_EQ(segs[k]["kind"], pick[k % 6]) << "segment " << k;
+  EXPECT_EQ(segs.back()["kind"], "transfer");
+  double linear = 0;
+  for (const auto& s : segs) {
+    if (s["kind"] == "transfer") continue;
+    EXPECT_EQ(s["planner"], "linear");
+    EXPECT_LE(s["max_line_deviation_m"].get<double>(), 0.001);
+    linear += s["duration_s"].get<double>();
+  }
+  EXPECT_GT(plan["linear_motion_s"].get<double>(), 0.0);
+  EXPECT_LE(plan["linear_motion_s"].get<double>(), linear + 1e-9);  // dwell holds excluded
+  EXPECT_NE(r.out.find("of which linear moves"), std::string::npos) << r.out;
+
+  YAML::Node root = YAML::Load(task);
+  root["approach"] = 0;
+  root["retreat"] = 0;
+  YAML::Emitter off;
+  off << root;
+  json flat;
+  ASSERT_EQ(PlanTask(off.c_str(), "yaml", &flat).exit_code, 0);
+  for (const auto& p : CheckPlan(flat, FromYaml(task))) ADD_FAILURE() << p;
+  EXPECT_EQ(flat["segments"].size(), 2u * 5 + 1);
+  for (const auto& s : flat["segments"]) EXPECT_EQ(s["kind"], "transfer");
+}
 TEST_F(PlanE2E, TenWorkpiecesYaml) { PlanYamlAndCheck(10, 12); }
 TEST_F(PlanE2E, FortyWorkpiecesYaml) { PlanYamlAndCheck(40, 13); }
 

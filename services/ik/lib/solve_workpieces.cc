@@ -9,6 +9,8 @@
 
 #include "common/concurrency/task_pool.h"
 #include "common/config/scene.h"
+#include "common/kinematics/cartesian_line.h"
+#include "common/kinematics/forward_kinematics.h"
 #include "common/kinematics/inverse_kinematics.h"
 #include "common/kinematics/robot_proto.h"
 #include "common/status/status.h"
@@ -90,7 +92,80 @@ struct WorkpieceInput {
   std::vector<Eigen::Isometry3d> putaway;
   int symmetry = 1;
   std::string holding;  // type name held while putting down; empty: nothing
+  double approach = 0, retreat = 0;  // m; 0 = no such move
+  Eigen::Vector3d retreat_direction = Eigen::Vector3d::UnitZ();  // unit, cell frame
 };
+
+// One linear move of a candidate: which way, how far, and in which collision contexts it is
+// checked (every listed `holding`).
+struct LinearCheck {
+  const char* name;  // "grasp approach", ...
+  bool along_tool_z = true;  // direction: -tool z (approach back-off) or `direction` (retreat)
+  Eigen::Vector3d direction = Eigen::Vector3d::UnitZ();
+  double distance = 0;
+  std::vector<std::string> holding;
+};
+
+// The configuration at the far end of the move from q, or a reason. The trace is computed for one
+// 2pi variant of a branch (the geometry is the same); each variant's limits are checked by the
+// caller.
+struct LinearOutcome {
+  bool ok = true;
+  std::string reason;
+  kinematics::Joints end = kinematics::Joints::Zero();
+  kinematics::Joints lo = kinematics::Joints::Zero(), hi = kinematics::Joints::Zero();  // offsets
+};
+
+LinearOutcome CheckLinear(const CellContext& ctx, const kinematics::Joints& q, const LinearCheck& m) {
+  LinearOutcome out;
+  out.end = q;
+  if (m.distance <= 0) return out;
+  const Eigen::Vector3d dir =
+      m.along_tool_z ? Eigen::Vector3d(-kinematics::ForwardKinematics(ctx.robot, q).linear().col(2))
+                     : m.direction;
+  kinematics::LineOptions opt;
+  opt.check_limits = false;  // per variant, by the caller
+  const kinematics::LineTrace t =
+      kinematics::TraceLine(ctx.robot, q, kinematics::Displaced(ctx.robot, q, dir, m.distance), opt);
+  if (!t.ok) {
+    out.ok = false;
+    out.reason = std::string(m.name) + ": " + t.reason;
+    return out;
+  }
+  // Densely: every traced configuration (2 mm of TCP) and no joint more than 0.5 deg between
+  // two checked ones, as the path service's dense check.
+  collision::CollisionResult hit;
+  std::string context;
+  const bool free = kinematics::VisitDense(t, 0.5 * M_PI / 180, [&](const kinematics::Joints& x) {
+    for (const std::string& h : m.holding) {
+      hit = ctx.collision->Check(x, h);
+      if (hit.in_collision) {
+        context = h.empty() ? "gripper open" : "holding " + h;
+        return false;
+      }
+    }
+    return true;
+  });
+  if (!free) {
+    out.ok = false;
+    out.reason = std::string(m.name) + ": collision: " + hit.body_a + " with " + hit.body_b + " (" +
+                 context + ")";
+    return out;
+  }
+  out.end = t.q.back();
+  out.lo = out.hi = kinematics::Joints::Zero();
+  for (const auto& x : t.q) {
+    out.lo = out.lo.cwiseMin(x - q);
+    out.hi = out.hi.cwiseMax(x - q);
+  }
+  return out;
+}
+
+// A variant q of the traced branch keeps the move inside the joint limits.
+bool VariantWithinLimits(const CellContext& ctx, const kinematics::Joints& q, const LinearOutcome& o) {
+  return ((q + o.lo).array() >= ctx.robot.lower.array()).all() &&
+         ((q + o.hi).array() <= ctx.robot.upper.array()).all();
+}
 
 RejectReason ToProto(kinematics::IkRejectReason r) {
   switch (r) {
@@ -103,6 +178,7 @@ RejectReason ToProto(kinematics::IkRejectReason r) {
 
 void SolveCandidates(const CellContext& ctx, const std::vector<Eigen::Isometry3d>& poses,
                      int symmetry, const std::string& holding, const kinematics::IkOptions& opt,
+                     const LinearCheck& approach, const LinearCheck& retreat,
                      RepeatedPtrField<IkCandidate>* out, RepeatedPtrField<IkRejection>* rejected,
                      ReplyMeter& meter, int workpiece, int n) {
   // Serialised bytes added since the last check: a config is dof doubles plus tags; a candidate
@@ -152,15 +228,45 @@ void SolveCandidates(const CellContext& ctx, const std::vector<Eigen::Isometry3d
           kinematics::JointsToProto(ik.solutions[i].q, rej->mutable_config());
           added += 12 + rej->detail().size() + config_bytes;
         } else {
+          const kinematics::Joints& q0 = ik.solutions[i].q;
+          const LinearOutcome in = CheckLinear(ctx, q0, approach);
+          const LinearOutcome away = in.ok ? CheckLinear(ctx, q0, retreat) : LinearOutcome{};
+          const auto reject_linear = [&](const kinematics::Joints& q, const std::string& why) {
+            IkRejection* rej = rejected->Add();
+            rej->set_pose_index(static_cast<uint32_t>(p));
+            rej->set_symmetry_step(static_cast<uint32_t>(k));
+            rej->set_branch(ik.solutions[i].branch);
+            rej->set_reason(cellplan::v1::LINEAR_MOVE);
+            rej->set_detail(why);
+            kinematics::JointsToProto(q, rej->mutable_config());
+            added += 12 + why.size() + config_bytes;
+          };
+          if (!in.ok || !away.ok) {
+            reject_linear(q0, in.ok ? away.reason : in.reason);
+            i = j;
+            continue;
+          }
           out->Reserve(out->size() + static_cast<int>(j - i));
           for (size_t s = i; s < j; ++s) {
+            const kinematics::Joints& q = ik.solutions[s].q;
+            if (!VariantWithinLimits(ctx, q, in) || !VariantWithinLimits(ctx, q, away)) {
+              reject_linear(q, std::string(VariantWithinLimits(ctx, q, in) ? retreat.name
+                                                                           : approach.name) +
+                                   ": leaves the joint limits");
+              continue;
+            }
             IkCandidate* cand = out->Add();
-            kinematics::JointsToProto(ik.solutions[s].q, cand->mutable_config());
+            kinematics::JointsToProto(q, cand->mutable_config());
             cand->set_pose_index(static_cast<uint32_t>(p));
             cand->set_symmetry_step(static_cast<uint32_t>(k));
             cand->set_branch(static_cast<uint32_t>(ik.solutions[s].branch));
+            // The 2pi variant's own ends: the traced offsets carried over.
+            if (approach.distance > 0)
+              kinematics::JointsToProto(q + (in.end - q0), cand->mutable_approach_config());
+            if (retreat.distance > 0)
+              kinematics::JointsToProto(q + (away.end - q0), cand->mutable_retreat_config());
+            added += 3 * config_bytes + 10;
           }
-          added += (j - i) * (config_bytes + 10);
         }
         i = j;
       }
@@ -185,7 +291,8 @@ std::string Summarise(const char* what, const RepeatedPtrField<IkRejection>& rej
     std::string name = cellplan::v1::RejectReason_Name(static_cast<RejectReason>(reason));
     for (char& ch : name) ch = (ch == '_') ? ' ' : static_cast<char>(std::tolower(ch));
     s += (first ? " " : ", ") + std::to_string(n) + " " + name;
-    if (reason == cellplan::v1::SELF_COLLISION || reason == cellplan::v1::CELL_COLLISION) {
+    if (reason == cellplan::v1::SELF_COLLISION || reason == cellplan::v1::CELL_COLLISION ||
+        reason == cellplan::v1::LINEAR_MOVE) {
       s += " (e.g. " + example[reason] + ")";
     }
     first = false;
@@ -198,6 +305,26 @@ double ReadTolerance(double v, const std::string& field) {
     ThrowInvalidArgument(field, "must be a finite non-negative number (0 = default 1e-6)");
   }
   return v == 0 ? 1e-6 : v;
+}
+
+void ReadLinear(const cellplan::v1::LinearMoves& m, const std::string& field, WorkpieceInput* in) {
+  const auto distance = [&](double v, const std::string& f) {
+    if (!std::isfinite(v) || v < 0 || v > 1)
+      ThrowInvalidArgument(f, "must be a distance in metres, 0..1 (0 = no such move)");
+    return v;
+  };
+  in->approach = distance(m.approach(), field + ".approach");
+  in->retreat = distance(m.retreat(), field + ".retreat");
+  if (m.retreat_direction_size() != 0) {
+    if (m.retreat_direction_size() != 3)
+      ThrowInvalidArgument(field + ".retreat_direction", "must be 3 numbers (x, y, z)");
+    const Eigen::Vector3d d(m.retreat_direction(0), m.retreat_direction(1), m.retreat_direction(2));
+    if (!d.allFinite() || d.norm() < 1e-9)
+      ThrowInvalidArgument(field + ".retreat_direction", "must be finite and non-zero");
+    in->retreat_direction = d.normalized();
+  } else if (in->retreat > 0) {
+    ThrowInvalidArgument(field + ".retreat_direction", "is required when retreat > 0");
+  }
 }
 
 }  // namespace
@@ -305,6 +432,7 @@ void WorkpieceSolver::SolveInto(const cellplan::v1::SolveWorkpiecesRequest& requ
       }
       in.holding = wp.type();
     }
+    ReadLinear(wp.linear(), f + ".linear", &in);
   }
 
   // Built in a local and swapped in, so that `out` is untouched when this throws.
@@ -317,10 +445,17 @@ void WorkpieceSolver::SolveInto(const cellplan::v1::SolveWorkpiecesRequest& requ
     meter.CheckDeadline(w, n);
     cellplan::v1::WorkpieceSolution* sol = response.mutable_workpieces(w);
     const WorkpieceInput& in = inputs[w];
-    SolveCandidates(*ctx, in.grasp, in.symmetry, "", opt, sol->mutable_grasp(),
-                    sol->mutable_grasp_rejected(), meter, w, n);
-    SolveCandidates(*ctx, in.putaway, in.symmetry, in.holding, opt, sol->mutable_putaway(),
-                    sol->mutable_putaway_rejected(), meter, w, n);
+    // Grasp approach with the gripper open; the retreat holding the piece, and also open-handed:
+    // a put-back (the carry move failed) goes down it holding and up it again empty.
+    const LinearCheck grasp_in{"grasp approach", true, {}, in.approach, {""}};
+    const LinearCheck grasp_out{"grasp retreat", false, in.retreat_direction, in.retreat,
+                                {in.holding, ""}};
+    const LinearCheck put_in{"put-down approach", true, {}, in.approach, {in.holding}};
+    const LinearCheck put_out{"put-down retreat", false, in.retreat_direction, in.retreat, {""}};
+    SolveCandidates(*ctx, in.grasp, in.symmetry, "", opt, grasp_in, grasp_out,
+                    sol->mutable_grasp(), sol->mutable_grasp_rejected(), meter, w, n);
+    SolveCandidates(*ctx, in.putaway, in.symmetry, in.holding, opt, put_in, put_out,
+                    sol->mutable_putaway(), sol->mutable_putaway_rejected(), meter, w, n);
     const bool has_grasp = sol->grasp_size() > 0, has_putaway = sol->putaway_size() > 0;
     sol->set_feasible(has_grasp && has_putaway);
     if (!has_grasp) {

@@ -8,6 +8,11 @@
 // (the workpiece being grasped is not an obstacle); put-down configurations holding the
 // workpiece's type. The 2pi variants of a branch share one geometry, so a branch is checked once
 // and a colliding branch gives ONE rejection (its first variant as config).
+// With WorkpieceRequest.linear (issue #15) each collision-free branch's approach and retreat are
+// traced (kinematics::TraceLine: within 1 mm of the line, no joint jump) and checked densely
+// (grasp approach open-handed; grasp retreat holding the type and open-handed, for a put-back;
+// put-down approach holding; put-down retreat open-handed); an infeasible line rejects the branch
+// with LINEAR_MOVE and the reason, a 2pi variant whose line leaves the joint limits likewise.
 #include <atomic>
 #include <chrono>
 #include <memory>

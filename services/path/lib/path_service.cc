@@ -18,6 +18,7 @@
 #include "common/cache/lru_cache.h"
 #include "common/collision/collision_model.h"
 #include "common/concurrency/task_pool.h"
+#include "services/path/lib/linear_move.h"
 #include "services/path/lib/move_estimator.h"
 #include "common/config/cell_file.h"
 #include "common/config/scene.h"
@@ -381,6 +382,8 @@ struct PathService::Impl {
     st->set_waypoints(static_cast<uint32_t>(r.waypoints.size()));
     st->set_path_length_rad(r.path_length_rad);
     st->set_tried(r.tried);
+    for (const Eigen::Isometry3d& t : r.tcp_path) kinematics::PoseToProto(t, s->add_tcp_path());
+    if (!r.tcp_path.empty()) s->set_max_line_deviation_m(r.max_line_deviation);
   }
 
   SegmentResult PlanSpec(CellEntry* c, const v1::SegmentSpec& spec, const v1::PathOptions& opt,
@@ -404,6 +407,18 @@ struct PathService::Impl {
       }
     }
     req.time_budget_ms = budget;
+    if (spec.kind() != v1::SEGMENT_KIND_TRANSFER) {
+      // A pick's straight-line tool move: no roadmap, no search.
+      LinearRequest lin;
+      lin.start = req.start;
+      lin.goal = req.goal;
+      lin.field = field;
+      const double v = spec.linear_speed();
+      if (!std::isfinite(v) || v < 0 || v > kMaxLinearSpeed)
+        ThrowInvalidArgument(field + ".linear_speed", "must be a TCP speed in m/s, 0..2 (0 = default 0.25)");
+      lin.speed = v > 0 ? v : kDefaultLinearSpeed;
+      return PlanLinearSegment(c->robot, SpaceFor(*c, spec.holding()), lin);
+    }
     RoadmapEntry* e = Roadmap(c, spec.holding());
     SegmentResult r = PlanOneSegment(e->space, e->ready.load(), req);
     spdlog::debug("segment {} {}: plan {:.1f} ms, smooth {:.1f} ms, validate {:.1f} ms, {} -> {} waypoints; {}",

@@ -6,6 +6,8 @@
 #include <string>
 #include <vector>
 
+#include <Eigen/Geometry>
+
 #include "services/path/lib/planning_space.h"
 #include "services/path/lib/roadmap.h"
 #include "services/path/lib/time_parameterization.h"
@@ -51,6 +53,10 @@ struct SegmentResult {
   double plan_ms = 0, smooth_ms = 0, validate_ms = 0;
   std::string tried;  // e.g. "direct:blocked(forearm/post),roadmap:disconnected,rrtconnect:found"
   double path_length_rad = 0;  // sum over segments of the joint-space L2 length
+  // Linear segments (linear_move.h): the TCP pose at each trajectory point, and the largest TCP
+  // distance from the line the trace found.
+  std::vector<Eigen::Isometry3d> tcp_path;
+  double max_line_deviation = 0;
 };
 
 

@@ -104,6 +104,24 @@ void ValidateSequencingProblem(const SequencingProblem& p) {
     if (w.putaway.empty()) ThrowInvalidArgument(field + ".putaway", "no candidate configuration");
     for (size_t k = 0; k < w.grasp.size(); ++k) CheckConfig(w.grasp[k], dof, Idx(field + ".grasp", k));
     for (size_t k = 0; k < w.putaway.size(); ++k) CheckConfig(w.putaway[k], dof, Idx(field + ".putaway", k));
+    const auto check_list = [&](const std::vector<Config>& list, size_t n, const std::string& f) {
+      if (!list.empty() && list.size() != n)
+        ThrowInvalidArgument(f, "needs one entry per candidate (" + std::to_string(n) + ") or none");
+      for (size_t k = 0; k < list.size(); ++k) CheckConfig(list[k], dof, Idx(f, k));
+    };
+    const auto check_fixed = [&](const std::vector<double>& list, size_t n, const std::string& f) {
+      if (!list.empty() && list.size() != n)
+        ThrowInvalidArgument(f, "needs one entry per candidate (" + std::to_string(n) + ") or none");
+      for (size_t k = 0; k < list.size(); ++k)
+        if (!std::isfinite(list[k]) || list[k] < 0)
+          ThrowInvalidArgument(Idx(f, k), "must be a finite time >= 0");
+    };
+    check_list(w.grasp_entry, w.grasp.size(), field + ".grasp_entry");
+    check_list(w.grasp_exit, w.grasp.size(), field + ".grasp_exit");
+    check_list(w.putaway_entry, w.putaway.size(), field + ".putaway_entry");
+    check_list(w.putaway_exit, w.putaway.size(), field + ".putaway_exit");
+    check_fixed(w.grasp_fixed_s, w.grasp.size(), field + ".grasp_fixed_s");
+    check_fixed(w.putaway_fixed_s, w.putaway.size(), field + ".putaway_fixed_s");
   }
   std::vector<std::pair<int, int>> pairs;
   for (size_t i = 0; i < p.precedence.size(); ++i) {

@@ -27,6 +27,18 @@ struct SeqWorkpiece {
   std::string id;
   std::vector<Config> grasp;    // candidate grasp configurations
   std::vector<Config> putaway;  // candidate put-down configurations
+  // Approach and retreat (issue #15), one per candidate or empty: a free move arrives at a
+  // candidate's entry and leaves from its exit (empty: the configuration itself), and choosing the
+  // candidate costs its fixed time (the linear moves between them; empty: 0) besides its moves.
+  std::vector<Config> grasp_entry, grasp_exit, putaway_entry, putaway_exit;
+  std::vector<double> grasp_fixed_s, putaway_fixed_s;
+
+  const Config& GraspEntry(size_t a) const { return grasp_entry.empty() ? grasp[a] : grasp_entry[a]; }
+  const Config& GraspExit(size_t a) const { return grasp_exit.empty() ? grasp[a] : grasp_exit[a]; }
+  const Config& PutEntry(size_t b) const { return putaway_entry.empty() ? putaway[b] : putaway_entry[b]; }
+  const Config& PutExit(size_t b) const { return putaway_exit.empty() ? putaway[b] : putaway_exit[b]; }
+  double GraspFixed(size_t a) const { return grasp_fixed_s.empty() ? 0.0 : grasp_fixed_s[a]; }
+  double PutFixed(size_t b) const { return putaway_fixed_s.empty() ? 0.0 : putaway_fixed_s[b]; }
 };
 
 // A node of the sequencing graph, as the gateway names it when it forbids a move.
@@ -41,7 +53,7 @@ struct SeqForbiddenArc {
   SeqNodeRef from, to;
 };
 
-// A move whose time the caller knows better than MoveTime: the planned duration of a detour
+// A free move (exit of `from` to entry of `to`) whose time the caller knows better than MoveTime: the planned duration of a detour
 // around an obstacle, or the path service's estimate of one (path-aware sequencing). Replaces
 // MoveTime for that move in the cost matrix and in the reported motion time.
 struct SeqArcCost {

@@ -48,6 +48,12 @@ SequencingProblem ProblemFromProto(const cellplan::v1::SequenceRequest& r, Solve
     wp.id = w.id();
     for (const auto& q : w.grasp()) wp.grasp.push_back(ToConfig(q));
     for (const auto& q : w.putaway()) wp.putaway.push_back(ToConfig(q));
+    for (const auto& q : w.grasp_entry()) wp.grasp_entry.push_back(ToConfig(q));
+    for (const auto& q : w.grasp_exit()) wp.grasp_exit.push_back(ToConfig(q));
+    for (const auto& q : w.putaway_entry()) wp.putaway_entry.push_back(ToConfig(q));
+    for (const auto& q : w.putaway_exit()) wp.putaway_exit.push_back(ToConfig(q));
+    wp.grasp_fixed_s.assign(w.grasp_fixed_s().begin(), w.grasp_fixed_s().end());
+    wp.putaway_fixed_s.assign(w.putaway_fixed_s().begin(), w.putaway_fixed_s().end());
     p.workpieces.push_back(std::move(wp));
   }
   for (const auto& pr : r.precedence()) p.precedence.emplace_back(pr.before(), pr.after());

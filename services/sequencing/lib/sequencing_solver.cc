@@ -194,8 +194,9 @@ Reduction Reduce(const SequencingProblem& p, Clock::time_point deadline) {
         carry[j][a * np + b] =
             forb.grasp_put[j][a * np + b]
                 ? kNoArc
-                : given.Or(move(w.grasp[a], w.putaway[b]), K::kGrasp, j, static_cast<int>(a),
-                           K::kPutaway, j, static_cast<int>(b));
+                : given.Or(move(w.GraspExit(a), w.PutEntry(b)), K::kGrasp, j, static_cast<int>(a),
+                           K::kPutaway, j, static_cast<int>(b)) +
+                      w.PutFixed(b);
   }
   // Best grasp between a source configuration and each put-down of j.
   auto best_via_grasp = [&](int j, const std::vector<double>& to_grasp, double* cost_out,
@@ -225,8 +226,9 @@ Reduction Reduce(const SequencingProblem& p, Clock::time_point deadline) {
     for (size_t a = 0; a < w.grasp.size(); ++a)
       to_grasp[a] = forb.start_grasp[j][a]
                         ? kNoArc
-                        : given.Or(move(p.start, w.grasp[a]), K::kStart, -1, 0, K::kGrasp, j,
-                                   static_cast<int>(a));
+                        : given.Or(move(p.start, w.GraspEntry(a)), K::kStart, -1, 0, K::kGrasp, j,
+                                   static_cast<int>(a)) +
+                              w.GraspFixed(a);
     best_via_grasp(j, to_grasp, &g.start_cost[put_offset[j]], &r.start_grasp[put_offset[j]]);
   }
   for (int i = 0; i < nw; ++i) {
@@ -241,7 +243,7 @@ Reduction Reduce(const SequencingProblem& p, Clock::time_point deadline) {
                                  ""});
       }
       g.end_cost[u] = forb.put_end[i][b] ? kNoArc
-                                         : given.Or(move(wi.putaway[b], p.end), K::kPutaway, i,
+                                         : given.Or(move(wi.PutExit(b), p.end), K::kPutaway, i,
                                                     static_cast<int>(b), K::kEnd, -1, 0);
       for (int j = 0; j < nw; ++j) {
         if (j == i) continue;
@@ -250,8 +252,9 @@ Reduction Reduce(const SequencingProblem& p, Clock::time_point deadline) {
         for (size_t a = 0; a < wj.grasp.size(); ++a) {
           const bool no = !forb.put_grasp.empty() && forb.put_grasp[u][grasp_offset[j] + a];
           to_grasp[a] = no ? kNoArc
-                           : given.Or(move(wi.putaway[b], wj.grasp[a]), K::kPutaway, i,
-                                      static_cast<int>(b), K::kGrasp, j, static_cast<int>(a));
+                           : given.Or(move(wi.PutExit(b), wj.GraspEntry(a)), K::kPutaway, i,
+                                      static_cast<int>(b), K::kGrasp, j, static_cast<int>(a)) +
+                                 wj.GraspFixed(a);
         }
         const size_t row = static_cast<size_t>(u) * n + put_offset[j];
         best_via_grasp(j, to_grasp, &g.cost[row], &r.arc_grasp[row]);
@@ -377,12 +380,12 @@ double EvaluateSequence(const SequencingProblem& p, const std::vector<int>& orde
     const auto& w = p.workpieces[i];
     if (is_forbidden(at_kind, at_w, at_c, K::kGrasp, i, grasp_index[k])) return kNoArc;
     if (is_forbidden(K::kGrasp, i, grasp_index[k], K::kPutaway, i, putaway_index[k])) return kNoArc;
-    total += given.Or(Move(p, *at, w.grasp[grasp_index[k]]), at_kind, at_w, at_c, K::kGrasp, i,
-                      grasp_index[k]) +
-             given.Or(Move(p, w.grasp[grasp_index[k]], w.putaway[putaway_index[k]]), K::kGrasp, i,
-                      grasp_index[k], K::kPutaway, i, putaway_index[k]) +
-             p.grasp_dwell_s + p.putaway_dwell_s;
-    at = &w.putaway[putaway_index[k]];
+    const int g = grasp_index[k], b = putaway_index[k];
+    total += given.Or(Move(p, *at, w.GraspEntry(g)), at_kind, at_w, at_c, K::kGrasp, i, g) +
+             w.GraspFixed(g) +
+             given.Or(Move(p, w.GraspExit(g), w.PutEntry(b)), K::kGrasp, i, g, K::kPutaway, i, b) +
+             w.PutFixed(b) + p.grasp_dwell_s + p.putaway_dwell_s;
+    at = &w.PutExit(b);
     at_kind = K::kPutaway;
     at_w = i;
     at_c = putaway_index[k];

@@ -229,7 +229,7 @@ TEST_F(GatewayContract, ClientExitCodes) {
                      dir + "gw-client.log");
   ASSERT_EQ(rc, 0) << Slurp(dir + "gw-client.log");
   auto j = nlohmann::json::parse(Slurp(out));
-  EXPECT_EQ(j["format"], "cellplan.plan/1");
+  EXPECT_EQ(j["format"], "cellplan.plan/2");
   EXPECT_EQ(j["segments"].size(), 7u);
   EXPECT_NE(Slurp(dir + "gw-plan.script").find("def cellplan_gripper_close():"), std::string::npos);
   // A malformed task: exit 2, naming the line.

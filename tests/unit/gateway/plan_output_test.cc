@@ -72,7 +72,7 @@ TEST(PlanJson, HasEveryFieldOfTheFormat) {
   RobotInfo robot{"ur5", {"j1", "j2", "j3", "j4", "j5", "j6"}, std::vector<double>(6, 3.14),
                   std::vector<double>(6, 3.14), 0.15, std::vector<double>(16, 0)};
   auto j = nlohmann::json::parse(PlanJsonText(SamplePlan(), robot));
-  EXPECT_EQ(j["format"], "cellplan.plan/1");
+  EXPECT_EQ(j["format"], "cellplan.plan/2");
   EXPECT_EQ(j["status"], "PARTIAL");
   for (const char* k : {"model", "joint_names", "v_max", "a_max", "tcp_offset_z", "base_pose"})
     EXPECT_TRUE(j["robot"].contains(k)) << k;

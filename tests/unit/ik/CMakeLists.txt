@@ -1,2 +1,4 @@
 cellplan_add_test(ik_solve_workpieces_test LABEL unit SOURCES solve_workpieces_test.cc
   LIBS cellplan_ik_lib cellplan_config cellplan_collision cellplan_kinematics)
+cellplan_add_test(ik_linear_moves_test LABEL unit SOURCES linear_moves_test.cc
+  LIBS cellplan_ik_lib cellplan_config cellplan_collision cellplan_kinematics)

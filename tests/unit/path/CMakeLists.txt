@@ -4,3 +4,5 @@ cellplan_add_test(path_service_test LABEL unit SOURCES service_test.cc
 cellplan_add_test(path_model_parity_test LABEL unit SOURCES model_parity_test.cc
   LIBS cellplan_path cellplan_ik_lib cellplan_collision cellplan_kinematics cellplan_config)
 cellplan_add_test(path_time_optimal_test LABEL unit SOURCES time_optimal_test.cc LIBS cellplan_path cellplan_motion)
+cellplan_add_test(path_linear_move_test LABEL unit SOURCES linear_move_test.cc
+  LIBS cellplan_path cellplan_collision cellplan_kinematics cellplan_config)
