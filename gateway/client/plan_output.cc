@@ -246,12 +246,13 @@ std::string PlanToUrScript(const CollectedPlan& plan, const UrScriptOptions& o) 
         out += ")\n";
       }
     }
-    out += "  # segment " + std::to_string(sp.index()) + " " + KindName(sp.kind()) + ": " +
+    const bool linear = sp.kind() != cellplan::v1::SEGMENT_KIND_TRANSFER;
+    out += "  # segment " + std::to_string(sp.index()) + (linear ? " " + KindName(sp.kind()) : "") + ": " +
            sp.from() + " -> " + sp.to() +
            (sp.holding().empty() ? "" : " holding " + sp.holding()) + " (" + seg.planner() + ", ";
     AppendNumber(&out, seg.duration_s());
     out += " s)\n";
-    if (o.movel && sp.kind() != cellplan::v1::SEGMENT_KIND_TRANSFER) {
+    if (o.movel && linear) {
       // The controller times the line itself: the plan's timing no longer holds after it.
       out += "  movel(get_forward_kin(" + ScriptList(Vec(seg.points(seg.points_size() - 1).q())) +
              "), a=";
