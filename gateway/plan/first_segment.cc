@@ -42,7 +42,8 @@ Status StreamFirstWhileChoosing(const PlanContext& ctx, const PickGraph& graph,
   } join{chooser, stop};
   const bool in_time = dispatcher.WaitDone(first);
   const uint32_t count = SegmentCount(graph, *path, path->size() - 1);
-  if (in_time && first->status.ok()) stream.Emit((*path)[0], pin, *first, count);
+  const bool streamed = in_time && first->status.ok();
+  if (streamed) stream.Emit((*path)[0], pin, *first, count);
   // A failed segment 0 makes the pinned order moot: no further rounds around it.
   if (!in_time || !first->status.ok()) stop = true;
   chooser.join();
@@ -56,7 +57,7 @@ Status StreamFirstWhileChoosing(const PlanContext& ctx, const PickGraph& graph,
     return {StatusCode::kInternal, "sequencing did not keep the committed first pick", ""};
   *path = std::move(chosen.path);
   if (changed) sink(chosen.event);
-  if (stream.emitted() == 1) {
+  if (streamed) {  // the move and its linear moves are out: the rest begins at the pin
     path->erase(path->begin());
     *at = pin;
   }
