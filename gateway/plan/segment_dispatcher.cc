@@ -26,6 +26,10 @@ SegmentTicket SegmentDispatcher::Dispatch(const Arc& move) {
   ctx_.scene.Fill(&call);
   auto* spec = call.mutable_segment();
   spec->set_index(dispatched_++);
+  // The move's linear moves get their indices now, in dispatch order, so that the transfers'
+  // indices (their planners' seeds) do not depend on which pool job runs first.
+  const uint32_t linear_index = dispatched_;
+  dispatched_ += static_cast<uint32_t>(LinearKinds(graph_, move.to).size());
   *spec->mutable_start() = graph_.Exit(move.from);
   *spec->mutable_goal() = graph_.Entry(move.to);
   if (move.to.kind == pb::SeqNode::PUTAWAY) spec->set_holding(graph_.Type(move.to.workpiece));
@@ -33,7 +37,7 @@ SegmentTicket SegmentDispatcher::Dispatch(const Arc& move) {
   call.mutable_options()->set_time_budget_ms(
       o.segment_budget_ms() > 0 ? o.segment_budget_ms() : ctx_.options.default_segment_budget_ms);
   call.mutable_options()->set_seed(o.seed());
-  pool_.Submit([this, result, call = std::move(call)] {
+  pool_.Submit([this, result, linear_index, call = std::move(call)] {
     SegmentAnswer a = PlanSegmentWithRetry(ctx_.backends, call, ctx_.deadline,
                                            ctx_.options.segment_retry_budget_factor);
     Status linear_status;
@@ -41,7 +45,7 @@ SegmentTicket SegmentDispatcher::Dispatch(const Arc& move) {
     std::vector<LinearPiece> pieces;
     if (a.planned()) {
       SegmentResult scratch;
-      PlanLinear(result->move.to, &scratch, &linear_status, &linear_no_path);
+      PlanLinear(result->move.to, linear_index, &scratch, &linear_status, &linear_no_path);
       pieces = std::move(scratch.linear);
     }
     std::lock_guard<std::mutex> lock(mu_);
@@ -63,9 +67,10 @@ SegmentTicket SegmentDispatcher::Dispatch(const Arc& move) {
   return result;
 }
 
-void SegmentDispatcher::PlanLinear(const NodeId& to, SegmentResult* result, Status* status,
-                                   bool* no_path) {
+void SegmentDispatcher::PlanLinear(const NodeId& to, uint32_t first_index, SegmentResult* result,
+                                   Status* status, bool* no_path) {
   const double speed = LinearSpeed(ctx_.request.task());
+  uint32_t index = first_index;
   for (const pb::SegmentKind kind : LinearKinds(graph_, to)) {
     const LinearKey key{to.kind, to.workpiece, to.candidate, kind};
     pb::PlanSegmentRequest call;
@@ -76,9 +81,9 @@ void SegmentDispatcher::PlanLinear(const NodeId& to, SegmentResult* result, Stat
         result->linear.push_back({kind, *it->second});
         continue;
       }
-      ctx_.scene.Fill(&call);
-      call.mutable_segment()->set_index(dispatched_++);
     }
+    ctx_.scene.Fill(&call);
+    call.mutable_segment()->set_index(index++);
     FillLinearSpec(graph_, to, kind, speed, call.mutable_segment());
     call.mutable_options()->set_seed(ctx_.request.options().seed());
     // A line has no search: its answer does not depend on the budget, so no retry.

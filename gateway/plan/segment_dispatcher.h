@@ -82,7 +82,9 @@ class SegmentDispatcher {
   std::map<LinearKey, std::shared_ptr<const cellplan::v1::Segment>> linear_;  // guarded by mu_
 
   // In a pool job: the linear moves of `to` into `result` (from linear_ or planned now).
-  void PlanLinear(const NodeId& to, SegmentResult* result, Status* status, bool* no_path);
+  // `first_index`: the segment index of the first (reserved by Dispatch, in dispatch order).
+  void PlanLinear(const NodeId& to, uint32_t first_index, SegmentResult* result, Status* status,
+                  bool* no_path);
   concurrency::TaskPool pool_;  // last: joined before the rest goes
 };
 

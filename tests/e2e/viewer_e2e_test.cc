@@ -52,7 +52,7 @@ TEST(ViewerE2E, PlanPageRendersAndPlaysInHeadlessChromium) {
   ASSERT_EQ(p.exit_code, 3) << "expected PARTIAL (one unreachable workpiece)\n" << p.out << p.err;
   const json plan_json = json::parse(ReadFile(plan));
   const size_t k = plan_json["segments"].size();
-  ASSERT_EQ(k, 2u * 4 + 1);
+  ASSERT_EQ(k, 6u * 4 + 1);  // 2N+1 transfers and each pick's approach and retreat (issue #15)
   ASSERT_TRUE(std::filesystem::exists(html));
 
   // `cellplan view` writes the same page from plan.json.

@@ -38,6 +38,8 @@ struct Fixture {
     task.set_putaway_dwell_s(0.5);
     auto* w = task.add_workpieces();
     w->set_id("a");
+    for (auto* pose : {w->add_grasp_poses(), w->add_putaway_poses()})
+      for (int m = 0; m < 16; ++m) pose->add_m(m % 5 == 0 ? 1.0 : 0.0);
     pb::WorkpieceSolution sol;
     sol.set_id("a");
     sol.set_feasible(true);
