@@ -35,6 +35,8 @@ int main(int argc, char** argv) {
   p->add_option("--task", plan.task, "task file: YAML, or the thesis's plain-text format")->required();
   p->add_option("--out", plan.out, "plan.json to write")->required();
   p->add_option("--urscript", plan.urscript, "URScript program to write");
+  p->add_flag("--urscript-movel", plan.urscript_movel,
+              "linear moves as movel (the controller times them: the timing differs from the plan)");
   p->add_option("--view", plan.view, "viewer page to write (self-contained HTML, as `cellplan view`)");
   p->add_option("--gateway", plan.gateway, "gateway endpoint");
   p->add_option("--deadline-ms", plan.deadline_ms, "deadline for the whole plan")

@@ -43,6 +43,7 @@ void PrintSummary(const CollectedPlan& plan) {
               s.unreachable_size(), plan.workpieces);
   std::printf("  %-28s %.3f s (straight-line sequence %.3f s)\n", "motion time", s.motion_time_s(),
               s.sequence_motion_time_s());
+  std::printf("  %-28s %.3f s\n", "of which linear moves", s.linear_motion_s());
   std::printf("  %-28s %s%s, %u re-sequencing rounds\n", "sequencing solver", s.solver().c_str(),
               s.proven_optimal() ? " (proven optimal)" : "", s.resequence_rounds());
   std::printf("  %-28s %9.1f ms\n", "planning: inverse kinematics", t.ik_ms());
@@ -111,7 +112,10 @@ int RunPlanCommand(const PlanArgs& a) {
     return ExitCodeFor(s);
   }
   if (!WriteFile(a.out, PlanJsonText(plan, robot))) return kExitOther;
-  if (!a.urscript.empty() && !WriteFile(a.urscript, PlanToUrScript(plan))) return kExitOther;
+  if (!a.urscript.empty() &&
+      !WriteFile(a.urscript, PlanToUrScript(plan, {.movel = a.urscript_movel}))) {
+    return kExitOther;
+  }
   if (!a.view.empty()) {
     try {
       if (!WriteFile(a.view, ViewPageText(PlanToJson(plan, robot), request.robot(), request.cell(),

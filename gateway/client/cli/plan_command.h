@@ -10,6 +10,7 @@ namespace cellplan::client::cli {
 struct PlanArgs {
   std::string cell, task, out, urscript, view, gateway = "tcp://127.0.0.1:5600";
   int deadline_ms = 60000;
+  bool urscript_movel = false;
   CurveArgs curve;
 };
 
