@@ -11,6 +11,7 @@
 #include <sstream>
 
 #include "common/kinematics/robot_proto.h"
+#include "common/limits/count_limits.h"
 #include "common/status/status.h"
 
 namespace cellplan::collision {
@@ -167,6 +168,36 @@ Shape ShapeFromProto(const v1::Shape& msg, const std::string& field) {
   return shape;
 }
 
+namespace {
+
+// A link shape's covering spheres (geometry revision 3), validated: mesh shapes only, finite
+// centres, finite radii > 0, at most kMaxCoveringSpheresPerShape. `field` names the list.
+SphereSet CoveringSpheresFromProto(const v1::LinkShape& msg, const Shape& shape, const std::string& field) {
+  SphereSet out;
+  if (msg.spheres_size() == 0) return out;
+  if (shape.kind != Shape::Kind::kMesh) {
+    ThrowInvalidArgument(field, "covering spheres are for mesh shapes (a primitive is checked exactly)");
+  }
+  if (static_cast<size_t>(msg.spheres_size()) > limits::kMaxCoveringSpheresPerShape) {
+    ThrowInvalidArgument(field, std::to_string(msg.spheres_size()) + " spheres is above the maximum of " +
+                                    std::to_string(limits::kMaxCoveringSpheresPerShape) + " per shape");
+  }
+  for (int i = 0; i < msg.spheres_size(); ++i) {
+    const v1::CoveringSphere& c = msg.spheres(i);
+    const std::string f = field + "[" + std::to_string(i) + "]";
+    if (!std::isfinite(c.x()) || !std::isfinite(c.y()) || !std::isfinite(c.z())) {
+      ThrowInvalidArgument(f, "the centre must be finite");
+    }
+    if (!std::isfinite(c.radius()) || !(c.radius() > 0)) {
+      ThrowInvalidArgument(f + ".radius", "must be finite and > 0");
+    }
+    out.Add(c.x(), c.y(), c.z(), c.radius());
+  }
+  return out;
+}
+
+}  // namespace
+
 std::vector<LinkMesh> LinkMeshesFromProto(const v1::RobotModel& msg, const std::string& field) {
   std::vector<LinkMesh> out;
   std::set<int> seen;
@@ -192,7 +223,15 @@ std::vector<LinkMesh> LinkMeshesFromProto(const v1::RobotModel& msg, const std::
 
 RobotGeometry RobotGeometryFromProto(const v1::RobotModel& msg, const std::string& field) {
   RobotGeometry out;
-  out.fitted_spheres = true;  // what the services check with (see RobotGeometry::fitted_spheres)
+  switch (msg.collision_check()) {
+    case v1::COLLISION_CHECK_SPHERES: out.check = RobotGeometry::CollisionCheck::kSpheres; break;
+    case v1::COLLISION_CHECK_EXACT: out.check = RobotGeometry::CollisionCheck::kExact; break;
+    default:
+      ThrowInvalidArgument(field + ".collision_check",
+                           "unknown value " + std::to_string(msg.collision_check()) +
+                               " (COLLISION_CHECK_SPHERES or COLLISION_CHECK_EXACT)");
+  }
+  size_t total_spheres = 0;
   out.link_meshes = LinkMeshesFromProto(msg, field);
   if (msg.links_size() > 0 && msg.link_meshes_size() > 0) {
     ThrowInvalidArgument(field + ".link_meshes",
@@ -218,6 +257,13 @@ RobotGeometry RobotGeometryFromProto(const v1::RobotModel& msg, const std::strin
       shape.shape = ShapeFromProto(l.collision(k).shape(), fk + ".shape");
       shape.origin = kinematics::PoseFromProto(l.collision(k).origin(), fk + ".origin",
                                                /*empty_is_identity=*/true);
+      shape.spheres = CoveringSpheresFromProto(l.collision(k), shape.shape, fk + ".spheres");
+      total_spheres += shape.spheres.r.size();
+      if (total_spheres > limits::kMaxCoveringSpheresPerRobot) {
+        ThrowInvalidArgument(fk + ".spheres", "the robot carries more than " +
+                                                  std::to_string(limits::kMaxCoveringSpheresPerRobot) +
+                                                  " covering spheres in all (the maximum)");
+      }
       link.shapes.push_back(std::move(shape));
     }
     out.links.push_back(std::move(link));

@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "cellplan/v1/types.pb.h"
+#include "common/collision/sphere_set.h"
 
 namespace cellplan::collision {
 
@@ -65,6 +66,7 @@ struct LinkMesh {
 struct LinkShape {
   Shape shape;
   Eigen::Isometry3d origin = Eigen::Isometry3d::Identity();  // shape frame in the link frame
+  SphereSet spheres;  // covering spheres in the shape frame (mesh shapes); empty = checked exactly
 };
 struct RobotLink {
   std::string name;
@@ -77,15 +79,16 @@ struct RobotLink {
 struct RobotGeometry {
   std::vector<RobotLink> links;
   std::vector<LinkMesh> link_meshes;
-  // How a URDF link mesh is checked: its fitted spheres first (sphere_fit.h; apart is final, a touch
-  // is confirmed on the exact mesh, so verdicts are the exact mesh's), or the exact mesh alone.
-  // RobotGeometryFromProto (what the services use) turns the spheres on; fitting costs seconds per
-  // cell build (UR5 ~3-7 s), which a pinned per-robot sphere file should replace.
-  bool fitted_spheres = false;
+  // How a link mesh with covering spheres is checked (v1::RobotModel.collision_check): the spheres'
+  // verdict alone, or a sphere touch confirmed on the exact mesh. Spheres are never fitted here:
+  // they come pinned (cellplan-fit-spheres, the cell file's robot.spheres).
+  enum class CollisionCheck { kSpheres, kExact };
+  CollisionCheck check = CollisionCheck::kSpheres;
 };
 
 // Validates v1::RobotModel.links and .link_meshes (`field` names the RobotModel, e.g. "robot"):
-// frames 0..6, unique non-empty names, shapes as ShapeFromProto, not both lists.
+// frames 0..6, unique non-empty names, shapes as ShapeFromProto, not both lists; covering spheres
+// on mesh shapes only, finite, radius > 0, counts within common/limits/count_limits.h.
 RobotGeometry RobotGeometryFromProto(const cellplan::v1::RobotModel& msg,
                                      const std::string& field = "robot");
 

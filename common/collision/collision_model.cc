@@ -14,7 +14,7 @@
 #include <set>
 
 #include "common/collision/mesh_bvh.h"
-#include "common/collision/sphere_fit.h"
+#include "common/collision/sphere_checker.h"
 #include "common/kinematics/forward_kinematics.h"
 #include "common/kinematics/robot_proto.h"
 #include "common/status/status.h"
@@ -38,9 +38,9 @@ struct BodyGeometry {
   double prim_radius = 0;                               // capsule / sphere radius, raw
   double prim_half_length = 0;                          // capsule half length along local z
   std::shared_ptr<const MeshBvh> bvh;                   // meshes only
-  // A robot link mesh's fitted spheres (mesh frame): they contain the mesh surface, so when they are
-  // apart from the other body by more than the margin, so is the mesh (the exact check is skipped).
-  std::shared_ptr<const SphereSet> spheres;
+  // A robot link mesh's covering spheres (mesh frame, pinned on the wire): they contain the mesh
+  // surface, so when they are apart from the other body by more than the margin, so is the mesh.
+  std::shared_ptr<const CoveringSpheres> spheres;
   // Raw shape's bounding box in its own frame.
   Eigen::Vector3d aabb_center = Eigen::Vector3d::Zero();
   Eigen::Vector3d aabb_half = Eigen::Vector3d::Zero();
@@ -174,54 +174,38 @@ bool PrimitiveVsMesh(const BodyGeometry& p, const Eigen::Isometry3d& tp, const B
   return false;
 }
 
-// False only when the spheres of `a` (which contain its mesh) are farther than `margin` from `b`.
+// False only when the spheres of `a` (which contain its mesh) are farther than `margin` from `b`
+// (sphere_checker.h; `b`'s own spheres when it has them, else its exact shape).
 bool SpheresMayTouch(const BodyGeometry& a, const Eigen::Isometry3d& ta, const BodyGeometry& b,
                      const Eigen::Isometry3d& tb, double margin) {
-  const SphereSet& s = *a.spheres;
+  const CoveringSpheres& s = *a.spheres;
   const Eigen::Isometry3d b_from_a = tb.inverse(Eigen::Isometry) * ta;  // a's frame -> b's frame
-  for (int i = 0; i < s.size(); ++i) {
-    const Eigen::Vector3d c = b_from_a * Eigen::Vector3d(s.cx[i], s.cy[i], s.cz[i]);
-    const double r = s.r[i] + margin;
-    if (b.is_mesh && b.bvh) {
-      if (b.bvh->SphereHits(c, r)) return true;
-      continue;
-    }
-    if (b.spheres) {
-      const SphereSet& o = *b.spheres;
-      for (int j = 0; j < o.size(); ++j) {
-        const double rr = r + o.r[j];
-        if ((c - Eigen::Vector3d(o.cx[j], o.cy[j], o.cz[j])).squaredNorm() <= rr * rr) return true;
-      }
-      continue;
-    }
-    switch (b.prim) {
-      case BodyGeometry::Prim::kBox: {
-        const Eigen::Vector3d d = (c.cwiseAbs() - b.prim_half).cwiseMax(0.0);
-        if (d.squaredNorm() <= r * r) return true;
-        break;
-      }
-      case BodyGeometry::Prim::kSphere:
-        if (c.norm() <= r + b.prim_radius) return true;
-        break;
-      case BodyGeometry::Prim::kCapsule: {
-        const double z = std::clamp(c.z(), -b.prim_half_length, b.prim_half_length);
-        if ((c - Eigen::Vector3d(0, 0, z)).norm() <= r + b.prim_radius) return true;
-        break;
-      }
-      case BodyGeometry::Prim::kOther:
-        return true;  // no cheap test: leave it to the exact check
-    }
+  if (b.spheres) return SpheresTouchSpheres(s, b_from_a, *b.spheres, margin);
+  if (b.is_mesh && b.bvh) return SpheresTouchMesh(s, b_from_a, *b.bvh, margin);
+  const Shape& o = b.shape;
+  switch (o.kind) {
+    case Shape::Kind::kBox: return SpheresTouchBox(s, b_from_a, o.box_size / 2, margin);
+    case Shape::Kind::kSphere: return SpheresTouchSphere(s, b_from_a, o.radius, margin);
+    case Shape::Kind::kCapsule:
+      return SpheresTouchCapsule(s, b_from_a, o.length / 2, o.radius, margin);
+    case Shape::Kind::kCylinder:
+      return SpheresTouchCylinder(s, b_from_a, o.length / 2, o.radius, margin);
+    case Shape::Kind::kMesh: break;
   }
-  return false;
+  return true;  // no sphere test: leave it to the exact check
 }
 
 // True when the two bodies are closer than the margin (or intersect).
+// `spheres_final`: a body's covering spheres decide (RobotGeometry::CollisionCheck::kSpheres);
+// otherwise a sphere touch is confirmed on the exact mesh.
 bool NarrowPhase(const BodyGeometry& a, const Eigen::Isometry3d& ta, const BodyGeometry& b,
-                 const Eigen::Isometry3d& tb, double margin) {
-  // Fitted spheres first: apart means apart (they contain the mesh); a touch is confirmed exactly
-  // below (FCL's mesh-mesh distance costs milliseconds, so the prefilter matters most there).
-  if (a.spheres && !SpheresMayTouch(a, ta, b, tb, margin)) return false;
-  if (!a.spheres && b.spheres && !SpheresMayTouch(b, tb, a, ta, margin)) return false;
+                 const Eigen::Isometry3d& tb, double margin, bool spheres_final) {
+  // Covering spheres first: apart means apart (they contain the mesh); a touch is final or is
+  // confirmed exactly below (FCL's mesh-mesh distance costs milliseconds).
+  if (a.spheres || b.spheres) {
+    const bool touch = a.spheres ? SpheresMayTouch(a, ta, b, tb, margin) : SpheresMayTouch(b, tb, a, ta, margin);
+    if (!touch || spheres_final) return touch;
+  }
   if (a.is_mesh && a.bvh && !b.is_mesh && b.prim != BodyGeometry::Prim::kOther) {
     return PrimitiveVsMesh(b, tb, a, ta, margin);
   }
@@ -292,6 +276,7 @@ struct CollisionModel::Impl {
   CellModel cell;
   double margin = 0;
   bool urdf = false;  // bodies from the URDF's links (no capsules, no sampled "always" pairs)
+  bool spheres_final = true;  // covering spheres decide (else: confirmed on the exact mesh)
   std::vector<MovingBody> moving;  // links, gripper parts, then one held body per workpiece type
   std::vector<StaticBody> statics;
   int first_held = 0;
@@ -332,7 +317,7 @@ CollisionModel::CollisionModel(const kinematics::RobotModel& robot, const CellMo
 
 CollisionModel::CollisionModel(const kinematics::RobotModel& robot, const CellModel& cell,
                                const std::vector<LinkMesh>& link_meshes)
-    : CollisionModel(robot, cell, RobotGeometry{{}, link_meshes, false}) {}
+    : CollisionModel(robot, cell, RobotGeometry{{}, link_meshes}) {}
 
 CollisionModel::CollisionModel(const kinematics::RobotModel& robot, const CellModel& cell,
                                const RobotGeometry& geometry)
@@ -345,10 +330,10 @@ CollisionModel::CollisionModel(const kinematics::RobotModel& robot, const CellMo
   }
   m.margin = cell.safety_margin;
   m.urdf = !geometry.links.empty();
+  m.spheres_final = geometry.check == RobotGeometry::CollisionCheck::kSpheres;
   // A URDF robot's bodies: one per collision element, named by the link ("link#k" for the k-th of
   // several), fixed in its link frame; adjacency follows the link frames.
-  const bool fitted_spheres = geometry.fitted_spheres;
-  const auto AddUrdfLinks = [&m, fitted_spheres](const std::vector<RobotLink>& links) {
+  const auto AddUrdfLinks = [&m](const std::vector<RobotLink>& links) {
     for (const RobotLink& link : links) {
       for (size_t k = 0; k < link.shapes.size(); ++k) {
         MovingBody b;
@@ -356,9 +341,9 @@ CollisionModel::CollisionModel(const kinematics::RobotModel& robot, const CellMo
         b.frame = link.frame;
         b.link = link.frame;
         b.geometry = MakeGeometry(link.shapes[k].shape, m.margin);
-        if (b.geometry.is_mesh && fitted_spheres) {
-          b.geometry.spheres = std::make_shared<const SphereSet>(
-              FitSpheres(link.shapes[k].shape.mesh, SphereFitOptions{}, b.name));
+        // Pinned covering spheres (never fitted here); a mesh without them is checked exactly.
+        if (b.geometry.is_mesh && link.shapes[k].spheres.size() > 0) {
+          b.geometry.spheres = std::make_shared<const CoveringSpheres>(link.shapes[k].spheres);
         }
         b.local = b.local_closed = link.shapes[k].origin;
         m.moving.push_back(std::move(b));
@@ -552,7 +537,7 @@ CollisionModel::CollisionModel(const kinematics::RobotModel& robot, const CellMo
         const MovingBody& a = m.moving[pairs[p].first];
         const MovingBody& b = m.moving[pairs[p].second];
         if (NarrowPhase(a.geometry, frames[a.frame] * a.local, b.geometry,
-                        frames[b.frame] * b.local, m.margin)) {
+                        frames[b.frame] * b.local, m.margin, m.spheres_final)) {
           ++hits[p];
         }
       }
@@ -602,7 +587,7 @@ CollisionResult CollisionModel::Check(const kinematics::Joints& q, const std::st
   CollisionResult out;
   for (const auto& [i, j] : ctx.self_pairs) {
     if (!Overlap(box[i], box[j], m.margin)) continue;
-    if (NarrowPhase(m.moving[i].geometry, tf[i], m.moving[j].geometry, tf[j], m.margin)) {
+    if (NarrowPhase(m.moving[i].geometry, tf[i], m.moving[j].geometry, tf[j], m.margin, m.spheres_final)) {
       out.in_collision = true;
       out.self_collision = true;
       out.body_a = m.moving[i].name;
@@ -613,7 +598,7 @@ CollisionResult CollisionModel::Check(const kinematics::Joints& q, const std::st
   for (const auto& [i, s] : ctx.cell_pairs) {
     const StaticBody& o = m.statics[s];
     if (!Overlap(box[i], o.aabb, m.margin)) continue;
-    if (NarrowPhase(m.moving[i].geometry, tf[i], o.geometry, o.pose, m.margin)) {
+    if (NarrowPhase(m.moving[i].geometry, tf[i], o.geometry, o.pose, m.margin, m.spheres_final)) {
       out.in_collision = true;
       out.body_a = m.moving[i].name;
       out.body_b = o.name;
@@ -621,6 +606,20 @@ CollisionResult CollisionModel::Check(const kinematics::Joints& q, const std::st
     }
   }
   return out;
+}
+
+int CollisionModel::FirstCollision(std::span<const kinematics::Joints> qs, const std::string& holding,
+                                   CollisionResult* hit) const {
+  // One configuration after the other for now; the batch is the seam for FK in SIMD lanes across
+  // configurations (issue #17).
+  for (size_t k = 0; k < qs.size(); ++k) {
+    CollisionResult r = Check(qs[k], holding);
+    if (r.in_collision) {
+      if (hit) *hit = std::move(r);
+      return static_cast<int>(k);
+    }
+  }
+  return -1;
 }
 
 const kinematics::RobotModel& CollisionModel::robot() const { return impl_->robot; }
@@ -702,7 +701,7 @@ void CollisionModel::LinkPairsInContact(const kinematics::Joints& q, std::vector
       if (a.link > 6 || b.link > 6) continue;
       const Eigen::Isometry3d ta = frames[a.frame] * a.local, tb = frames[b.frame] * b.local;
       const bool near = Overlap(WorldAabb(a.geometry, ta), WorldAabb(b.geometry, tb), m.margin) &&
-                        NarrowPhase(a.geometry, ta, b.geometry, tb, m.margin);
+                        NarrowPhase(a.geometry, ta, b.geometry, tb, m.margin, m.spheres_final);
       contact->push_back(near ? 1 : 0);
     }
   }

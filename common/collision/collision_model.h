@@ -12,7 +12,12 @@
 // "gripper.finger_left", "held" matches "held:box").
 // Margin: two bodies closer than cell.safety_margin collide. Primitives are inflated by half the
 // margin each (by the whole margin against a mesh); mesh-mesh pairs use FCL distance.
+// A URDF link mesh with covering spheres (RobotGeometry, pinned on the wire) is checked by its
+// spheres grown by the margin (sphere_checker.h): their verdict alone (CollisionCheck::kSpheres,
+// conservative: a pair is free when the spheres, or the meshes' bounding boxes, are apart), or a
+// sphere touch confirmed on the exact mesh (kExact). A mesh without spheres is checked exactly.
 #include <memory>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -58,6 +63,10 @@ class CollisionModel {
   bool IsFree(const kinematics::Joints& q, const std::string& holding = "") const {
     return !Check(q, holding).in_collision;
   }
+  // The batched form (e.g. every interpolated state of an edge): the index of the first colliding
+  // configuration, its result in *hit (when not null); -1 when all are free. Stops at the first hit.
+  int FirstCollision(std::span<const kinematics::Joints> qs, const std::string& holding = "",
+                     CollisionResult* hit = nullptr) const;
 
   const kinematics::RobotModel& robot() const;
   const CellModel& cell() const;

@@ -79,33 +79,26 @@ std::vector<Eigen::Vector3d> SampleSurface(const TriangleMesh& mesh, double spac
 
 namespace {
 
-// Moller-Trumbore crossings of the ray p + t dir, t > 0.
-int Crossings(const TriangleMesh& mesh, const Eigen::Vector3d& p, const Eigen::Vector3d& dir) {
-  int crossings = 0;
+// Generalised winding number of the mesh around p (Jacobson et al. 2013): the sum of the signed
+// solid angles of the triangles over 4 pi. 1 inside a closed, outward-oriented mesh, 0 outside, and
+// close to that for a mesh with small holes or cracks, where even-odd ray parity fails.
+double WindingNumber(const TriangleMesh& mesh, const Eigen::Vector3d& p) {
+  double sum = 0;
   for (const Eigen::Vector3i& t : mesh.triangles) {
-    const Eigen::Vector3d &a = mesh.vertices[t.x()], &b = mesh.vertices[t.y()], &c = mesh.vertices[t.z()];
-    const Eigen::Vector3d e1 = b - a, e2 = c - a, h = dir.cross(e2);
-    const double det = e1.dot(h);
-    if (std::abs(det) < 1e-15) continue;
-    const double inv = 1 / det;
-    const Eigen::Vector3d s = p - a;
-    const double u = inv * s.dot(h);
-    if (u < 0 || u > 1) continue;
-    const Eigen::Vector3d q = s.cross(e1);
-    const double v = inv * dir.dot(q);
-    if (v < 0 || u + v > 1) continue;
-    if (inv * e2.dot(q) > 0) ++crossings;
+    const Eigen::Vector3d a = mesh.vertices[t.x()] - p, b = mesh.vertices[t.y()] - p, c = mesh.vertices[t.z()] - p;
+    const double la = a.norm(), lb = b.norm(), lc = c.norm();
+    const double num = a.dot(b.cross(c));
+    const double den = la * lb * lc + a.dot(b) * lc + b.dot(c) * la + c.dot(a) * lb;
+    sum += 2 * std::atan2(num, den);
   }
-  return crossings;
+  return sum / (4 * M_PI);
 }
 
 }  // namespace
 
 bool InsideMesh(const TriangleMesh& mesh, const Eigen::Vector3d& p) {
-  // Oblique directions: no axis-aligned degeneracies on CAD meshes.
-  static const Eigen::Vector3d d1 = Eigen::Vector3d(0.5773, 0.5781, 0.5766).normalized();
-  static const Eigen::Vector3d d2 = Eigen::Vector3d(-0.6123, 0.3141, -0.7259).normalized();
-  return Crossings(mesh, p, d1) % 2 == 1 && Crossings(mesh, p, d2) % 2 == 1;
+  // |w| > 1/2: either orientation of the triangles counts.
+  return std::abs(WindingNumber(mesh, p)) > 0.5;
 }
 
 SphereSet FitSpheres(const TriangleMesh& mesh, const SphereFitOptions& o, const std::string& field) {
@@ -129,12 +122,15 @@ SphereSet FitSpheres(const TriangleMesh& mesh, const SphereFitOptions& o, const 
       }
     }
   }
-  // Which samples each candidate covers with sample_spacing to spare.
+  // Which samples each candidate covers with `spare` to spare: every surface point lies in a
+  // sub-triangle of the sampling grid with edges <= sample_spacing, so within sample_spacing / sqrt(3)
+  // of one of its corners (the circumradius bound of a triangle whose largest angle is >= 60 deg).
+  const double spare = o.sample_spacing / std::sqrt(3.0) + 1e-9;
   const double max_r = radius.empty() ? o.padding : *std::max_element(radius.begin(), radius.end());
   const PointGrid grid(samples, std::max(max_r, 0.01));
   std::vector<std::vector<int>> covers(centre.size());
   for (size_t c = 0; c < centre.size(); ++c) {
-    grid.ForEachWithin(centre[c], radius[c] - o.sample_spacing, [&](int i) { covers[c].push_back(i); });
+    grid.ForEachWithin(centre[c], radius[c] - spare, [&](int i) { covers[c].push_back(i); });
   }
   // Lazy greedy set cover.
   std::vector<char> covered(samples.size(), 0);
@@ -142,12 +138,7 @@ SphereSet FitSpheres(const TriangleMesh& mesh, const SphereFitOptions& o, const 
   std::priority_queue<std::pair<size_t, int>> queue;
   for (size_t c = 0; c < centre.size(); ++c) queue.emplace(covers[c].size(), static_cast<int>(c));
   SphereSet out;
-  const auto add = [&out](const Eigen::Vector3d& c, double r) {
-    out.cx.push_back(c.x());
-    out.cy.push_back(c.y());
-    out.cz.push_back(c.z());
-    out.r.push_back(r);
-  };
+  const auto add = [&out](const Eigen::Vector3d& c, double r) { out.Add(c.x(), c.y(), c.z(), r); };
   while (left > 0 && !queue.empty()) {
     auto [count, c] = queue.top();
     queue.pop();
@@ -166,13 +157,13 @@ SphereSet FitSpheres(const TriangleMesh& mesh, const SphereFitOptions& o, const 
       }
     }
   }
-  // Samples no interior candidate reaches (thin walls): a small sphere on the sample itself, whose
-  // radius (sample_spacing + 1 um) stays within the padding.
+  // Samples no interior candidate reaches (thin walls): a sphere of radius `padding` on the sample
+  // itself, which reaches at most `padding` out of the surface.
   for (size_t i = 0; i < samples.size() && left > 0; ++i) {
     if (covered[i]) continue;
-    const double r = std::min(o.padding, o.sample_spacing + 1e-6);
+    const double r = o.padding;
     add(samples[i], r);
-    grid.ForEachWithin(samples[i], r - o.sample_spacing, [&](int k) {
+    grid.ForEachWithin(samples[i], r - spare, [&](int k) {
       if (!covered[k]) {
         covered[k] = 1;
         --left;

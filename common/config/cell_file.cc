@@ -18,6 +18,7 @@
 #include <sstream>
 
 #include "common/collision/cell_model.h"
+#include "common/config/sphere_file.h"
 #include "common/config/urdf_robot.h"
 #include "common/kinematics/robot_proto.h"
 #include "common/status/status.h"
@@ -227,11 +228,13 @@ class Parser {
     Remember("robot", n, kp);
     CheckKeys(n, kp, {"preset", "base_pose", "tcp_offset_z", "joint_limits", "v_max", "a_max", "dh",
                       "joint_names", "link_meshes", "urdf", "base_link", "tip_link",
-                      "controller_frame", "package_paths", "self_collision"});
+                      "controller_frame", "package_paths", "self_collision", "spheres",
+                      "collision_check"});
     if (n["urdf"]) {
       Urdf(n, robot);
     } else {
-      for (const char* key : {"base_link", "tip_link", "controller_frame", "package_paths", "self_collision"}) {
+      for (const char* key : {"base_link", "tip_link", "controller_frame", "package_paths", "self_collision",
+                              "spheres", "collision_check"}) {
         if (n[key]) Fail(n[key], Join(kp, key), std::string("'") + key + "' needs 'urdf'");
       }
     }
@@ -352,6 +355,25 @@ class Parser {
       Fail(n["urdf"], e.status().field, e.status().message);
     }
     if (const YAML::Node sc = n["self_collision"]) SelfCollision(sc);
+    if (const YAML::Node sp = n["spheres"]) {
+      // Pinned covering spheres (cellplan-fit-spheres); a stale file names the link.
+      try {
+        ApplySphereFile(Resolve(String(sp, "robot.spheres")), "robot.spheres", robot);
+      } catch (const StatusError& e) {
+        Fail(sp, "robot.spheres", e.status().message);
+      }
+    }
+    if (const YAML::Node cc = n["collision_check"]) {
+      Remember("robot.collision_check", cc, "robot.collision_check");
+      const std::string mode = String(cc, "robot.collision_check");
+      if (mode == "spheres") {
+        robot->set_collision_check(v1::COLLISION_CHECK_SPHERES);
+      } else if (mode == "exact") {
+        robot->set_collision_check(v1::COLLISION_CHECK_EXACT);
+      } else {
+        Fail(cc, "robot.collision_check", "expected 'spheres' or 'exact', got '" + mode + "'");
+      }
+    }
   }
 
   // A pinned self-collision file (written by cellplan-robot-pairs): its disabled pairs become

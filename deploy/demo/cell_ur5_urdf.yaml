@@ -1,5 +1,8 @@
-# The demo pick-and-place cell (format: common/config/README.md). All in the robot base frame (the
-# UR controller's base frame): UR5 base at the origin, z up, metres and radians.
+# The demo cell (deploy/demo/cell.yaml) with the real UR5 checked on its exact collision meshes: no
+# covering spheres. The independent reference model for tests and benchmarks that re-check what
+# the planner (spheres) decided. Keep it equal to cell.yaml except for robot.spheres.
+# Format: common/config/README.md. All in the robot base frame (the UR controller's base frame):
+# UR5 base at the origin, z up, metres and radians.
 name: demo
 robot:
   # The real UR5: its URDF and collision meshes from ros-industrial/universal_robot

@@ -1,4 +1,5 @@
-// One collision check of a configuration: the primitive UR5 against the demo cell, and against an
+// One collision check of a configuration: the primitive UR5 against the demo cell (its capsule
+// version, deploy/demo/cell_capsules.yaml), the real UR5 models side by side, and the primitive UR5 against an
 // STL-mesh cell of ~10k triangles (a procedurally bumped terrain, written to a temp STL file and
 // loaded by the real loader).
 #include <benchmark/benchmark.h>
@@ -19,7 +20,7 @@ namespace {
 using kinematics::Joints;
 
 config::CellFile Demo() {
-  return config::LoadCellFile(std::string(CELLPLAN_SOURCE_DIR) + "/deploy/demo/cell.yaml");
+  return config::LoadCellFile(std::string(CELLPLAN_SOURCE_DIR) + "/deploy/demo/cell_capsules.yaml");
 }
 
 std::vector<Joints> RandomConfigs(int n) {
@@ -140,46 +141,86 @@ void BM_MeshCellCheck(benchmark::State& state, bool free_only) {
 BENCHMARK_CAPTURE(BM_MeshCellCheck, random, false)->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(BM_MeshCellCheck, free_only, true)->Unit(benchmark::kMicrosecond);
 
-// One check per configuration of the demo cell, the same 4096 random configurations for each robot
-// model: today's capsules (UR5 preset), the real UR5 meshes with the fitted spheres first (exact
-// mesh to confirm a sphere hit: the exact verdict), and the exact meshes alone (FCL BVH).
-enum class ArmModel { kCapsules, kSpheresThenMesh, kExactMesh };
-void BM_ArmModelCheck(benchmark::State& state, ArmModel kind) {
-  const config::CellFile file = Demo();
-  std::unique_ptr<CollisionModel> model;
-  if (kind == ArmModel::kCapsules) {
-    v1::RobotModel robot;
-    robot.set_preset("ur5");
-    robot.set_tcp_offset_z(file.robot.tcp_offset_z());
-    // The demo's allowed pairs name URDF links; the capsule robot has only the base on the table.
-    v1::CellModel cell = file.cell;
-    cell.clear_allowed_collisions();
-    auto* p = cell.add_allowed_collisions();
-    p->set_a("base");
-    p->set_b("table");
-    for (const auto& q : file.cell.allowed_collisions()) {
-      if (q.a() == "held" || q.a().rfind("held:", 0) == 0) *cell.add_allowed_collisions() = q;
+// One check per configuration of the demo cell, the same configurations for each robot model:
+// today's capsules (deploy/demo/cell_capsules.yaml), the real UR5's pinned covering spheres alone
+// (deploy/demo/cell.yaml, collision_check: spheres, the default), the spheres confirmed on the exact
+// meshes (collision_check: exact), and the exact meshes alone (deploy/demo/cell_ur5_urdf.yaml, no
+// spheres: FCL BVH mesh-mesh and the own BVH for primitives). `free_only`: the configurations the
+// exact meshes find free (no early exit: every pair runs), else 4096 random ones.
+enum class ArmModel { kCapsules, kSpheres, kSpheresThenExact, kExactMesh };
+std::unique_ptr<CollisionModel> ArmModelFor(ArmModel kind) {
+  const std::string dir = std::string(CELLPLAN_SOURCE_DIR) + "/deploy/demo/";
+  switch (kind) {
+    case ArmModel::kCapsules: {
+      const config::CellFile f = config::LoadCellFile(dir + "cell_capsules.yaml");
+      return CollisionModelFromProto(f.robot, f.cell);
     }
-    model = CollisionModelFromProto(robot, cell);
-  } else {
-    RobotGeometry geometry = RobotGeometryFromProto(file.robot, "robot");
-    geometry.fitted_spheres = kind == ArmModel::kSpheresThenMesh;
-    model = std::make_unique<CollisionModel>(kinematics::RobotFromProto(file.robot),
-                                             CellFromProto(file.cell), geometry);
+    case ArmModel::kSpheres:
+    case ArmModel::kSpheresThenExact: {
+      config::CellFile f = config::LoadCellFile(dir + "cell.yaml");
+      f.robot.set_collision_check(kind == ArmModel::kSpheres ? v1::COLLISION_CHECK_SPHERES
+                                                             : v1::COLLISION_CHECK_EXACT);
+      return CollisionModelFromProto(f.robot, f.cell);
+    }
+    case ArmModel::kExactMesh: {
+      const config::CellFile f = config::LoadCellFile(dir + "cell_ur5_urdf.yaml");
+      return CollisionModelFromProto(f.robot, f.cell);
+    }
   }
-  const auto qs = RandomConfigs(4096);
+  return nullptr;
+}
+
+const std::vector<Joints>& ArmConfigs(bool free_only) {
+  static const std::vector<Joints> random = RandomConfigs(4096);
+  static const std::vector<Joints> free = [] {
+    const auto exact = ArmModelFor(ArmModel::kExactMesh);
+    std::vector<Joints> out;
+    for (const Joints& q : RandomConfigs(20000)) {
+      if (exact->IsFree(q)) out.push_back(q);
+      if (out.size() == 512) break;
+    }
+    return out;
+  }();
+  return free_only ? free : random;
+}
+
+void BM_ArmModelCheck(benchmark::State& state, ArmModel kind, bool free_only) {
+  const auto model = ArmModelFor(kind);
+  const std::vector<Joints>& qs = ArmConfigs(free_only);
   size_t i = 0, hits = 0;
   for (auto _ : state) {
-    const CollisionResult r = model->Check(qs[i++ & 4095]);
+    const CollisionResult r = model->Check(qs[i++ % qs.size()]);
     hits += r.in_collision;
     benchmark::DoNotOptimize(r);
   }
+  state.counters["configs"] = double(qs.size());
   state.counters["colliding_frac"] = double(hits) / double(state.iterations());
 }
-BENCHMARK_CAPTURE(BM_ArmModelCheck, capsules, ArmModel::kCapsules)->Unit(benchmark::kMicrosecond);
-BENCHMARK_CAPTURE(BM_ArmModelCheck, spheres_then_mesh, ArmModel::kSpheresThenMesh)
+BENCHMARK_CAPTURE(BM_ArmModelCheck, capsules_random, ArmModel::kCapsules, false)->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_ArmModelCheck, spheres_random, ArmModel::kSpheres, false)->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_ArmModelCheck, spheres_then_exact_random, ArmModel::kSpheresThenExact, false)
     ->Unit(benchmark::kMicrosecond);
-BENCHMARK_CAPTURE(BM_ArmModelCheck, exact_mesh, ArmModel::kExactMesh)->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_ArmModelCheck, exact_mesh_random, ArmModel::kExactMesh, false)->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_ArmModelCheck, capsules_free, ArmModel::kCapsules, true)->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_ArmModelCheck, spheres_free, ArmModel::kSpheres, true)->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_ArmModelCheck, spheres_then_exact_free, ArmModel::kSpheresThenExact, true)
+    ->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_ArmModelCheck, exact_mesh_free, ArmModel::kExactMesh, true)->Unit(benchmark::kMicrosecond);
+
+// The batched entry point over the free configurations (one call per 64 configurations, spheres).
+void BM_ArmModelFirstCollision(benchmark::State& state) {
+  const auto model = ArmModelFor(ArmModel::kSpheres);
+  const std::vector<Joints>& qs = ArmConfigs(true);
+  const size_t batch = std::min<size_t>(64, qs.size());
+  size_t at = 0;
+  for (auto _ : state) {
+    if (at + batch > qs.size()) at = 0;
+    benchmark::DoNotOptimize(model->FirstCollision(std::span<const Joints>(qs.data() + at, batch)));
+    at += batch;
+  }
+  state.SetItemsProcessed(static_cast<int64_t>(state.iterations() * batch));
+}
+BENCHMARK(BM_ArmModelFirstCollision)->Unit(benchmark::kMicrosecond);
 
 }  // namespace
 }  // namespace cellplan::collision

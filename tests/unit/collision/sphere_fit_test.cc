@@ -1,5 +1,5 @@
 // The fitted spheres cover every real UR5 link mesh (every vertex, and surface samples at 2 mm) and
-// stay within their padding.
+// stay within their padding (15 mm by default); the inside test is robust to a hole in the mesh.
 #include <gtest/gtest.h>
 
 #include <fstream>
@@ -56,6 +56,27 @@ TEST(SphereFit, PaddingStaysWithinTheBound) {
   EXPECT_GT(padding, 0.001);  // the spheres do stick out: a real measurement, not zero
   EXPECT_TRUE(InsideMesh(cube, {0.05, 0.05, 0.05}));
   EXPECT_FALSE(InsideMesh(cube, {0.15, 0.05, 0.05}));
+}
+
+TEST(SphereFit, InsideTestSurvivesAHoleInTheMesh) {
+  // A cube with one triangle missing (not watertight, like the UR10 forearm's mesh): even-odd ray
+  // parity fails along rays through the hole; the winding number still says inside.
+  TriangleMesh cube;
+  for (int i = 0; i < 8; ++i) cube.vertices.emplace_back(0.1 * (i & 1), 0.1 * ((i >> 1) & 1), 0.1 * (i >> 2));
+  const int f[11][3] = {{1, 2, 3}, {4, 5, 6}, {5, 7, 6}, {0, 1, 4}, {1, 5, 4},
+                        {2, 6, 3}, {3, 6, 7}, {0, 4, 2}, {2, 4, 6}, {1, 3, 5}, {3, 7, 5}};
+  for (const auto& t : f) cube.triangles.emplace_back(t[0], t[1], t[2]);
+  for (const Eigen::Vector3d p : {Eigen::Vector3d(0.05, 0.05, 0.05), Eigen::Vector3d(0.02, 0.03, 0.01),
+                                  Eigen::Vector3d(0.09, 0.08, 0.07)}) {
+    EXPECT_TRUE(InsideMesh(cube, p)) << p.transpose();
+  }
+  EXPECT_FALSE(InsideMesh(cube, {0.05, 0.05, -0.05}));
+  EXPECT_FALSE(InsideMesh(cube, {0.3, 0.05, 0.05}));
+  // The fit still covers every surface point with few spheres (no fallback onto the surface).
+  SphereFitOptions options;
+  const SphereSet s = FitSpheres(cube, options, "cube");
+  for (const Eigen::Vector3d& p : SampleSurface(cube, 0.002)) EXPECT_TRUE(Covered(s, p));
+  EXPECT_LT(s.size(), 30);
 }
 
 }  // namespace

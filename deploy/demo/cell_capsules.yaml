@@ -1,0 +1,54 @@
+# The demo pick-and-place cell with the preset UR5's capsule model (the demo cell before it moved
+# to the real UR5, deploy/demo/cell.yaml): kept for A/B benchmarks and for tests that need the
+# primitive robot. The capsules do not cover the real UR5 (deploy/robots/README.md).
+# Format: common/config/README.md. All in the robot base frame: UR5 base at the origin, z up,
+# metres and radians.
+name: demo
+robot:
+  preset: ur5
+  base_pose: {xyz: [0, 0, 0], rpy: [0, 0, 0]}
+  tcp_offset_z: 0.15          # = gripper length G_h: the TCP is between the fingertips
+  # joint_limits, v_max, a_max: the UR5 preset defaults (+-2pi, elbow +-pi; 180 deg/s).
+
+gripper:
+  length: 0.15                # G_h, flange to TCP
+  open_width: 0.08            # G_w when empty-handed
+  closed_width: 0.03          # G_w when holding: the workpiece's 0.03 m width
+  # body / finger unset: sized from the length (palm 0.06 x 0.11 x 0.09, fingers 0.0225 x 0.01 x
+  # 0.06, fingertips at the TCP, closing along the tool y axis).
+
+obstacles:
+  - name: table               # 1.6 x 1.2 slab, top face at z = 0
+    box: [1.6, 1.2, 0.05]
+    pose: {xyz: [0.2, 0.0, -0.025]}
+  - name: tray                # top at z = 0.03
+    box: [0.40, 0.30, 0.03]
+    pose: {xyz: [0.40, -0.30, 0.015]}
+  - name: fixture             # top at z = 0.05; slots at x 0.30..0.50, y 0.175..0.525 (modelled solid)
+    box: [0.30, 0.45, 0.05]
+    pose: {xyz: [0.40, 0.35, 0.025]}
+  - name: post                # stands across the straight swing from tray to fixture
+    box: [0.06, 0.06, 0.35]
+    pose: {xyz: [0.45, 0.02, 0.175]}
+  - name: camera_mast
+    box: [0.05, 0.05, 1.0]
+    pose: {xyz: [-0.35, -0.45, 0.5]}
+
+workpiece_types:
+  - name: box                 # 0.05 long (tool x), 0.03 wide (gripped across, tool y), 0.02 high
+    box: [0.05, 0.03, 0.02]
+    # grasp_offset unset: the workpiece centre is the TCP.
+
+# Why these pairs may touch:
+# - base / table: the robot is bolted onto the table top (z = 0).
+# - held / tray: at the grasp the held piece still rests on the tray (bottom z = 0.03 = tray top).
+# - held / fixture: at the put-down the piece rests in its slot (bottom z = 0.05 = fixture top).
+# The fingers need no pair: their tips end at the TCP, 0.01 m above the tray at the grasp
+# (TCP z = 0.04) and above the fixture at the put-down (TCP z = 0.06), i.e. clear of the 0.005 m
+# margin. The piece about to be grasped is not an obstacle (workpieces on the tray are not modelled).
+allowed_collisions:
+  - [base, table]
+  - [held, tray]
+  - [held, fixture]
+
+safety_margin: 0.005

@@ -1,0 +1,155 @@
+// The pinned covering spheres (deploy/robots/ur*_spheres.yaml) cover the meshes they were fitted
+// to, the spheres checker is conservative against the exact meshes in the demo cell, the exact mode
+// gives the exact verdict, and the wire spheres are validated with errors naming the field.
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "common/collision/collision_model.h"
+#include "common/config/cell_file.h"
+#include "common/config/sphere_file.h"
+#include "common/kinematics/robot_proto.h"
+#include "common/collision/sphere_fit.h"
+#include "common/limits/count_limits.h"
+#include "common/status/status.h"
+#include "tests/support/ur_robots.h"
+
+namespace cellplan::collision {
+namespace {
+
+using kinematics::Joints;
+
+const std::string kDemo = std::string(CELLPLAN_SOURCE_DIR) + "/deploy/demo/";
+
+class PinnedSpheres : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(PinnedSpheres, CoverEveryVertexAndTwoMillimetreSamplesOfEveryLinkMesh) {
+  const std::string model = GetParam();
+  v1::RobotModel robot = testing::LoadUrRobot(model);
+  config::ApplySphereFile(testing::RobotsDir() + "/" + model + "_spheres.yaml", "robot.spheres", &robot);
+  const RobotGeometry g = RobotGeometryFromProto(robot, "robot");
+  ASSERT_EQ(g.links.size(), 7u);
+  for (const RobotLink& link : g.links) {
+    ASSERT_EQ(link.shapes.size(), 1u);
+    const LinkShape& shape = link.shapes[0];
+    const SphereSet& s = shape.spheres;
+    ASSERT_GT(s.size(), 0) << link.name;
+    std::vector<Eigen::Vector3d> points = SampleSurface(shape.shape.mesh, 0.002);
+    points.insert(points.end(), shape.shape.mesh.vertices.begin(), shape.shape.mesh.vertices.end());
+    int missed = 0;
+    for (const Eigen::Vector3d& p : points) {
+      bool in = false;
+      for (int k = 0; k < s.size() && !in; ++k) {
+        in = (p - Eigen::Vector3d(s.cx[k], s.cy[k], s.cz[k])).norm() <= s.r[k];
+      }
+      missed += in ? 0 : 1;
+    }
+    EXPECT_EQ(missed, 0) << model << " " << link.name << " of " << points.size();
+  }
+}
+INSTANTIATE_TEST_SUITE_P(Ur, PinnedSpheres, ::testing::Values("ur5", "ur10"));
+
+std::vector<Joints> RandomConfigs(int n, uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> u(-M_PI, M_PI);
+  std::vector<Joints> qs(n);
+  for (auto& q : qs) {
+    for (int j = 0; j < 6; ++j) q[j] = u(rng);
+  }
+  return qs;
+}
+
+TEST(PinnedSpheres, SpheresNeverCallFreeWhatTheExactMeshesFindColliding) {
+  const config::CellFile spheres = config::LoadCellFile(kDemo + "cell.yaml");
+  config::CellFile confirm = spheres;
+  confirm.robot.set_collision_check(v1::COLLISION_CHECK_EXACT);
+  const config::CellFile exact = config::LoadCellFile(kDemo + "cell_ur5_urdf.yaml");
+  const auto ms = CollisionModelFromProto(spheres.robot, spheres.cell);
+  const auto mc = CollisionModelFromProto(confirm.robot, confirm.cell);
+  const auto me = CollisionModelFromProto(exact.robot, exact.cell);
+  int exact_hits = 0, sphere_only = 0;
+  for (const char* holding : {"", "box"}) {
+    for (const Joints& q : RandomConfigs(1500, 5)) {
+      const CollisionResult e = me->Check(q, holding), s = ms->Check(q, holding), c = mc->Check(q, holding);
+      if (e.in_collision) {
+        ++exact_hits;
+        EXPECT_TRUE(s.in_collision) << "spheres call free what the meshes find colliding: " << e.body_a << "/"
+                                    << e.body_b;
+      } else {
+        sphere_only += s.in_collision;
+      }
+      EXPECT_EQ(c.in_collision, e.in_collision) << "the exact mode must give the exact verdict";
+    }
+  }
+  EXPECT_GT(exact_hits, 300);  // both verdicts occur
+  EXPECT_LT(exact_hits, 2700);
+  RecordProperty("sphere_only_collisions", sphere_only);
+}
+
+TEST(PinnedSpheres, DemoStartIsFreeAndTheTableIsHitWithTheLinkNamed) {
+  const config::CellFile f = config::LoadCellFile(kDemo + "cell.yaml");
+  const auto m = CollisionModelFromProto(f.robot, f.cell);
+  const Joints start = (Joints() << M_PI / 2, -M_PI / 2, M_PI / 2, -M_PI / 2, -M_PI / 2, 0).finished();
+  const CollisionResult free = m->Check(start);
+  EXPECT_FALSE(free.in_collision) << free.body_a << "/" << free.body_b;
+  const Joints down = (Joints() << 0, -0.3, 1.9, 0, M_PI / 2, 0).finished();
+  const CollisionResult r = m->Check(down);
+  ASSERT_TRUE(r.in_collision);
+  EXPECT_EQ(r.body_b, "table");
+  // The batch: the first colliding configuration is found and named.
+  CollisionResult hit;
+  const std::vector<Joints> batch = {start, start, down, start};
+  EXPECT_EQ(m->FirstCollision(batch, "", &hit), 2);
+  EXPECT_EQ(hit.body_b, "table");
+  EXPECT_EQ(m->FirstCollision(std::vector<Joints>{start, start}), -1);
+}
+
+// A one-link robot message with a small mesh, for the wire validation.
+v1::RobotModel WithSpheres(const std::vector<std::array<double, 4>>& spheres) {
+  v1::RobotModel robot = testing::LoadUrRobot("ur5");
+  auto* shape = robot.mutable_links(3)->mutable_collision(0);
+  for (const auto& s : spheres) {
+    auto* c = shape->add_spheres();
+    c->set_x(s[0]);
+    c->set_y(s[1]);
+    c->set_z(s[2]);
+    c->set_radius(s[3]);
+  }
+  return robot;
+}
+
+void ExpectField(const v1::RobotModel& robot, const std::string& field, const std::string& why) {
+  try {
+    RobotGeometryFromProto(robot, "robot");
+    ADD_FAILURE() << "accepted; expected an error at " << field;
+  } catch (const StatusError& e) {
+    EXPECT_EQ(e.status().code, StatusCode::kInvalidArgument);
+    EXPECT_EQ(e.status().field, field) << e.what();
+    EXPECT_NE(e.status().message.find(why), std::string::npos) << e.what();
+  }
+}
+
+TEST(PinnedSpheres, WireSpheresAreValidatedWithTheFieldNamed) {
+  const std::string f = "robot.links[3].collision[0].spheres";
+  EXPECT_NO_THROW(RobotGeometryFromProto(WithSpheres({{0, 0, 0, 0.05}}), "robot"));
+  ExpectField(WithSpheres({{0, 0, 0, 0.05}, {NAN, 0, 0, 0.05}}), f + "[1]", "finite");
+  ExpectField(WithSpheres({{0, 0, 0, 0}}), f + "[0].radius", "> 0");
+  ExpectField(WithSpheres({{0, 0, 0, -1}}), f + "[0].radius", "> 0");
+  ExpectField(WithSpheres({{0, 0, 0, INFINITY}}), f + "[0].radius", "finite");
+  std::vector<std::array<double, 4>> many(limits::kMaxCoveringSpheresPerShape + 1, {0, 0, 0, 0.01});
+  ExpectField(WithSpheres(many), f, "above the maximum");
+  v1::RobotModel unknown = WithSpheres({});
+  unknown.set_collision_check(static_cast<v1::CollisionCheck>(7));
+  ExpectField(unknown, "robot.collision_check", "unknown value 7");
+  // Spheres on a primitive are refused, not ignored.
+  v1::RobotModel box = WithSpheres({});
+  auto* shape = box.mutable_links(3)->mutable_collision(0);
+  shape->mutable_shape()->mutable_box()->set_x(0.1);
+  shape->mutable_shape()->mutable_box()->set_y(0.1);
+  shape->mutable_shape()->mutable_box()->set_z(0.1);
+  shape->add_spheres()->set_radius(0.1);
+  ExpectField(box, f, "mesh shapes");
+}
+
+}  // namespace
+}  // namespace cellplan::collision
