@@ -8,6 +8,7 @@
 #include <iostream>
 
 #include "common/collision/collision_model.h"
+#include "common/config/sphere_file.h"
 #include "common/config/urdf_robot.h"
 #include "common/status/status.h"
 
@@ -17,6 +18,7 @@ int main(int argc, char** argv) {
   config::UrdfRobotSource src;
   std::vector<std::string> packages;
   std::string out_path;
+  std::string spheres_path;
   int samples = 10000;
   uint64_t seed = 1;
   double margin = 0.005;
@@ -27,6 +29,9 @@ int main(int argc, char** argv) {
   app.add_option("--samples", samples, "random configurations")->check(CLI::Range(100, 1000000));
   app.add_option("--seed", seed, "random seed");
   app.add_option("--margin", margin, "safety margin (m) the pairs are judged at")->check(CLI::Range(0.0, 0.1));
+  app.add_option("--spheres", spheres_path,
+                 "pinned covering spheres (cellplan-fit-spheres): judge the pairs on the spheres, the "
+                 "geometry a cell with robot.spheres checks with; default: the exact meshes");
   app.add_option("--out", out_path, "output YAML")->required();
   CLI11_PARSE(app, argc, argv);
   for (const std::string& p : packages) {
@@ -40,6 +45,10 @@ int main(int argc, char** argv) {
   try {
     v1::RobotModel robot;
     config::LoadUrdfRobot(src, "urdf", &robot);
+    if (!spheres_path.empty()) {
+      config::ApplySphereFile(spheres_path, "spheres", &robot);
+      robot.set_collision_check(v1::COLLISION_CHECK_SPHERES);
+    }
     v1::CellModel cell;
     if (margin == 0) {
       cell.set_no_safety_margin(true);
@@ -50,9 +59,11 @@ int main(int argc, char** argv) {
     const auto pairs = collision::ComputeDisabledPairs(*model, samples, seed);
     std::ofstream out(out_path);
     out << "# Self-collision pairs to skip, computed by cellplan-robot-pairs from the URDF's collision\n"
-        << "# geometry (adjacent links; pairs never / always in contact over the samples).\n"
+        << "# geometry (adjacent links; pairs never / always in contact over the samples), judged on "
+        << (spheres_path.empty() ? "the exact meshes" : "the covering spheres of " + spheres_path) << ".\n"
         << "# Regenerate: cellplan-robot-pairs --urdf " << src.urdf_path;
     for (const std::string& p : packages) out << " --package " << p;
+    if (!spheres_path.empty()) out << " --spheres " << spheres_path;
     out << " --samples " << samples
         << " --seed " << seed << " --margin " << margin << " --out " << out_path << "\n"
         << "samples: " << samples << "\nseed: " << seed << "\nmargin: " << margin << "\n"

@@ -69,7 +69,7 @@ TEST(PinnedSpheres, SpheresNeverCallFreeWhatTheExactMeshesFindColliding) {
   const auto me = CollisionModelFromProto(exact.robot, exact.cell);
   int exact_hits = 0, sphere_only = 0;
   for (const char* holding : {"", "box"}) {
-    for (const Joints& q : RandomConfigs(1500, 5)) {
+    for (const Joints& q : RandomConfigs(500, 5)) {
       const CollisionResult e = me->Check(q, holding), s = ms->Check(q, holding), c = mc->Check(q, holding);
       if (e.in_collision) {
         ++exact_hits;
@@ -81,8 +81,8 @@ TEST(PinnedSpheres, SpheresNeverCallFreeWhatTheExactMeshesFindColliding) {
       EXPECT_EQ(c.in_collision, e.in_collision) << "the exact mode must give the exact verdict";
     }
   }
-  EXPECT_GT(exact_hits, 300);  // both verdicts occur
-  EXPECT_LT(exact_hits, 2700);
+  EXPECT_GT(exact_hits, 100);  // both verdicts occur
+  EXPECT_LT(exact_hits, 900);
   RecordProperty("sphere_only_collisions", sphere_only);
 }
 

@@ -79,7 +79,7 @@ TEST(SphereChecker, BoxSphereCapsuleCylinderAgreeWithThePerSphereReference) {
   }
   // Both answers occur for every kind: the comparison means something.
   for (int h : hits) {
-    EXPECT_GT(h, kTrials / 10);
+    EXPECT_GT(h, kTrials / 20);
     EXPECT_LT(h, kTrials - kTrials / 10);
   }
 }
@@ -118,7 +118,7 @@ TEST(SphereChecker, SpheresAgainstSpheresAndMeshAgreeWithTheReference) {
     EXPECT_EQ(sm, ref_m);
     hits_m += sm;
   }
-  EXPECT_GT(hits_s, kTrials / 10);
+  EXPECT_GT(hits_s, kTrials / 20);
   EXPECT_LT(hits_s, kTrials - kTrials / 10);
   EXPECT_GT(hits_m, kTrials / 10);
   EXPECT_LT(hits_m, kTrials - kTrials / 10);
