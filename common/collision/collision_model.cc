@@ -714,6 +714,8 @@ std::vector<DisabledPair> ComputeDisabledPairs(const CollisionModel& model, int 
   std::mt19937_64 rng(seed);
   const kinematics::RobotModel& robot = model.robot();
   std::vector<char> contact;
+  model.LinkPairsInContact(kinematics::Joints::Zero(), &contact);
+  const std::vector<char> at_default = contact;
   for (int k = 0; k < samples; ++k) {
     kinematics::Joints q;
     for (int j = 0; j < kinematics::kDof; ++j) {
@@ -726,6 +728,7 @@ std::vector<DisabledPair> ComputeDisabledPairs(const CollisionModel& model, int 
   std::vector<DisabledPair> out;
   for (size_t p = 0; p < pairs.size(); ++p) {
     const char* reason = pairs[p].adjacent      ? "adjacent"
+                         : at_default[p]        ? "default"
                          : hits[p] == 0         ? "never"
                          : hits[p] == samples   ? "always"
                                                 : nullptr;

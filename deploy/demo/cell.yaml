@@ -1,23 +1,11 @@
-# The demo pick-and-place cell (format: common/config/README.md). All in the robot base frame (the
-# UR controller's base frame): UR5 base at the origin, z up, metres and radians.
+# The demo pick-and-place cell (format: common/config/README.md). All in the robot base frame:
+# UR5 base at the origin, z up, metres and radians.
 name: demo
 robot:
-  # The real UR5: its URDF and collision meshes from ros-industrial/universal_robot
-  # (deploy/robots/README.md). The chain runs from base_link to tool0; the controller's base frame
-  # is the URDF's link "base" (pi about z from base_link), in which base_pose and joint values are.
-  urdf: ../robots/ur5.urdf
-  base_link: base_link
-  tip_link: tool0
-  package_paths: {ur_description: ../robots/ur_description}
-  # Self-collision pairs to skip, computed from the meshes (cellplan-robot-pairs; see the file).
-  self_collision: ../robots/ur5_self_collision.yaml
-  # Covering spheres of the link meshes, fitted once (cellplan-fit-spheres; see the file): the
-  # default checker (collision_check: spheres); `exact` confirms a sphere touch on the meshes.
-  spheres: ../robots/ur5_spheres.yaml
-  collision_check: spheres
+  preset: ur5
   base_pose: {xyz: [0, 0, 0], rpy: [0, 0, 0]}
   tcp_offset_z: 0.15          # = gripper length G_h: the TCP is between the fingertips
-  # joint_limits, v_max: the URDF's (+-2pi, elbow +-pi; 180 deg/s); a_max: the default pi rad/s^2.
+  # joint_limits, v_max, a_max: the UR5 preset defaults (+-2pi, elbow +-pi; 180 deg/s).
 
 gripper:
   length: 0.15                # G_h, flange to TCP
@@ -49,14 +37,14 @@ workpiece_types:
     # grasp_offset unset: the workpiece centre is the TCP.
 
 # Why these pairs may touch:
-# - base_link_inertia / table: the robot's base (URDF link) is bolted onto the table top (z = 0).
+# - base / table: the robot is bolted onto the table top (z = 0).
 # - held / tray: at the grasp the held piece still rests on the tray (bottom z = 0.03 = tray top).
 # - held / fixture: at the put-down the piece rests in its slot (bottom z = 0.05 = fixture top).
 # The fingers need no pair: their tips end at the TCP, 0.01 m above the tray at the grasp
 # (TCP z = 0.04) and above the fixture at the put-down (TCP z = 0.06), i.e. clear of the 0.005 m
 # margin. The piece about to be grasped is not an obstacle (workpieces on the tray are not modelled).
 allowed_collisions:
-  - [base_link_inertia, table]
+  - [base, table]
   - [held, tray]
   - [held, fixture]
 

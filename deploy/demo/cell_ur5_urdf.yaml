@@ -1,6 +1,6 @@
-# The demo cell (deploy/demo/cell.yaml) with the real UR5 checked on its exact collision meshes: no
-# covering spheres. The independent reference model for tests and benchmarks that re-check what
-# the planner (spheres) decided. Keep it equal to cell.yaml except for robot.spheres.
+# The demo cell (deploy/demo/cell.yaml: the same obstacles, gripper and workpieces) with the real
+# UR5: its URDF and collision meshes, checked by the pinned covering spheres (the default checker,
+# collision_check: spheres). `exact` would confirm a sphere touch on the meshes.
 # Format: common/config/README.md. All in the robot base frame (the UR controller's base frame):
 # UR5 base at the origin, z up, metres and radians.
 name: demo
@@ -14,6 +14,9 @@ robot:
   package_paths: {ur_description: ../robots/ur_description}
   # Self-collision pairs to skip, computed from the meshes (cellplan-robot-pairs; see the file).
   self_collision: ../robots/ur5_self_collision.yaml
+  # Covering spheres of the link meshes, fitted once (cellplan-fit-spheres; see the file).
+  spheres: ../robots/ur5_spheres.yaml
+  collision_check: spheres
   base_pose: {xyz: [0, 0, 0], rpy: [0, 0, 0]}
   tcp_offset_z: 0.15          # = gripper length G_h: the TCP is between the fingertips
   # joint_limits, v_max: the URDF's (+-2pi, elbow +-pi; 180 deg/s); a_max: the default pi rad/s^2.

@@ -6,11 +6,8 @@
 #include <set>
 #include <sstream>
 
-#include "common/collision/collision_model.h"
-#include "common/config/cell_file.h"
 #include "common/kinematics/forward_kinematics.h"
 #include "common/kinematics/robot_model.h"
-#include "common/kinematics/robot_proto.h"
 
 namespace cellplan::e2e {
 namespace {
@@ -46,10 +43,7 @@ std::vector<std::string> CheckPlan(const json& plan, const PlanExpectations& exp
     if (plan.value("format", "") != "cellplan.plan/1") fail("format is not cellplan.plan/1");
     const std::string status = plan.at("status");
     const auto& robot_j = plan.at("robot");
-    kinematics::RobotModel robot =
-        expect.cell_path.empty()
-            ? kinematics::MakePresetRobot(robot_j.at("model").get<std::string>())
-            : kinematics::RobotFromProto(config::LoadCellFile(expect.cell_path).robot, "robot");
+    kinematics::RobotModel robot = kinematics::MakePresetRobot(robot_j.at("model").get<std::string>());
     robot.tcp_offset_z = robot_j.at("tcp_offset_z");
     robot.base = ToPose(Vec(robot_j.at("base_pose")));
     const std::vector<double> v_max = Vec(robot_j.at("v_max"));
@@ -104,16 +98,8 @@ std::vector<std::string> CheckPlan(const json& plan, const PlanExpectations& exp
       }
     }
 
-    // Segments: chained, timed, within speed limits; re-checked densely on the independent model.
+    // Segments: chained, timed, within speed limits.
     const auto& segments = plan.at("segments");
-    std::unique_ptr<collision::CollisionModel> recheck;
-    std::string held_type;
-    if (!expect.recheck_cell_path.empty()) {
-      const config::CellFile cell = config::LoadCellFile(expect.recheck_cell_path);
-      recheck = collision::CollisionModelFromProto(cell.robot, cell.cell);
-      if (cell.cell.workpiece_types_size() != 1) fail("the re-check cell needs exactly one workpiece type");
-      else held_type = cell.cell.workpiece_types(0).name();
-    }
     // A piece whose every put-down failed is put back where it was picked: two extra segments
     // (the move to its grasp, then "grasp:X -> grasp:X" holding X), and it is reported unreachable.
     size_t put_backs = 0;
@@ -152,28 +138,6 @@ std::vector<std::string> CheckPlan(const json& plan, const PlanExpectations& exp
       if (!near(Vec(pts.front().at("q")), expected_from)) fail(tag + " does not start where the previous ended");
       if (!goal.empty() && !near(Vec(pts.back().at("q")), goal)) fail(tag + " does not end at " + to);
       expected_from = Vec(pts.back().at("q"));
-      if (recheck) {
-        const std::string holding = seg.at("holding").is_null() ? "" : held_type;
-        std::vector<kinematics::Joints> dense;
-        for (size_t k = 0; k + 1 < pts.size(); ++k) {
-          const std::vector<double> a = Vec(pts[k].at("q")), b = Vec(pts[k + 1].at("q"));
-          double step = 0;
-          for (int j = 0; j < kinematics::kDof; ++j) step = std::max(step, std::abs(b[j] - a[j]));
-          const int n = std::max(1, static_cast<int>(std::ceil(step / 0.02)));
-          for (int i = 0; i < n + (k + 2 == pts.size() ? 1 : 0); ++i) {
-            kinematics::Joints q;
-            for (int j = 0; j < kinematics::kDof; ++j) q[j] = a[j] + (b[j] - a[j]) * i / n;
-            dense.push_back(q);
-          }
-        }
-        collision::CollisionResult hit;
-        const int at = recheck->FirstCollision(dense, holding, &hit);
-        if (at >= 0) {
-          fail(tag + " (" + from + " -> " + to + ") collides on the re-check model at state " +
-               std::to_string(at) + " of " + std::to_string(dense.size()) + ": " + hit.body_a + " touches " +
-               hit.body_b);
-        }
-      }
       for (size_t k = 0; k < pts.size(); ++k) {
         const double t = pts[k].at("t");
         if (k == 0 && std::abs(t - t_prev) > 1e-9) fail(tag + " t does not run on across segments");

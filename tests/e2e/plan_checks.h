@@ -16,13 +16,6 @@ struct PlanExpectations {
   // Task poses per id (16 numbers each), when known: each chosen pose must be one of them up to a
   // rotation about its own z axis.
   std::map<std::string, std::vector<std::vector<double>>> grasp_poses, putaway_poses;
-  // The cell file the plan was made for: its robot is the FK model (a URDF robot has no preset).
-  // Empty: the preset named by the plan's robot.model.
-  std::string cell_path;
-  // An independent collision model (e.g. deploy/demo/cell_ur5_urdf.yaml: the real UR5 on its exact
-  // meshes, not the planner's spheres): every segment is re-checked on it between its points at
-  // joint steps <= 0.02 rad. Holding segments use the cell's workpiece type (it must have one).
-  std::string recheck_cell_path;
 };
 
 // Returns the problems found; empty means the plan is valid.

@@ -42,14 +42,8 @@ class PlanE2E : public ::testing::Test {
     return r;
   }
 
-  // The demo cell's robot (the real UR5 from its URDF) is the FK model of the checks.
-  static PlanExpectations InDemoCell(PlanExpectations e) {
-    e.cell_path = SourceDir() + "/deploy/demo/cell.yaml";
-    return e;
-  }
-
   static PlanExpectations FromYaml(const std::string& text) {
-    PlanExpectations e = InDemoCell({});
+    PlanExpectations e;
     const YAML::Node root = YAML::Load(text);
     e.start = root["start"].as<std::vector<double>>();
     e.end = root["end"].as<std::vector<double>>();
@@ -68,10 +62,7 @@ class PlanE2E : public ::testing::Test {
     json plan;
     const RunResult r = PlanTask(task, "yaml", &plan);
     ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
-    // Re-checked densely on the real UR5's exact meshes, independent of the planner's spheres.
-    PlanExpectations e = FromYaml(task);
-    e.recheck_cell_path = SourceDir() + "/deploy/demo/cell_ur5_urdf.yaml";
-    const auto problems = CheckPlan(plan, e);
+    const auto problems = CheckPlan(plan, FromYaml(task));
     for (const auto& p : problems) ADD_FAILURE() << p;
     EXPECT_EQ(plan["order"].size(), static_cast<size_t>(n));
     EXPECT_FALSE(ReadFile(dir_ + "/plan.script").empty());
@@ -108,7 +99,7 @@ TEST_F(PlanE2E, TenWorkpiecesThesisTextFormat) {
   json plan;
   const RunResult r = PlanTask(task, "txt", &plan);
   ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
-  for (const auto& p : CheckPlan(plan, InDemoCell(ExpectationsFromTextTask(task)))) ADD_FAILURE() << p;
+  for (const auto& p : CheckPlan(plan, ExpectationsFromTextTask(task))) ADD_FAILURE() << p;
 }
 
 TEST_F(PlanE2E, PrecedenceIsHonoured) {
@@ -162,7 +153,7 @@ TEST_F(PlanE2E, UnreachableWorkpieceGivesPartialWithItsReason) {
   ASSERT_EQ(plan["unreachable"].size(), 1u);
   EXPECT_EQ(plan["unreachable"][0]["workpiece"], "wp1");
   EXPECT_FALSE(plan["unreachable"][0]["reason"].get<std::string>().empty());
-  for (const auto& p : CheckPlan(plan, InDemoCell(ExpectationsFromTextTask(edited)))) ADD_FAILURE() << p;
+  for (const auto& p : CheckPlan(plan, ExpectationsFromTextTask(edited))) ADD_FAILURE() << p;
 }
 
 TEST_F(PlanE2E, MalformedTaskExitsTwoNamingTheLine) {

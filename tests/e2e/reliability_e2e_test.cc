@@ -51,9 +51,7 @@ bool WaitForWorkInFlight(const std::string& endpoint, std::chrono::milliseconds 
 void ExpectValidPlan(const std::string& task_path, const std::string& plan_path) {
   const std::string text = ReadFile(plan_path);
   ASSERT_FALSE(text.empty()) << "no plan written to " << plan_path;
-  PlanExpectations expect = ExpectationsFromTextTask(ReadFile(task_path));
-  expect.cell_path = SourceDir() + "/deploy/demo/cell.yaml";  // its robot: the FK model
-  for (const auto& p : CheckPlan(json::parse(text), expect))
+  for (const auto& p : CheckPlan(json::parse(text), ExpectationsFromTextTask(ReadFile(task_path))))
     ADD_FAILURE() << plan_path << ": " << p;
 }
 

@@ -1,5 +1,5 @@
-// One collision check of a configuration: the primitive UR5 against the demo cell (its capsule
-// version, deploy/demo/cell_capsules.yaml), the real UR5 models side by side, and the primitive UR5 against an
+// One collision check of a configuration: the primitive UR5 against the demo cell, the real UR5
+// models side by side (deploy/demo/cell_ur5_urdf.yaml), and the primitive UR5 against an
 // STL-mesh cell of ~10k triangles (a procedurally bumped terrain, written to a temp STL file and
 // loaded by the real loader).
 #include <benchmark/benchmark.h>
@@ -20,7 +20,7 @@ namespace {
 using kinematics::Joints;
 
 config::CellFile Demo() {
-  return config::LoadCellFile(std::string(CELLPLAN_SOURCE_DIR) + "/deploy/demo/cell_capsules.yaml");
+  return config::LoadCellFile(std::string(CELLPLAN_SOURCE_DIR) + "/deploy/demo/cell.yaml");
 }
 
 std::vector<Joints> RandomConfigs(int n) {
@@ -142,28 +142,31 @@ BENCHMARK_CAPTURE(BM_MeshCellCheck, random, false)->Unit(benchmark::kMicrosecond
 BENCHMARK_CAPTURE(BM_MeshCellCheck, free_only, true)->Unit(benchmark::kMicrosecond);
 
 // One check per configuration of the demo cell, the same configurations for each robot model:
-// today's capsules (deploy/demo/cell_capsules.yaml), the real UR5's pinned covering spheres alone
-// (deploy/demo/cell.yaml, collision_check: spheres, the default), the spheres confirmed on the exact
-// meshes (collision_check: exact), and the exact meshes alone (deploy/demo/cell_ur5_urdf.yaml, no
-// spheres: FCL BVH mesh-mesh and the own BVH for primitives). `free_only`: the configurations the
+// today's capsules (deploy/demo/cell.yaml), the real UR5's pinned covering spheres alone
+// (deploy/demo/cell_ur5_urdf.yaml, collision_check: spheres, the default), the spheres confirmed on
+// the exact meshes (collision_check: exact), and the exact meshes alone (the same cell with the
+// spheres stripped: FCL BVH mesh-mesh and the own BVH for primitives). `free_only`: the configurations the
 // exact meshes find free (no early exit: every pair runs), else 4096 random ones.
 enum class ArmModel { kCapsules, kSpheres, kSpheresThenExact, kExactMesh };
 std::unique_ptr<CollisionModel> ArmModelFor(ArmModel kind) {
   const std::string dir = std::string(CELLPLAN_SOURCE_DIR) + "/deploy/demo/";
   switch (kind) {
     case ArmModel::kCapsules: {
-      const config::CellFile f = config::LoadCellFile(dir + "cell_capsules.yaml");
+      const config::CellFile f = config::LoadCellFile(dir + "cell.yaml");
       return CollisionModelFromProto(f.robot, f.cell);
     }
     case ArmModel::kSpheres:
     case ArmModel::kSpheresThenExact: {
-      config::CellFile f = config::LoadCellFile(dir + "cell.yaml");
+      config::CellFile f = config::LoadCellFile(dir + "cell_ur5_urdf.yaml");
       f.robot.set_collision_check(kind == ArmModel::kSpheres ? v1::COLLISION_CHECK_SPHERES
                                                              : v1::COLLISION_CHECK_EXACT);
       return CollisionModelFromProto(f.robot, f.cell);
     }
     case ArmModel::kExactMesh: {
-      const config::CellFile f = config::LoadCellFile(dir + "cell_ur5_urdf.yaml");
+      config::CellFile f = config::LoadCellFile(dir + "cell_ur5_urdf.yaml");
+      for (auto& link : *f.robot.mutable_links()) {
+        for (auto& shape : *link.mutable_collision()) shape.clear_spheres();
+      }
       return CollisionModelFromProto(f.robot, f.cell);
     }
   }

@@ -59,11 +59,20 @@ std::vector<Joints> RandomConfigs(int n, uint64_t seed) {
   return qs;
 }
 
+// The real-UR5 demo cell with its spheres stripped: the exact meshes alone.
+config::CellFile ExactMeshes(config::CellFile f) {
+  for (auto& link : *f.robot.mutable_links()) {
+    for (auto& shape : *link.mutable_collision()) shape.clear_spheres();
+  }
+  return f;
+}
+
 TEST(PinnedSpheres, SpheresNeverCallFreeWhatTheExactMeshesFindColliding) {
-  const config::CellFile spheres = config::LoadCellFile(kDemo + "cell.yaml");
+  const config::CellFile spheres = config::LoadCellFile(kDemo + "cell_ur5_urdf.yaml");
+  ASSERT_GT(spheres.robot.links(0).collision(0).spheres_size(), 0);
   config::CellFile confirm = spheres;
   confirm.robot.set_collision_check(v1::COLLISION_CHECK_EXACT);
-  const config::CellFile exact = config::LoadCellFile(kDemo + "cell_ur5_urdf.yaml");
+  const config::CellFile exact = ExactMeshes(spheres);
   const auto ms = CollisionModelFromProto(spheres.robot, spheres.cell);
   const auto mc = CollisionModelFromProto(confirm.robot, confirm.cell);
   const auto me = CollisionModelFromProto(exact.robot, exact.cell);
@@ -87,20 +96,29 @@ TEST(PinnedSpheres, SpheresNeverCallFreeWhatTheExactMeshesFindColliding) {
 }
 
 TEST(PinnedSpheres, DemoStartIsFreeAndTheTableIsHitWithTheLinkNamed) {
-  const config::CellFile f = config::LoadCellFile(kDemo + "cell.yaml");
+  config::CellFile f = config::LoadCellFile(kDemo + "cell_ur5_urdf.yaml");
   const auto m = CollisionModelFromProto(f.robot, f.cell);
+  f.robot.set_collision_check(v1::COLLISION_CHECK_EXACT);
+  const auto exact = CollisionModelFromProto(f.robot, f.cell);
   const Joints start = (Joints() << M_PI / 2, -M_PI / 2, M_PI / 2, -M_PI / 2, -M_PI / 2, 0).finished();
   const CollisionResult free = m->Check(start);
   EXPECT_FALSE(free.in_collision) << free.body_a << "/" << free.body_b;
   const Joints down = (Joints() << 0, -0.3, 1.9, 0, M_PI / 2, 0).finished();
+  // The spheres find a collision (their first: the upper arm's spheres against a link's); the exact
+  // meshes name the table.
   const CollisionResult r = m->Check(down);
   ASSERT_TRUE(r.in_collision);
-  EXPECT_EQ(r.body_b, "table");
+  EXPECT_FALSE(r.body_a.empty());
+  EXPECT_FALSE(r.body_b.empty());
+  const CollisionResult e = exact->Check(down);
+  ASSERT_TRUE(e.in_collision);
+  EXPECT_EQ(e.body_b, "table");
   // The batch: the first colliding configuration is found and named.
   CollisionResult hit;
   const std::vector<Joints> batch = {start, start, down, start};
-  EXPECT_EQ(m->FirstCollision(batch, "", &hit), 2);
+  EXPECT_EQ(exact->FirstCollision(batch, "", &hit), 2);
   EXPECT_EQ(hit.body_b, "table");
+  EXPECT_EQ(m->FirstCollision(batch), 2);
   EXPECT_EQ(m->FirstCollision(std::vector<Joints>{start, start}), -1);
 }
 

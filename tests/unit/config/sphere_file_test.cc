@@ -20,8 +20,8 @@ std::string UrdfHead() {
          "  package_paths: {ur_description: " + kRobots + "/ur_description}\n";
 }
 
-TEST(SphereFile, TheDemoCellCarriesPinnedSpheresForEveryUr5Link) {
-  const CellFile f = LoadCellFile(std::string(CELLPLAN_SOURCE_DIR) + "/deploy/demo/cell.yaml");
+TEST(SphereFile, TheRealUr5CellCarriesPinnedSpheresForEveryLink) {
+  const CellFile f = LoadCellFile(std::string(CELLPLAN_SOURCE_DIR) + "/deploy/demo/cell_ur5_urdf.yaml");
   ASSERT_EQ(f.robot.links_size(), 7);
   for (const auto& link : f.robot.links()) {
     ASSERT_EQ(link.collision_size(), 1) << link.name();
@@ -29,9 +29,6 @@ TEST(SphereFile, TheDemoCellCarriesPinnedSpheresForEveryUr5Link) {
     for (const auto& s : link.collision(0).spheres()) EXPECT_GT(s.radius(), 0) << link.name();
   }
   EXPECT_EQ(f.robot.collision_check(), v1::COLLISION_CHECK_SPHERES);
-  // The exact-mesh variant carries none.
-  const CellFile exact = LoadCellFile(std::string(CELLPLAN_SOURCE_DIR) + "/deploy/demo/cell_ur5_urdf.yaml");
-  for (const auto& link : exact.robot.links()) EXPECT_EQ(link.collision(0).spheres_size(), 0);
 }
 
 TEST(SphereFile, WriteThenApplyRoundTripsExactly) {

@@ -71,10 +71,8 @@ void ExpectParity(const v1::RobotModel& robot, const v1::CellModel& cell, int n)
 }
 
 TEST(ModelParity, UrdfRobotInTheDemoCell) {
-  // The demo cell's real UR5 with its pinned covering spheres: what both services check with.
   const config::CellFile file =
-      config::LoadCellFile(std::string(CELLPLAN_SOURCE_DIR) + "/deploy/demo/cell.yaml");
-  ASSERT_GT(file.robot.links(0).collision(0).spheres_size(), 0);
+      config::LoadCellFile(std::string(CELLPLAN_SOURCE_DIR) + "/deploy/demo/cell_ur5_urdf.yaml");
   ASSERT_GT(file.robot.links_size(), 0);
   ExpectParity(file.robot, file.cell, 10000);
 }

@@ -20,11 +20,7 @@ namespace {
 using nlohmann::json;
 using kinematics::Joints;
 
-// The capsule version of the demo cell: these tests check how the primitive link model (capsules,
-// the base cylinder) is shown; the real UR5's meshes are the viewer's mesh case.
-config::CellFile DemoCell() {
-  return config::LoadCellFile(std::string(CELLPLAN_SOURCE_DIR) + "/deploy/demo/cell_capsules.yaml");
-}
+config::CellFile DemoCell() { return config::LoadCellFile(std::string(CELLPLAN_SOURCE_DIR) + "/deploy/demo/cell.yaml"); }
 
 json Pose16(const Eigen::Isometry3d& p) {
   json a = json::array();
