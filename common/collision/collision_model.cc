@@ -730,7 +730,7 @@ std::vector<DisabledPair> ComputeDisabledPairs(const CollisionModel& model, int 
     const char* reason = pairs[p].adjacent      ? "adjacent"
                          : at_default[p]        ? "default"
                          : hits[p] == 0         ? "never"
-                         : hits[p] == samples   ? "always"
+                         : hits[p] >= 0.95 * samples ? "always"
                                                 : nullptr;
     if (reason) out.push_back({pairs[p].a, pairs[p].b, reason});
   }

@@ -104,8 +104,8 @@ class CollisionModel {
 
 // A robot-robot pair the self-collision check may skip, and why: "adjacent" (parent and child link
 // frames, or one frame), "default" (in contact at the zero configuration, the URDF's default pose),
-// "never" (apart in every sampled configuration) or "always" (in contact in every one), as MoveIt's
-// setup assistant decides them. "default" matters for a coarse model (covering spheres): a pair
+// "never" (apart in every sampled configuration) or "always" (in contact in at least 95 % of them,
+// MoveIt's default threshold), as MoveIt's setup assistant decides them. "default" matters for a coarse model (covering spheres): a pair
 // whose spheres overlap at rest (the UR5 base and upper-arm housing pass closer than two paddings) cannot be
 // decided by them, and the self-collision file says so instead of failing every configuration.
 struct DisabledPair {

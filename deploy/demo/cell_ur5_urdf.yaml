@@ -12,8 +12,10 @@ robot:
   base_link: base_link
   tip_link: tool0
   package_paths: {ur_description: ../robots/ur_description}
-  # Self-collision pairs to skip, computed from the meshes (cellplan-robot-pairs; see the file).
-  self_collision: ../robots/ur5_self_collision.yaml
+  # Self-collision pairs to skip, computed on the geometry this cell decides with: the covering
+  # spheres below (cellplan-robot-pairs --spheres; see the file). ur5_self_collision.yaml is the
+  # exact meshes' list.
+  self_collision: ../robots/ur5_self_collision_spheres.yaml
   # Covering spheres of the link meshes, fitted once (cellplan-fit-spheres; see the file).
   spheres: ../robots/ur5_spheres.yaml
   collision_check: spheres

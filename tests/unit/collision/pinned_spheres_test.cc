@@ -3,6 +3,8 @@
 // gives the exact verdict, and the wire spheres are validated with errors naming the field.
 #include <gtest/gtest.h>
 
+#include <cstdio>
+#include <map>
 #include <random>
 
 #include "common/collision/collision_model.h"
@@ -167,6 +169,32 @@ TEST(PinnedSpheres, WireSpheresAreValidatedWithTheFieldNamed) {
   shape->mutable_shape()->mutable_box()->set_z(0.1);
   shape->add_spheres()->set_radius(0.1);
   ExpectField(box, f, "mesh shapes");
+}
+
+}  // namespace
+}  // namespace cellplan::collision
+
+namespace cellplan::collision {
+namespace {
+
+// The spheres' verdict leaves free space, and the pairs that collide are listed (diagnosis). Measured
+// 2026-12-19: 8 of these 400 random configurations are free on the spheres, about a quarter on the
+// exact meshes: 15 mm spheres are far more conservative than the meshes (deploy/robots/README.md).
+TEST(PinnedSpheres, SpheresLeaveFreeConfigurations) {
+  const config::CellFile f = config::LoadCellFile(kDemo + "cell_ur5_urdf.yaml");
+  const auto m = CollisionModelFromProto(f.robot, f.cell);
+  std::map<std::string, int> pairs;
+  int free = 0;
+  for (const Joints& q : RandomConfigs(400, 9)) {
+    const CollisionResult r = m->Check(q);
+    if (!r.in_collision) ++free;
+    else ++pairs[r.body_a + "/" + r.body_b];
+  }
+  std::string hist;
+  for (const auto& [p, n] : pairs) hist += p + ": " + std::to_string(n) + "\n";
+  EXPECT_GT(free, 0) << hist;
+  RecordProperty("pairs", hist);
+  std::printf("%s", hist.c_str());
 }
 
 }  // namespace

@@ -71,8 +71,12 @@ void ExpectParity(const v1::RobotModel& robot, const v1::CellModel& cell, int n)
 }
 
 TEST(ModelParity, UrdfRobotInTheDemoCell) {
-  const config::CellFile file =
+  // The exact verdict (pinned spheres confirmed on the meshes), as before the spheres were pinned:
+  // the spheres alone call 98 % of these configurations colliding, which leaves the parity check
+  // too few free ones to mean something.
+  config::CellFile file =
       config::LoadCellFile(std::string(CELLPLAN_SOURCE_DIR) + "/deploy/demo/cell_ur5_urdf.yaml");
+  file.robot.set_collision_check(v1::COLLISION_CHECK_EXACT);
   ASSERT_GT(file.robot.links_size(), 0);
   ExpectParity(file.robot, file.cell, 10000);
 }
