@@ -12,7 +12,12 @@
 // "gripper.finger_left", "held" matches "held:box").
 // Margin: two bodies closer than cell.safety_margin collide. Primitives are inflated by half the
 // margin each (by the whole margin against a mesh); mesh-mesh pairs use FCL distance.
+// A URDF link mesh with covering spheres (RobotGeometry, pinned on the wire) is checked by its
+// spheres grown by the margin (sphere_checker.h): their verdict alone (CollisionCheck::kSpheres,
+// conservative: a pair is free when the spheres, or the meshes' bounding boxes, are apart), or a
+// sphere touch confirmed on the exact mesh (kExact). A mesh without spheres is checked exactly.
 #include <memory>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -58,6 +63,10 @@ class CollisionModel {
   bool IsFree(const kinematics::Joints& q, const std::string& holding = "") const {
     return !Check(q, holding).in_collision;
   }
+  // The batched form (e.g. every interpolated state of an edge): the index of the first colliding
+  // configuration, its result in *hit (when not null); -1 when all are free. Stops at the first hit.
+  int FirstCollision(std::span<const kinematics::Joints> qs, const std::string& holding = "",
+                     CollisionResult* hit = nullptr) const;
 
   const kinematics::RobotModel& robot() const;
   const CellModel& cell() const;
@@ -94,8 +103,11 @@ class CollisionModel {
 };
 
 // A robot-robot pair the self-collision check may skip, and why: "adjacent" (parent and child link
-// frames, or one frame), "never" (apart in every sampled configuration) or "always" (in contact in
-// every one), as MoveIt's setup assistant decides them.
+// frames, or one frame), "default" (in contact at the zero configuration, the URDF's default pose),
+// "never" (apart in every sampled configuration) or "always" (in contact in at least 95 % of them,
+// MoveIt's default threshold), as MoveIt's setup assistant decides them. "default" matters for a coarse model (covering spheres): a pair
+// whose spheres overlap at rest (the UR5 base and upper-arm housing pass closer than two paddings) cannot be
+// decided by them, and the self-collision file says so instead of failing every configuration.
 struct DisabledPair {
   std::string a, b;
   std::string reason;

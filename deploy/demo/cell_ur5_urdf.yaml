@@ -1,5 +1,8 @@
-# The demo pick-and-place cell (format: common/config/README.md). All in the robot base frame (the
-# UR controller's base frame): UR5 base at the origin, z up, metres and radians.
+# The demo cell (deploy/demo/cell.yaml: the same obstacles, gripper and workpieces) with the real
+# UR5: its URDF and collision meshes, checked by the pinned covering spheres (the default checker,
+# collision_check: spheres). `exact` would confirm a sphere touch on the meshes.
+# Format: common/config/README.md. All in the robot base frame (the UR controller's base frame):
+# UR5 base at the origin, z up, metres and radians.
 name: demo
 robot:
   # The real UR5: its URDF and collision meshes from ros-industrial/universal_robot
@@ -9,8 +12,13 @@ robot:
   base_link: base_link
   tip_link: tool0
   package_paths: {ur_description: ../robots/ur_description}
-  # Self-collision pairs to skip, computed from the meshes (cellplan-robot-pairs; see the file).
-  self_collision: ../robots/ur5_self_collision.yaml
+  # Self-collision pairs to skip, computed on the geometry this cell decides with: the covering
+  # spheres below (cellplan-robot-pairs --spheres; see the file). ur5_self_collision.yaml is the
+  # exact meshes' list.
+  self_collision: ../robots/ur5_self_collision_spheres.yaml
+  # Covering spheres of the link meshes, fitted once (cellplan-fit-spheres; see the file).
+  spheres: ../robots/ur5_spheres.yaml
+  collision_check: spheres
   base_pose: {xyz: [0, 0, 0], rpy: [0, 0, 0]}
   tcp_offset_z: 0.15          # = gripper length G_h: the TCP is between the fingertips
   # joint_limits, v_max: the URDF's (+-2pi, elbow +-pi; 180 deg/s); a_max: the default pi rad/s^2.
