@@ -54,6 +54,10 @@ int main(int argc, char** argv) {
     app.add_option("--sequencing-budget-ms", options.default_sequencing_budget_ms,
                    "sequencer time budget when the request gives none")
         ->envname("CELLPLAN_GATEWAY_SEQUENCING_BUDGET_MS")->check(CLI::Range(1.0, 60000.0));
+    app.add_option("--improve-budget-ms", options.default_improve_budget_ms,
+                   "time for path-aware improvement rounds of the order while segment 0 is "
+                   "planned, when the request gives none")
+        ->envname("CELLPLAN_GATEWAY_IMPROVE_BUDGET_MS")->check(CLI::Range(0.0, 10000.0));
     app.add_option("--services-curve-secret-key-file", endpoints.curve_secret_key_file,
                    "CurveZMQ towards ik, seq and path: the gateway's secret key file (the services "
                    "list its public key in their allow file)")

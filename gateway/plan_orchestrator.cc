@@ -10,6 +10,7 @@
 #include "gateway/plan/connectivity_advisor.h"
 #include "gateway/plan/first_segment.h"
 #include "gateway/plan/ik_stage.h"
+#include "gateway/plan/improve_loop.h"
 #include "gateway/plan/pick_graph.h"
 #include "gateway/plan/plan_context.h"
 #include "gateway/plan/plan_input.h"
@@ -68,7 +69,8 @@ Status PlanPicks(const PlanContext& ctx, const PickGraph& graph, const PlanInput
       base.remaining = remaining;
       base.round = round;
       base.held = stream.holding();
-      base.planned = dispatcher.KnownDurations();
+      // Path-aware: planned durations, else the improvement rounds' estimates (improve_loop.h).
+      if (PathAware(ctx)) base.planned = learnt.costs.With(dispatcher.KnownDurations());
       SequenceChoice choice;
       const auto choose = [&] {
         return ChooseSequence(ctx, graph, input,
@@ -178,6 +180,7 @@ Status PlanPicks(const PlanContext& ctx, const PickGraph& graph, const PlanInput
   summary->sequencer = learnt.stats;
   summary->resequence_rounds = learnt.resequence_rounds;
   summary->connectivity_rounds = learnt.connectivity_rounds;
+  summary->improve_rounds = std::move(learnt.improve_rounds);
   return Status::Ok();
 }
 

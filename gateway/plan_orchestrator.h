@@ -45,6 +45,13 @@ class Backends {
   virtual Status LocateConfigs(const cellplan::v1::LocateConfigsRequest& request,
                                cellplan::v1::LocateConfigsResponse* response,
                                Clock::time_point deadline) = 0;
+  // The path service's move-time estimates (path-aware sequencing). Not overridden: UNIMPLEMENTED,
+  // and the plan sequences by straight moves and planned durations only.
+  virtual Status EstimateMoves(const cellplan::v1::EstimateMovesRequest& /*request*/,
+                               cellplan::v1::EstimateMovesResponse* /*response*/,
+                               Clock::time_point /*deadline*/) {
+    return {StatusCode::kUnimplemented, "EstimateMoves is not supported by these backends", ""};
+  }
   // Scenes (see SceneStatus in types.proto): a plan registers its robot and cell under their
   // content hash for its duration, and its IK and path requests then carry only scene_hash; the
   // implementation answers a service's SCENE_UNKNOWN by sending the scene. false: not supported,
@@ -75,6 +82,13 @@ struct OrchestratorOptions {
   // out on a move that has a path, and forbidding it would make plans differ between runs.
   double segment_retry_budget_factor = 2;
   uint32_t default_resequence_rounds = 3;
+  // Path-aware sequencing (gateway/plan/improve_loop.h): time for the improvement rounds while
+  // segment 0 is planned, when PlanOptions leave it 0 (the gateway's --improve-budget-ms).
+  double default_improve_budget_ms = 100;
+  // Moves estimated per round: each workpiece's candidates of the current order plus this many
+  // more per stage (the first ones, the best by the candidate filter); the others are left out
+  // of the improvement rounds' orders.
+  int improve_extra_candidates = 1;
   // Dispatch the plan's segment 0 alone and the rest once it is planned, so that it does not
   // share the path service's cores with them (time to first segment).
   bool first_segment_alone = true;

@@ -21,6 +21,10 @@ Status CheckPlanRequestLimits(const cellplan::v1::PlanRequest& request, const Pl
     return s;
   if (Status s = limits::CheckBudgetMs(o.segment_budget_ms(), "options.segment_budget_ms"); !s.ok())
     return s;
+  if (Status s = limits::CheckBudgetMs(o.improve_budget_ms(), "options.improve_budget_ms",
+                                       caps.max_improve_budget_ms);
+      !s.ok())
+    return s;
   if (o.max_resequence_rounds() > caps.max_resequence_rounds)
     return OverCap("options.max_resequence_rounds", o.max_resequence_rounds(), "re-sequencing rounds",
                    caps.max_resequence_rounds);

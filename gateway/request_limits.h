@@ -18,6 +18,7 @@ struct PlanCaps {
   uint64_t max_pose_steps = 50000;     // sum of (grasp + put-down poses) x symmetry
   int max_precedence = 10000;
   uint32_t max_resequence_rounds = 20;
+  double max_improve_budget_ms = 10000;  // options.improve_budget_ms
 };
 
 // OK, or the first violation found.

@@ -126,4 +126,12 @@ Status RpcBackends::LocateConfigs(const pb::LocateConfigsRequest& request,
   return CallWithScene(*shared_->path, "cellplan.v1.PathService/LocateConfigs", request, response, deadline);
 }
 
+// EstimateMovesRequest always carries its robot and cell (it has no scene_hash).
+Status RpcBackends::EstimateMoves(const pb::EstimateMovesRequest& request,
+                                  pb::EstimateMovesResponse* response, Clock::time_point deadline) {
+  Count(request.ByteSizeLong(), true);
+  return shared_->path->Call("cellplan.v1.PathService/EstimateMoves", request, response,
+                             Options(deadline));
+}
+
 }  // namespace cellplan::gateway

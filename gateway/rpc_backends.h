@@ -46,6 +46,9 @@ class RpcBackends : public Backends {
   Status LocateConfigs(const cellplan::v1::LocateConfigsRequest& request,
                        cellplan::v1::LocateConfigsResponse* response,
                        Clock::time_point deadline) override;
+  Status EstimateMoves(const cellplan::v1::EstimateMovesRequest& request,
+                       cellplan::v1::EstimateMovesResponse* response,
+                       Clock::time_point deadline) override;
   bool RegisterScene(const std::string& hash, const cellplan::v1::RobotModel& robot,
                      const cellplan::v1::CellModel& cell) override;
   void UnregisterScene(const std::string& hash) override;

@@ -244,6 +244,7 @@ struct CurveArgs {
 struct PlanArgs {
   std::string cell, task, out, urscript, view, gateway = "tcp://127.0.0.1:5600";
   int deadline_ms = 60000;
+  double improve_budget_ms = 0;  // PlanOptions.improve_budget_ms (0 = the gateway's default)
   CurveArgs curve;
 };
 
@@ -258,6 +259,7 @@ int RunPlanCommand(const PlanArgs& a) {
     *request.mutable_task() = LoadTaskFile(a.task, ctx);
     robot = RobotInfoFrom(cell.robot);
     *request.mutable_robot() = std::move(cell.robot);
+    request.mutable_options()->set_improve_budget_ms(a.improve_budget_ms);
     *request.mutable_cell() = std::move(cell.cell);
   } catch (const StatusError& e) {
     PrintError(e.status());
@@ -430,6 +432,9 @@ int main(int argc, char** argv) {
   p->add_option("--gateway", plan.gateway, "gateway endpoint");
   p->add_option("--deadline-ms", plan.deadline_ms, "deadline for the whole plan")
       ->check(CLI::Range(1, 3600000));
+  p->add_option("--improve-budget-ms", plan.improve_budget_ms,
+                "time for path-aware improvement rounds of the order (0 = the gateway's default)")
+      ->check(CLI::Range(0.0, 10000.0));
   plan.curve.AddTo(p);
 
   int n = 10;

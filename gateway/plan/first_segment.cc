@@ -19,12 +19,17 @@ Status StreamFirstWhileChoosing(const PlanContext& ctx, const PickGraph& graph,
   std::atomic<bool> stop{false};
   std::optional<ConnectedChoice> settled;  // written by the chooser, read after the join
   std::exception_ptr chooser_error;
+  const std::optional<ImproveSettings> improve =
+      PathAware(ctx) ? std::optional(ImproveSettingsFor(ctx)) : std::nullopt;
+  MoveCosts costs = learnt->costs;  // the chooser's; handed back after the join
+  ImproveResult improved;
   std::thread chooser([&, advisor = learnt->advisor, verdicts = learnt->verdicts.arcs(),
                        stats = learnt->stats, choice = std::move(choice)]() mutable {
     try {
-      settled = ChooseConnected(ctx, graph, input, std::move(advisor), base, verdicts,
-                                std::move(choice), std::move(stats),
-                                [&](const Arc& a) { return dispatcher.Covered(a); }, &stop);
+      settled = ChooseConnectedAndImprove(
+          ctx, graph, input, std::move(advisor), base, verdicts, std::move(choice),
+          std::move(stats), [&](const Arc& a) { return dispatcher.Covered(a); }, &stop,
+          improve ? &*improve : nullptr, &costs, &improved);
     } catch (...) {
       chooser_error = std::current_exception();
     }
@@ -47,6 +52,9 @@ Status StreamFirstWhileChoosing(const PlanContext& ctx, const PickGraph& graph,
   if (chooser_error) std::rethrow_exception(chooser_error);
   if (!in_time) return SegmentDeadlinePassed();
   ConnectedChoice& result = *settled;
+  learnt->costs = std::move(costs);
+  learnt->improve_rounds = std::move(improved.rounds);
+  learnt->left_out = std::move(improved.left_out);
   const bool changed = result.changed;
   SequenceChoice chosen = std::move(result.choice);
   learnt->Adopt(std::move(result));

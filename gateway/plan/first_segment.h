@@ -5,6 +5,8 @@
 #include <vector>
 
 #include "gateway/plan/connectivity_advisor.h"
+#include "gateway/plan/improve_loop.h"
+#include "gateway/plan/move_costs.h"
 #include "gateway/plan/pick_graph.h"
 #include "gateway/plan/plan_context.h"
 #include "gateway/plan/plan_input.h"
@@ -23,6 +25,11 @@ struct Learnt {
   SequencerStats stats;
   uint32_t connectivity_rounds = 0;
   uint32_t resequence_rounds = 0;
+  // Path-aware sequencing (improve_loop.h): the moves' estimates, the improvement rounds run, and
+  // the candidates the improved order was chosen without.
+  MoveCosts costs;
+  std::vector<cellplan::v1::ImproveRound> improve_rounds;
+  NodeSet left_out;
 
   void Adopt(ConnectedChoice&& c) {
     advisor = std::move(c.advisor);
@@ -34,7 +41,8 @@ struct Learnt {
 // Plan start: segment 0 (path[0] -> path[1]) goes to the path service alone, so it does not
 // share the path service's cores with the rest (time to first segment), and is streamed as soon
 // as it is planned; meanwhile a second thread checks the order against the roadmaps, with path[1]
-// pinned as the first pick, on copies of what it needs. On return `path` begins at `*at`: the
+// pinned as the first pick, and (path-aware) runs the improvement rounds, on copies of what it
+// needs. On return `path` begins at `*at`: the
 // pinned grasp if segment 0 was streamed, else the start.
 Status StreamFirstWhileChoosing(const PlanContext& ctx, const PickGraph& graph,
                                 const PlanInput& input, SegmentDispatcher& dispatcher,

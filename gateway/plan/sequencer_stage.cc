@@ -45,13 +45,15 @@ SequenceCall BuildSequenceRequest(const PlanContext& ctx, const PickGraph& graph
     SequenceCall::Sent& m = out.sent[i];
     for (uint32_t c = 0; c < graph.Candidates(pb::SeqNode::GRASP, i); ++c) {
       const NodeId n = NodeId::Grasp(i, c);
-      if (q.excluded.count(n) && !(n == q.at) && !(q.first && n == *q.first)) continue;
+      if ((q.excluded.count(n) || q.left_out.count(n)) && !(n == q.at) &&
+          !(q.first && n == *q.first))
+        continue;
       m.grasp.push_back(c);
       *w->add_grasp() = graph.Config(n);
     }
     for (uint32_t c = 0; c < graph.Candidates(pb::SeqNode::PUTAWAY, i); ++c) {
       const NodeId n = NodeId::Putaway(i, c);
-      if (q.excluded.count(n)) continue;
+      if (q.excluded.count(n) || q.left_out.count(n)) continue;
       m.putaway.push_back(c);
       *w->add_putaway() = graph.Config(n);
     }
@@ -145,6 +147,7 @@ Status DecodeSequenceResponse(const pb::SequenceResponse& response, const Sequen
   out->solver = response.stats().solver();
   // Proven for the whole problem only when nothing was taken out of it.
   out->proven_optimal = response.proven_optimal() && q.forbidden.empty() && q.excluded.empty() &&
+                        q.left_out.empty() &&
                         (!q.first || call.holding);
   return Status::Ok();
 }

@@ -24,8 +24,12 @@ struct SequenceQuery {
   std::vector<Arc> forbidden;   // moves ruled out (no path; between roadmap components)
   NodeSet excluded;             // candidates left out (outside the start's component)
   // Moves already planned, with their planned durations: the sequencer costs them by what will be
-  // executed, not by the straight move (path-aware sequencing; detours around obstacles).
+  // executed, not by the straight move (path-aware sequencing; detours around obstacles). Also
+  // the path service's estimates of moves not yet planned (move_costs.h).
   std::vector<std::pair<Arc, double>> planned;
+  // Candidates an improvement round chose without (move_costs.h KeepCandidates): their moves
+  // were not estimated. Kept apart from `excluded`, which holds the connectivity rules.
+  NodeSet left_out;
 };
 
 struct SequenceChoice {

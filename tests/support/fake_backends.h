@@ -36,6 +36,8 @@ class FakeBackends : public Backends {
   // succeed), or a non-OK status for a transport error.
   std::function<Status(const pb::PlanSegmentRequest&, pb::SegmentOutcome*)> segment_answer;
   std::function<Status(const pb::WorkpieceRequest&)> ik_error;
+  // Overrides the task-order sequencer when set (recorded in seq_requests all the same).
+  std::function<Status(const pb::SequenceRequest&, pb::SequenceResponse*)> sequence_answer;
   // The outcome of a failing segment: a verdict the gateway does not retry, unless a test says.
   pb::SegmentOutcome fail_outcome = pb::SEGMENT_DISCONNECTED;
   int extra_candidates = 0;
@@ -108,6 +110,7 @@ class FakeBackends : public Backends {
       std::lock_guard<std::mutex> lock(mu);
       seq_requests.push_back(req);
     }
+    if (sequence_answer) return sequence_answer(req, resp);
     auto forbidden = [&](pb::SeqNode::Kind fk, const std::string& fw, uint32_t fc,
                          pb::SeqNode::Kind tk, const std::string& tw, uint32_t tc) {
       for (const auto& a : req.forbidden()) {
@@ -234,6 +237,26 @@ class FakeBackends : public Backends {
       loc->set_component(component_of(q, req.holding()));
       loc->set_component_size(100);
     }
+    return Status::Ok();
+  }
+
+  // EstimateMoves: UNIMPLEMENTED (as Backends' default) unless `estimate` is set; then each move
+  // is answered by it.
+  std::function<pb::MoveTimeEstimate(const pb::JointConfig& from, const pb::JointConfig& to,
+                                     const std::string& holding)>
+      estimate;
+  std::vector<pb::EstimateMovesRequest> estimate_requests;
+  Status EstimateMoves(const pb::EstimateMovesRequest& req, pb::EstimateMovesResponse* resp,
+                       Clock::time_point deadline) override {
+    if (!estimate) return Backends::EstimateMoves(req, resp, deadline);
+    Record(deadline);
+    {
+      std::lock_guard<std::mutex> lock(mu);
+      estimate_requests.push_back(req);
+    }
+    resp->set_roadmap_complete(true);
+    for (const auto& m : req.moves())
+      *resp->add_estimates() = estimate(req.configs(m.from()), req.configs(m.to()), req.holding());
     return Status::Ok();
   }
 
