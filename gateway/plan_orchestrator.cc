@@ -181,6 +181,7 @@ Status PlanPicks(const PlanContext& ctx, const PickGraph& graph, const PlanInput
   summary->resequence_rounds = learnt.resequence_rounds;
   summary->connectivity_rounds = learnt.connectivity_rounds;
   summary->improve_rounds = std::move(learnt.improve_rounds);
+  summary->improve_stopped = std::move(learnt.improve_stopped);
   return Status::Ok();
 }
 

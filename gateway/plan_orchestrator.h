@@ -88,7 +88,7 @@ struct OrchestratorOptions {
   // Moves estimated per round: each workpiece's candidates of the current order plus this many
   // more per stage (the first ones, the best by the candidate filter); the others are left out
   // of the improvement rounds' orders.
-  int improve_extra_candidates = 1;
+  int improve_extra_candidates = 0;
   // Dispatch the plan's segment 0 alone and the rest once it is planned, so that it does not
   // share the path service's cores with them (time to first segment).
   bool first_segment_alone = true;

@@ -54,6 +54,7 @@ Status StreamFirstWhileChoosing(const PlanContext& ctx, const PickGraph& graph,
   ConnectedChoice& result = *settled;
   learnt->costs = std::move(costs);
   learnt->improve_rounds = std::move(improved.rounds);
+  learnt->improve_stopped = std::move(improved.stopped);
   learnt->left_out = std::move(improved.left_out);
   const bool changed = result.changed;
   SequenceChoice chosen = std::move(result.choice);

@@ -29,6 +29,7 @@ struct Learnt {
   // the candidates the improved order was chosen without.
   MoveCosts costs;
   std::vector<cellplan::v1::ImproveRound> improve_rounds;
+  std::string improve_stopped;
   NodeSet left_out;
 
   void Adopt(ConnectedChoice&& c) {

@@ -15,23 +15,50 @@ ImproveResult Improve(const PlanContext& ctx, const PickGraph& graph, const Plan
   out.choice = std::move(current);
   out.left_out = query.left_out;
   const Clock::time_point until = std::min(settings.until, ctx.deadline);
-  while (Clock::now() < until && !(stop && stop->load())) {
+  out.stopped = "budget";
+  for (;;) {
+    if (Clock::now() >= until) break;  // "budget"
+    if (stop && stop->load()) {
+      out.stopped = "stopped (segment 0 failed or the plan ended)";
+      break;
+    }
     const Clock::time_point t0 = Clock::now();
     const KeptCandidates kept = KeepCandidates(graph, out.choice.path, query.remaining,
                                                query.excluded, settings.extra_candidates);
+    // The order's own moves first: a budget that ends mid-way has re-costed the order itself.
+    std::vector<Arc> moves;
+    for (size_t k = 0; k + 1 < out.choice.path.size(); ++k)
+      moves.push_back({out.choice.path[k], out.choice.path[k + 1]});
+    const std::vector<Arc> all = KeptMoves(query.at, query.remaining, kept);
+    moves.insert(moves.end(), all.begin(), all.end());
     EstimateReport report;
-    if (!costs->Estimate(ctx, graph, KeptMoves(query.at, query.remaining, kept), until, &report)
-             .ok())
+    // The estimates leave the sequencer its budget; what they answered by then is used.
+    const Clock::time_point estimate_until = until - std::chrono::microseconds(static_cast<int64_t>(
+                                                          1000 * settings.sequencing_reserve_ms));
+    const Status estimated = costs->Estimate(ctx, graph, moves, estimate_until, &report);
+    const bool partial = estimated.code == StatusCode::kDeadlineExceeded && Clock::now() < ctx.deadline;
+    if (!estimated.ok() && !partial) {
+      out.stopped = "EstimateMoves: " + estimated.ToString();
       break;
+    }
     SequenceQuery q = query;
     q.planned = costs->With(planned);
     q.left_out = LeftOut(graph, query.remaining, kept);
-    const std::unordered_map<Arc, double, ArcHash> known(q.planned.begin(), q.planned.end());
+    std::unordered_map<Arc, double, ArcHash> known(q.planned.begin(), q.planned.end());
+    for (const auto& c : ScaledStraight(graph, input, all, known)) {
+      q.planned.push_back(c);
+      known.insert(c);
+    }
     const double before = PathMotionTime(graph, input, out.choice.path, known);
     SequenceChoice next;
-    if (!ChooseSequence(ctx, graph, input, q, &next, stats).ok() ||
-        (q.held >= 0 && !DropHeldZeroMove(&next.path, q.at)))
+    if (const Status s = ChooseSequence(ctx, graph, input, q, &next, stats); !s.ok()) {
+      out.stopped = s.message;
       break;
+    }
+    if (q.held >= 0 && !DropHeldZeroMove(&next.path, q.at)) {
+      out.stopped = "sequencing did not start with the held workpiece";
+      break;
+    }
     const double after = PathMotionTime(graph, input, next.path, known);
     cellplan::v1::ImproveRound& r = out.rounds.emplace_back();
     r.set_before_s(before);
@@ -44,8 +71,18 @@ ImproveResult Improve(const PlanContext& ctx, const PickGraph& graph, const Plan
     }
     r.set_after_s(std::min(before, after));
     r.set_ms(MsBetween(t0, Clock::now()));
-    if (report.roadmap_unknown && report.estimated == 0) break;  // nothing to learn yet
-    if (before <= 0 || (before - after) / before < settings.min_gain) break;
+    if (partial) {
+      out.stopped = "budget (estimates: " + std::to_string(costs->size()) + " moves)";
+      break;
+    }
+    if (report.roadmap_unknown && report.estimated == 0) {
+      out.stopped = "the path service's roadmap is still being built";
+      break;
+    }
+    if (before <= 0 || (before - after) / before < settings.min_gain) {
+      out.stopped = "gain below " + std::to_string(100 * settings.min_gain).substr(0, 4) + " %";
+      break;
+    }
   }
   return out;
 }
@@ -61,6 +98,10 @@ ImproveSettings ImproveSettingsFor(const PlanContext& ctx) {
   ImproveSettings s;
   s.until = Clock::now() + std::chrono::microseconds(static_cast<int64_t>(ms * 1000));
   s.extra_candidates = ctx.options.improve_extra_candidates;
+  const double seq_ms = ctx.request.options().sequencing_budget_ms() > 0
+                            ? ctx.request.options().sequencing_budget_ms()
+                            : ctx.options.default_sequencing_budget_ms;
+  s.sequencing_reserve_ms = std::min(seq_ms, 0.5 * ms);
   return s;
 }
 

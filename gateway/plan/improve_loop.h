@@ -2,10 +2,11 @@
 // Stage 3b: path-aware improvement rounds. The first order is chosen by straight moves (the first
 // segment must not wait); then, while segment 0 is planned, each round re-costs the moves an
 // order over the kept candidates may use (MoveCosts: planned durations, else the path service's
-// estimates) and chooses the order again with the committed first pick kept. A round's order is
+// estimates, else the straight move scaled as the estimated ones were) and chooses the order again with the committed first pick kept. A round's order is
 // taken only when it is faster by those costs; the rounds stop when one gains less than
 // min_gain, or the improvement budget, the plan's deadline or `stop` ends them.
 #include <atomic>
+#include <string>
 #include <utility>
 #include <vector>
 
@@ -22,6 +23,7 @@ struct ImproveSettings {
   Clock::time_point until;  // the end of the improvement budget
   int extra_candidates = 1;  // per stage, beyond the order's own (KeepCandidates)
   double min_gain = 0.005;   // a round buying less ends the rounds (0.5 %)
+  double sequencing_reserve_ms = 25;  // of the budget, kept for the round's sequencer call
 };
 
 struct ImproveResult {
@@ -29,6 +31,7 @@ struct ImproveResult {
   bool changed = false;
   NodeSet left_out;  // the candidates `choice` was chosen without (for later queries)
   std::vector<cellplan::v1::ImproveRound> rounds;
+  std::string stopped;  // why the rounds ended (PlanSummary.improve_stopped)
 };
 
 // `query` is what the sequencer is asked (rules applied, first pick pinned); `planned` the

@@ -38,18 +38,27 @@ Status MoveCosts::Estimate(const PlanContext& ctx, const PickGraph& graph,
                            EstimateReport* report) {
   const Clock::time_point t0 = Clock::now();
   *report = {};
-  std::map<std::string, ContextCall> calls;  // by held type ("" = empty-handed)
+  // By held type ("" = empty-handed), in chunks: a deadline between two calls keeps what the
+  // calls before it answered, and the moves come in the caller's order (most useful first).
+  std::map<std::string, std::vector<ContextCall>> by_context;
   std::unordered_set<Arc, ArcHash> sent;
   for (const Arc& a : moves) {
     if (a.from == a.to || asked_.count(a) || !sent.insert(a).second) continue;
-    ContextCall& c = calls[graph.CarriedType(a.from, a.to)];
+    std::vector<ContextCall>& chunks = by_context[graph.CarriedType(a.from, a.to)];
+    if (chunks.empty() || chunks.back().moves.size() >= kEstimateChunk) chunks.emplace_back();
+    ContextCall& c = chunks.back();
     pb::MoveIndexPair* m = c.request.add_moves();
     m->set_from(c.IndexOf(graph, a.from));
     m->set_to(c.IndexOf(graph, a.to));
     c.moves.push_back(a);
   }
   Status status = Status::Ok();
-  for (auto& [holding, c] : calls) {
+  std::vector<std::pair<std::string, ContextCall*>> calls;  // carry moves first: few, all needed
+  for (auto& [holding, chunks] : by_context)
+    for (ContextCall& c : chunks) calls.emplace_back(holding, &c);
+  std::stable_partition(calls.begin(), calls.end(), [](const auto& c) { return !c.first.empty(); });
+  for (auto& [holding, cp] : calls) {
+    ContextCall& c = *cp;
     *c.request.mutable_robot() = ctx.request.robot();
     *c.request.mutable_cell() = ctx.request.cell();
     c.request.set_holding(holding);
@@ -178,6 +187,38 @@ NodeSet LeftOut(const PickGraph& graph, const std::vector<int>& remaining,
   return out;
 }
 
+namespace {
+double Straight(const PickGraph& graph, const PlanInput& input, const Arc& a) {
+  return motion::MoveTime(ToJoints(graph.Config(a.from)), ToJoints(graph.Config(a.to)),
+                          input.robot.v_max, input.robot.a_max);
+}
+}  // namespace
+
+std::vector<std::pair<Arc, double>> ScaledStraight(const PickGraph& graph, const PlanInput& input,
+                                                   const std::vector<Arc>& moves,
+                                                   const std::unordered_map<Arc, double, ArcHash>& known) {
+  double sum_known[2] = {0, 0}, sum_straight[2] = {0, 0};  // [carry]
+  std::vector<std::pair<Arc, double>> out;
+  std::unordered_set<Arc, ArcHash> seen;
+  for (const Arc& a : moves) {
+    if (a.from == a.to || !seen.insert(a).second) continue;
+    const int carry = a.to.kind == pb::SeqNode::PUTAWAY ? 1 : 0;
+    const double straight = Straight(graph, input, a);
+    const auto it = known.find(a);
+    if (it != known.end()) {
+      sum_known[carry] += it->second;
+      sum_straight[carry] += straight;
+    } else {
+      out.emplace_back(a, straight);
+    }
+  }
+  for (auto& [a, t] : out) {
+    const int carry = a.to.kind == pb::SeqNode::PUTAWAY ? 1 : 0;
+    if (sum_straight[carry] > 0) t *= std::max(1.0, sum_known[carry] / sum_straight[carry]);
+  }
+  return out;
+}
+
 double PathMotionTime(const PickGraph& graph, const PlanInput& input,
                       const std::vector<NodeId>& path,
                       const std::unordered_map<Arc, double, ArcHash>& costs) {
@@ -186,10 +227,7 @@ double PathMotionTime(const PickGraph& graph, const PlanInput& input,
     const Arc a{path[k], path[k + 1]};
     if (a.from == a.to) continue;
     const auto it = costs.find(a);
-    t += it != costs.end() ? it->second
-                           : motion::MoveTime(ToJoints(graph.Config(a.from)),
-                                              ToJoints(graph.Config(a.to)), input.robot.v_max,
-                                              input.robot.a_max);
+    t += it != costs.end() ? it->second : Straight(graph, input, a);
   }
   return t;
 }

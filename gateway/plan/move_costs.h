@@ -17,6 +17,9 @@
 
 namespace cellplan::gateway::plan {
 
+// Moves per EstimateMoves call (the path service answers a few hundred per 100 ms under load).
+inline constexpr size_t kEstimateChunk = 256;
+
 // What one Estimate call did.
 struct EstimateReport {
   size_t asked = 0;      // moves sent (not asked before)
@@ -30,9 +33,10 @@ struct EstimateReport {
 // works on its own copy and hands it back).
 class MoveCosts {
  public:
-  // Estimates the `moves` not asked before: one EstimateMoves call per collision context
-  // (empty-handed; holding a workpiece type on carry moves), one after the other, so they share
-  // the path service with at most one segment at a time. A move whose context's roadmap is still
+  // Estimates the `moves` not asked before: EstimateMoves calls per collision context
+  // (empty-handed; holding a workpiece type on carry moves) of at most kEstimateChunk moves, carry
+  // moves first, then in the order given; one call after the other, so they share the path
+  // service with at most one segment at a time. A move whose context's roadmap is still
   // being built is asked again by a later call. Errors are the backends' (DEADLINE_EXCEEDED once
   // `deadline` passes); what was answered before is kept.
   Status Estimate(const PlanContext& ctx, const PickGraph& graph, const std::vector<Arc>& moves,
@@ -67,6 +71,14 @@ std::vector<Arc> KeptMoves(const NodeId& at, const std::vector<int>& remaining,
 // The candidates of `remaining` that are not kept.
 NodeSet LeftOut(const PickGraph& graph, const std::vector<int>& remaining,
                 const KeptCandidates& kept);
+
+// Costs for the `moves` that `known` lacks: the straight move's time scaled by what the known
+// ones of the same kind (carry or empty-handed) took over their straight moves (1 when none is
+// known). Without them a move the budget left unestimated would look cheaper than every
+// estimated detour, and the sequencer would pick it for that alone.
+std::vector<std::pair<Arc, double>> ScaledStraight(const PickGraph& graph, const PlanInput& input,
+                                                   const std::vector<Arc>& moves,
+                                                   const std::unordered_map<Arc, double, ArcHash>& known);
 
 // The motion time of `path` (dwells not included): each move's cost from `costs` where known
 // (planned durations, then estimates), else the straight joint move's.

@@ -150,6 +150,7 @@ void TrajectoryStream::EmitSummary(SummaryInputs in) {
   s->set_resequence_rounds(in.resequence_rounds);
   s->set_connectivity_rounds(in.connectivity_rounds);
   for (auto& r : in.improve_rounds) *s->add_improve_rounds() = std::move(r);
+  s->set_improve_stopped(in.improve_stopped);
   for (const auto& p : picks_) *s->add_picks() = p;
   sink_(event);
 }

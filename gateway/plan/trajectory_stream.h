@@ -24,6 +24,7 @@ struct SummaryInputs {
   uint32_t resequence_rounds = 0;
   uint32_t connectivity_rounds = 0;
   std::vector<cellplan::v1::ImproveRound> improve_rounds;
+  std::string improve_stopped;
 };
 
 // Thread model: the plan's calling thread only (it writes to the event sink).

@@ -14,11 +14,14 @@
 #include <cstdlib>
 #include <fstream>
 #include <iostream>
+#include <map>
 #include <string>
 #include <vector>
 
 #include "cellplan/v1/gateway.pb.h"
 #include "common/config/cell_file.h"
+#include "common/kinematics/robot_proto.h"
+#include "common/motion/motion_time.h"
 #include "common/rpc/client.h"
 #include "gateway/client/gen_task.h"
 #include "tests/support/roadmap_wait.h"
@@ -48,15 +51,31 @@ struct Run {
   double ik_ms = 0, seq_ms = 0, path_ms = 0, whole_ms = 0, first_ms = 0, gw_first_ms = 0;
   double seq_motion_s = 0, path_motion_s = 0;
   int rounds = 0;
+  // Transfer moves only (kind TRANSFER, not a put-back): executed duration and the straight joint
+  // move between the same configurations, timed here by common/motion (not the service's field).
+  double transfer_exec_s = 0, transfer_straight_s = 0;
+  std::vector<v1::ImproveRound> improve;
+  std::string improve_stopped;
   std::string error;
 };
 
-Run PlanOnce(rpc::Client& client, const config::CellFile& cell, int n, uint64_t seed) {
+// How a plan is asked for (the A/B and the budget sweep).
+struct Ask {
+  bool straight_line = false;
+  double improve_budget_ms = 0;  // 0 = the gateway's default
+};
+
+kinematics::RobotModel g_robot;  // the demo cell's, for the straight move times
+
+Run PlanOnce(rpc::Client& client, const config::CellFile& cell, int n, uint64_t seed,
+             const Ask& ask = {}) {
   v1::PlanRequest request;
   *request.mutable_robot() = cell.robot;
   *request.mutable_cell() = cell.cell;
   *request.mutable_task() = client::GenerateDemoTask({n, seed});
   request.mutable_options()->set_seed(seed);
+  request.mutable_options()->set_straight_line_sequencing(ask.straight_line);
+  request.mutable_options()->set_improve_budget_ms(ask.improve_budget_ms);
   Run run;
   v1::PlanSummary summary;
   bool has_summary = false;
@@ -68,6 +87,17 @@ Run PlanOnce(rpc::Client& client, const config::CellFile& cell, int n, uint64_t 
       [&](const v1::PlanEvent& e) {
         if (e.has_segment() && e.segment().index() == 0)
           run.first_ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+        if (e.has_segment() && e.segment().kind() == v1::SEGMENT_KIND_TRANSFER &&
+            e.segment().from() != e.segment().to() && e.segment().segment().points_size() > 0) {
+          const auto& pts = e.segment().segment().points();
+          kinematics::Joints a{}, b{};
+          for (int j = 0; j < kinematics::kDof; ++j) {
+            a[j] = pts[0].q(j);
+            b[j] = pts[pts.size() - 1].q(j);
+          }
+          run.transfer_exec_s += e.segment().segment().duration_s();
+          run.transfer_straight_s += motion::MoveTime(a, b, g_robot.v_max, g_robot.a_max);
+        }
         if (e.has_summary()) {
           summary = e.summary();
           has_summary = true;
@@ -88,6 +118,8 @@ Run PlanOnce(rpc::Client& client, const config::CellFile& cell, int n, uint64_t 
   run.seq_motion_s = summary.sequence_motion_time_s();
   run.path_motion_s = summary.motion_time_s();
   run.rounds = static_cast<int>(summary.resequence_rounds());
+  run.improve.assign(summary.improve_rounds().begin(), summary.improve_rounds().end());
+  run.improve_stopped = summary.improve_stopped();
   return run;
 }
 
@@ -119,6 +151,103 @@ constexpr Thesis kThesis[] = {
     {40, 3582, 91.8, 84073, 87746, 5103, 145.9, 186.0},
 };
 
+// Issue 16's A/B: path-aware sequencing on vs off (PlanOptions.straight_line_sequencing) on the
+// same unseen tasks, interleaved per task (the order alternates), then the improvement budget
+// swept on the same tasks. Prints markdown.
+void RunAb(rpc::Client& client, const config::CellFile& cell, const std::vector<int>& sizes,
+           int seeds, uint64_t seed_base, const std::vector<double>& budgets) {
+  struct Side {
+    Stat ratio, exec, straight, whole, path, first, rounds;
+    int failed = 0, partial = 0;
+    void Add(const Run& r) {
+      if (!r.ok) {
+        ++failed;
+        return;
+      }
+      partial += r.partial;
+      ratio.Add(r.transfer_straight_s > 0 ? r.transfer_exec_s / r.transfer_straight_s : 0);
+      exec.Add(r.transfer_exec_s);
+      straight.Add(r.transfer_straight_s);
+      whole.Add(r.whole_ms);
+      path.Add(r.path_ms);
+      first.Add(r.first_ms);
+      rounds.Add(static_cast<double>(r.improve.size()));
+    }
+  };
+  struct RoundStat {
+    Stat gain_pct, ms, moves;
+  };
+  std::printf("| workpieces | tasks | transfer exec / straight, off | on | transfer exec s, off | on "
+              "| change | whole workflow ms, off | on | change | first segment ms, off | on "
+              "| improvement rounds (mean) | PARTIAL/failed off, on |\n"
+              "|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|\n");
+  std::map<int, std::vector<RoundStat>> per_round;
+  for (int n : sizes) {
+    Side off, on;
+    for (int k = 0; k < seeds; ++k) {
+      const uint64_t seed = seed_base + static_cast<uint64_t>(k);
+      for (int side = 0; side < 2; ++side) {
+        const bool aware = (side == 0) == (k % 2 == 1);  // alternate which goes first
+        Ask ask;
+        ask.straight_line = !aware;
+        const Run r = PlanOnce(client, cell, n, seed, ask);
+        std::fprintf(stderr,
+                     "[workflow_bench ab] %d wp seed %llu %s: %s ratio %.3f whole %.1f ms, %zu "
+                     "rounds (%s)\n",
+                     n, static_cast<unsigned long long>(seed), aware ? "on" : "off",
+                     r.ok ? "ok" : r.error.c_str(),
+                     r.transfer_straight_s > 0 ? r.transfer_exec_s / r.transfer_straight_s : 0,
+                     r.whole_ms, r.improve.size(), r.improve_stopped.c_str());
+        (aware ? on : off).Add(r);
+        if (aware && r.ok) {
+          auto& rs = per_round[n];
+          for (size_t i = 0; i < r.improve.size(); ++i) {
+            if (rs.size() <= i) rs.resize(i + 1);
+            const auto& ir = r.improve[i];
+            rs[i].gain_pct.Add(ir.before_s() > 0 ? 100 * (ir.before_s() - ir.after_s()) / ir.before_s() : 0);
+            rs[i].ms.Add(ir.ms());
+            rs[i].moves.Add(ir.estimated_moves());
+          }
+        }
+      }
+    }
+    const auto pct = [](double a, double b) { return b > 0 ? F(100 * (a - b) / b, 1) + " %" : "-"; };
+    std::printf("| %d | %d | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %d/%d, %d/%d |\n", n,
+                seeds, F(off.ratio.Mean(), 3).c_str(), F(on.ratio.Mean(), 3).c_str(),
+                F(off.exec.Mean(), 2).c_str(), F(on.exec.Mean(), 2).c_str(),
+                pct(on.exec.Mean(), off.exec.Mean()).c_str(), F(off.whole.Mean()).c_str(),
+                F(on.whole.Mean()).c_str(), pct(on.whole.Mean(), off.whole.Mean()).c_str(),
+                F(off.first.Mean()).c_str(), F(on.first.Mean()).c_str(),
+                F(on.rounds.Mean(), 2).c_str(), off.partial, off.failed, on.partial, on.failed);
+  }
+  std::printf("\nWhat each improvement round bought (path-aware runs above): the order's motion "
+              "time by the costs known in that round, before -> after choosing again.\n\n"
+              "| workpieces | round | runs | gain (mean) | round ms (mean) | moves estimated (mean) |\n"
+              "|---:|---:|---:|---:|---:|---:|\n");
+  for (const auto& [n, rs] : per_round)
+    for (size_t i = 0; i < rs.size(); ++i)
+      std::printf("| %d | %zu | %d | %s %% | %s | %s |\n", n, i + 1, rs[i].gain_pct.n,
+                  F(rs[i].gain_pct.Mean(), 2).c_str(), F(rs[i].ms.Mean()).c_str(),
+                  F(rs[i].moves.Mean(), 0).c_str());
+  if (budgets.empty()) return;
+  const int n = sizes.back();
+  std::printf("\nImprovement budget sweep, %d workpieces, the same tasks, path-aware "
+              "(PlanOptions.improve_budget_ms).\n\n"
+              "| budget ms | transfer exec / straight | transfer exec s | whole workflow ms "
+              "| first segment ms | rounds (mean) |\n|---:|---:|---:|---:|---:|---:|\n", n);
+  for (double b : budgets) {
+    Side side;
+    for (int k = 0; k < seeds; ++k) {
+      Ask ask;
+      ask.improve_budget_ms = b;
+      side.Add(PlanOnce(client, cell, n, seed_base + static_cast<uint64_t>(k), ask));
+    }
+    std::printf("| %s | %s | %s | %s | %s | %s |\n", F(b, 0).c_str(), F(side.ratio.Mean(), 3).c_str(),
+                F(side.exec.Mean(), 2).c_str(), F(side.whole.Mean()).c_str(),
+                F(side.first.Mean()).c_str(), F(side.rounds.Mean(), 2).c_str());
+  }
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -129,6 +258,15 @@ int main(int argc, char** argv) {
   app.add_flag("--quick", quick, "3 seeds per size instead of 10");
   app.add_option("--seeds", seeds, "seeds per size (overrides --quick)")->check(CLI::Range(1, 1000));
   app.add_option("--gateway", gateway, "use this running gateway instead of starting the processes");
+  bool ab = false;
+  uint64_t seed_base = 101;
+  std::vector<int> ab_sizes{20, 40};
+  std::vector<double> budgets;
+  app.add_flag("--ab", ab, "only issue 16's A/B: path-aware sequencing on vs off, unseen tasks");
+  app.add_option("--seed-base", seed_base, "A/B: first gen-task seed (default 101, unseen elsewhere)");
+  app.add_option("--ab-sizes", ab_sizes, "A/B: workpiece counts")->check(CLI::Range(1, 40));
+  app.add_option("--budgets", budgets, "A/B: improvement budgets (ms) to sweep at the largest size")
+      ->check(CLI::Range(1.0, 10000.0));
   CLI11_PARSE(app, argc, argv);
   if (seeds == 0) seeds = quick ? 3 : 10;
 
@@ -167,6 +305,7 @@ int main(int argc, char** argv) {
   co.endpoints = {gateway};
   co.max_attempts = 1;
   rpc::Client client(co);
+  g_robot = kinematics::RobotFromProto(cell.robot);
 
   // The path service builds its roadmaps in the background (about 12 s without a cache file):
   // measure the steady state, not that build.
@@ -185,6 +324,19 @@ int main(int argc, char** argv) {
       std::fprintf(stderr, "workflow_bench: warm-up plan failed: %s\n", w.error.c_str());
       return 1;
     }
+  }
+
+  if (ab) {
+    std::printf("Measured by `workflow_bench --ab --seeds %d --seed-base %llu` (gen-task seeds "
+                "%llu..%llu, random tray positions and yaws per seed), one replica per service, "
+                "%ld cores; load average at start: see the report.\n\n",
+                seeds, static_cast<unsigned long long>(seed_base),
+                static_cast<unsigned long long>(seed_base),
+                static_cast<unsigned long long>(seed_base + seeds - 1), sysconf(_SC_NPROCESSORS_ONLN));
+    RunAb(client, cell, ab_sizes, seeds, seed_base, budgets);
+    std::fflush(stdout);
+    StopProcesses();
+    return 0;
   }
 
   struct Row {

@@ -32,14 +32,14 @@ TEST(MoveCosts, OneCallPerCollisionContextOverDistinctConfigs) {
   ASSERT_TRUE(costs.Estimate(ctx, *p.graph, {to_a, carry, to_b, to_a}, Clock::time_point::max(), &r).ok());
   EXPECT_EQ(r.asked, 3u);
   EXPECT_EQ(r.estimated, 3u);
-  ASSERT_EQ(p.backends.estimate_requests.size(), 2u);  // "" and "box", in that order
-  const pb::EstimateMovesRequest& empty = p.backends.estimate_requests[0];
+  ASSERT_EQ(p.backends.estimate_requests.size(), 2u);  // carry moves ("box") first, then ""
+  const pb::EstimateMovesRequest& empty = p.backends.estimate_requests[1];
   EXPECT_EQ(empty.holding(), "");
   EXPECT_EQ(empty.moves_size(), 2);
   EXPECT_EQ(empty.configs_size(), 4);  // start, grasp a, put-down a, grasp b: each once
   EXPECT_TRUE(empty.has_robot());
   EXPECT_TRUE(empty.has_cell());
-  const pb::EstimateMovesRequest& held = p.backends.estimate_requests[1];
+  const pb::EstimateMovesRequest& held = p.backends.estimate_requests[0];
   EXPECT_EQ(held.holding(), "box");
   EXPECT_EQ(held.moves_size(), 1);
   EXPECT_EQ(held.configs_size(), 2);
@@ -155,6 +155,35 @@ TEST(MoveCosts, PathMotionTimeTakesKnownCostsElseTheStraightMove) {
   };
   EXPECT_NEAR(PathMotionTime(*p.graph, p.input, path, costs),
               straight(path[0], path[1]) + 9.0 + straight(path[2], path[3]), 1e-12);
+}
+
+}  // namespace
+}  // namespace cellplan::gateway::plan
+
+namespace cellplan::gateway::plan {
+namespace {
+
+TEST(MoveCosts, MovesLeftUnestimatedCostTheStraightMoveScaledAsTheEstimatedOnes) {
+  StagePlan p({"a", "b"});
+  p.Solve();
+  const auto joints = [&](const NodeId& n) {
+    kinematics::Joints q{};
+    for (int j = 0; j < kinematics::kDof; ++j) q[j] = p.graph->Config(n).q(j);
+    return q;
+  };
+  const auto straight = [&](const Arc& a) {
+    return motion::MoveTime(joints(a.from), joints(a.to), p.input.robot.v_max, p.input.robot.a_max);
+  };
+  const Arc known_empty{NodeId::Putaway(0, 0), NodeId::Grasp(1, 0)};
+  const Arc other_empty{NodeId::Putaway(0, 1), NodeId::Grasp(1, 1)};
+  const Arc carry{NodeId::Grasp(0, 0), NodeId::Putaway(0, 0)};  // no carry known: scale 1
+  const std::unordered_map<Arc, double, ArcHash> known{{known_empty, 1.5 * straight(known_empty)}};
+  const auto out = ScaledStraight(*p.graph, p.input, {known_empty, other_empty, carry}, known);
+  ASSERT_EQ(out.size(), 2u);
+  EXPECT_EQ(out[0].first, other_empty);
+  EXPECT_NEAR(out[0].second, 1.5 * straight(other_empty), 1e-9);
+  EXPECT_EQ(out[1].first, carry);
+  EXPECT_NEAR(out[1].second, straight(carry), 1e-9);
 }
 
 }  // namespace
