@@ -15,6 +15,7 @@ add_library(cellplan_sequencing STATIC
   lib/instance_json.cc
   lib/sequencing_service.cc
   lib/random_instance.cc
+  lib/lower_bound.cc
 )
 target_include_directories(cellplan_sequencing PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(cellplan_sequencing

@@ -22,6 +22,7 @@
 #include "common/status/status.h"
 #include "services/sequencing/lib/gtsp_file.h"
 #include "services/sequencing/lib/gtsp_solver.h"
+#include "services/sequencing/lib/lower_bound.h"
 #include "services/sequencing/lib/random_instance.h"
 #include "services/sequencing/lib/sequencing_solver.h"
 
@@ -225,19 +226,69 @@ void GtspTable(const std::string& dir, bool quick) {
               Mean(gaps_ils), gaps_auto.size());
 }
 
+// Sequencing as the gateway runs it (issue 16): its 25 ms budget (OrchestratorOptions::
+// default_sequencing_budget_ms) with the cost matrix inside it, its 16 candidates per stage
+// (max_candidates), 20 and 40 workpieces; the gap to a true lower bound (the assignment bound of
+// lower_bound.h) besides the gap to a long ILS run.
+void GatewayConfigTable(int instances) {
+  std::printf("### Sequencing in the gateway's configuration\n\n"
+              "25 ms budget per call (the gateway's default), wall time includes the cost matrix; "
+              "16 grasp and 16 put-down candidates per workpiece (the gateway's max_candidates); "
+              "random UR5 instances (configurations uniform in the joint limits, seeds size*7000+k, "
+              "not demo-cell IK candidates), %d per size. `bound` = the assignment lower bound "
+              "(services/sequencing/lib/lower_bound.h, proven <= the optimum); `ref` = ILS run for "
+              "2 s (seed 99).\n\n"
+              "| workpieces x candidates | 25 ms: motion s | wall ms (mean, max) | cost matrix ms | "
+              "gap to ref %% | ref s | bound s | gap to bound %% (25 ms) | gap to bound %% (ref) |\n"
+              "|---|---|---|---|---|---|---|---|---|\n", instances);
+  for (int n : {20, 40}) {
+    std::vector<double> ours, wall, matrix, ref, bound, gap_ref, gap_b, gap_b_ref;
+    for (int k = 0; k < instances; ++k) {
+      const SequencingProblem p = MakeRandomInstance(Ur5Spec(n, 16, n * 7000 + k));
+      SolveOptions g;
+      g.time_budget_ms = 25;
+      const auto t0 = std::chrono::steady_clock::now();
+      const SequencingSolution s = SolveSequencing(p, g);
+      wall.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+      matrix.push_back(s.stats.cost_matrix_ms);
+      ours.push_back(s.motion_time_s);
+      SolveOptions r;
+      r.solver = SolverChoice::kHeuristic;
+      r.seed = 99;
+      r.time_budget_ms = 2000;
+      r.stall_iterations = 1ull << 62;
+      const double best = std::min(SolveSequencing(p, r).motion_time_s, s.motion_time_s);
+      ref.push_back(best);
+      const double lb = AssignmentLowerBound(p);
+      bound.push_back(lb);
+      gap_ref.push_back(100 * (s.motion_time_s / best - 1));
+      gap_b.push_back(100 * (s.motion_time_s / lb - 1));
+      gap_b_ref.push_back(100 * (best / lb - 1));
+    }
+    std::printf("| %d x 16 | %.3f | %.1f, %.1f | %.1f | %.2f | %.3f | %.3f | %.1f | %.1f |\n", n,
+                Mean(ours), Mean(wall), *std::max_element(wall.begin(), wall.end()), Mean(matrix),
+                Mean(gap_ref), Mean(ref), Mean(bound), Mean(gap_b), Mean(gap_b_ref));
+    std::fflush(stdout);
+  }
+  std::printf("\n");
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   bool quick = false;
   int only = 0;       // --only W: just the rows with W workpieces (for tuning)
   bool gtsp = true;
+  bool gateway_config = false;  // --gateway-config: only that table
   std::string dir = std::string(CELLPLAN_SOURCE_DIR) + "/tests/data/gtsplib";
   for (int i = 1; i < argc; ++i) {
     if (std::strcmp(argv[i], "--quick") == 0) quick = true;
     else if (std::strcmp(argv[i], "--gtsp-dir") == 0 && i + 1 < argc) dir = argv[++i];
+    else if (std::strcmp(argv[i], "--gateway-config") == 0) gateway_config = true;
     else if (std::strcmp(argv[i], "--only") == 0 && i + 1 < argc) only = std::atoi(argv[++i]), gtsp = false;
     else {
-      std::fprintf(stderr, "usage: sequencing_bench [--quick] [--gtsp-dir DIR] [--only WORKPIECES]\n");
+      std::fprintf(stderr, "usage: sequencing_bench [--quick] [--gtsp-dir DIR] [--only WORKPIECES] "
+                           "[--gateway-config]\n");
       return 2;
     }
   }
@@ -250,7 +301,12 @@ int main(int argc, char** argv) {
               "column is this thread's CPU time).\n\n", load[0]);
   std::printf("Measured with `sequencing_bench%s` (%s build), %u hardware threads, single-threaded solver.\n\n",
               quick ? " --quick" : "", CELLPLAN_BUILD_TYPE, std::thread::hardware_concurrency());
+  if (gateway_config) {
+    GatewayConfigTable(quick ? 3 : 5);
+    return 0;
+  }
   SequencingTable(quick, only);
+  GatewayConfigTable(quick ? 3 : 5);
   if (gtsp) GtspTable(dir, quick);
   return 0;
 }

@@ -2,3 +2,4 @@ cellplan_add_test(sequencing_exact_test LABEL unit SOURCES exact_solver_test.cc 
 cellplan_add_test(sequencing_heuristic_test LABEL unit SOURCES heuristic_solver_test.cc LIBS cellplan_sequencing)
 cellplan_add_test(sequencing_gtsp_file_test LABEL unit SOURCES gtsp_file_test.cc LIBS cellplan_sequencing)
 cellplan_add_test(sequencing_validation_test LABEL unit SOURCES validation_test.cc LIBS cellplan_sequencing)
+cellplan_add_test(sequencing_lower_bound_test LABEL unit SOURCES lower_bound_test.cc LIBS cellplan_sequencing)
