@@ -41,6 +41,13 @@ ImproveResult Improve(const PlanContext& ctx, const PickGraph& graph, const Plan
       out.stopped = "EstimateMoves: " + estimated.ToString();
       break;
     }
+    if (report.estimated == 0) {
+      // Nothing learnt this round: choosing again would only reshuffle by the same costs.
+      out.stopped = partial                  ? "budget (no new estimate answered)"
+                    : report.roadmap_unknown ? "the path service's roadmap is still being built"
+                                             : "no new move to estimate";
+      break;
+    }
     SequenceQuery q = query;
     q.planned = costs->With(planned);
     q.left_out = LeftOut(graph, query.remaining, kept);
@@ -73,10 +80,6 @@ ImproveResult Improve(const PlanContext& ctx, const PickGraph& graph, const Plan
     r.set_ms(MsBetween(t0, Clock::now()));
     if (partial) {
       out.stopped = "budget (estimates: " + std::to_string(costs->size()) + " moves)";
-      break;
-    }
-    if (report.roadmap_unknown && report.estimated == 0) {
-      out.stopped = "the path service's roadmap is still being built";
       break;
     }
     if (before <= 0 || (before - after) / before < settings.min_gain) {

@@ -38,27 +38,28 @@ Status MoveCosts::Estimate(const PlanContext& ctx, const PickGraph& graph,
                            EstimateReport* report) {
   const Clock::time_point t0 = Clock::now();
   *report = {};
-  // By held type ("" = empty-handed), in chunks: a deadline between two calls keeps what the
-  // calls before it answered, and the moves come in the caller's order (most useful first).
-  std::map<std::string, std::vector<ContextCall>> by_context;
+  // By held type ("" = empty-handed), in chunks called in the order of their first move: a
+  // deadline between two calls keeps what the calls before it answered, and the caller's first
+  // moves (the most useful) go first.
+  std::vector<std::pair<std::string, ContextCall>> chunks;
+  std::map<std::string, size_t> open;  // the chunk each context fills
   std::unordered_set<Arc, ArcHash> sent;
   for (const Arc& a : moves) {
     if (a.from == a.to || asked_.count(a) || !sent.insert(a).second) continue;
-    std::vector<ContextCall>& chunks = by_context[graph.CarriedType(a.from, a.to)];
-    if (chunks.empty() || chunks.back().moves.size() >= kEstimateChunk) chunks.emplace_back();
-    ContextCall& c = chunks.back();
+    const std::string holding = graph.CarriedType(a.from, a.to);
+    auto it = open.find(holding);
+    if (it == open.end() || chunks[it->second].second.moves.size() >= kEstimateChunk) {
+      chunks.emplace_back(holding, ContextCall{});
+      it = open.insert_or_assign(holding, chunks.size() - 1).first;
+    }
+    ContextCall& c = chunks[it->second].second;
     pb::MoveIndexPair* m = c.request.add_moves();
     m->set_from(c.IndexOf(graph, a.from));
     m->set_to(c.IndexOf(graph, a.to));
     c.moves.push_back(a);
   }
   Status status = Status::Ok();
-  std::vector<std::pair<std::string, ContextCall*>> calls;  // carry moves first: few, all needed
-  for (auto& [holding, chunks] : by_context)
-    for (ContextCall& c : chunks) calls.emplace_back(holding, &c);
-  std::stable_partition(calls.begin(), calls.end(), [](const auto& c) { return !c.first.empty(); });
-  for (auto& [holding, cp] : calls) {
-    ContextCall& c = *cp;
+  for (auto& [holding, c] : chunks) {
     *c.request.mutable_robot() = ctx.request.robot();
     *c.request.mutable_cell() = ctx.request.cell();
     c.request.set_holding(holding);

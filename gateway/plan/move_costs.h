@@ -34,9 +34,9 @@ struct EstimateReport {
 class MoveCosts {
  public:
   // Estimates the `moves` not asked before: EstimateMoves calls per collision context
-  // (empty-handed; holding a workpiece type on carry moves) of at most kEstimateChunk moves, carry
-  // moves first, then in the order given; one call after the other, so they share the path
-  // service with at most one segment at a time. A move whose context's roadmap is still
+  // (empty-handed; holding a workpiece type on carry moves) of at most kEstimateChunk moves, in
+  // the order given (the chunk of the first move first); one call after the other, so they share
+  // the path service with at most one segment at a time. A move whose context's roadmap is still
   // being built is asked again by a later call. Errors are the backends' (DEADLINE_EXCEEDED once
   // `deadline` passes); what was answered before is kept.
   Status Estimate(const PlanContext& ctx, const PickGraph& graph, const std::vector<Arc>& moves,

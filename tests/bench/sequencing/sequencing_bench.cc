@@ -156,25 +156,26 @@ void SequencingTable(bool quick, int only) {
   std::printf("### Sequencing beside the thesis\n\n"
               "Gap = motion time above the proven optimum. Thesis: OR-Tools greedy descent and tabu "
               "search (20 ms limit) against the XPress MIP optimum, C#, its hardware (2019), on its "
-              "own instances: the gaps measure the same quantity; the times differ in hardware, "
-              "language and instances, so x = thesis greedy time / ours is indicative only. "
-              "XPress proved optimality, which our exact DP also does, so its proof time is not "
-              "set beside our solve time.\n\n");
+              "own instances: the gaps measure the same quantity (on different instances); the "
+              "times are listed, not divided, as hardware, language and instances differ. XPress "
+              "proved optimality, which our exact DP also does, so its proof time is not set "
+              "beside our solve time.\n\n");
   std::printf("| workpieces x 5 | thesis greedy gap %% | thesis tabu gap %% | ours gap %% | ours proven "
-              "| thesis greedy ms | thesis tabu ms | ours ms | x vs greedy |\n"
-              "|---|---|---|---|---|---|---|---|---|\n");
+              "| thesis greedy ms | thesis tabu ms | ours ms |\n"
+              "|---|---|---|---|---|---|---|---|\n");
   for (const Thesis& t : thesis) {
     const auto it = by_workpieces_x5.find(t.n);
     if (it == by_workpieces_x5.end()) continue;
     const Summary& o = it->second;
-    std::printf("| %d | %.2f | %.2f | %.3f | %d/%d | %.1f | %.1f | %.3f | %.0f |\n", t.n,
+    std::printf("| %d | %.2f | %.2f | %.3f | %d/%d | %.1f | %.1f | %.3f |\n", t.n,
                 100 * (t.greedy / t.opt - 1), 100 * (t.tabu / t.opt - 1), o.gap_pct, o.proven,
-                instances, t.greedy_ms, t.tabu_ms, o.ms, t.greedy_ms / o.ms);
+                instances, t.greedy_ms, t.tabu_ms, o.ms);
   }
   if (!std::isnan(ms_40)) {
     std::printf("\nAt 40 workpieces x 10 the thesis's sequencing took 91.8 ms (its workflow table, no "
-                "optimum known); ours %.2f ms (x %.1f), %.3f %% above the best %.0f s run.\n",
-                ms_40, 91.8 / ms_40, gap_40, ref_ms_40 / 1000);
+                "optimum known); ours %.2f ms (other hardware, language and instances), %.3f %% "
+                "above the best %.0f s run.\n",
+                ms_40, gap_40, ref_ms_40 / 1000);
   }
   std::printf("\n");
 }

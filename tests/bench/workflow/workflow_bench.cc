@@ -395,13 +395,14 @@ int main(int argc, char** argv) {
                 r.failed);
   }
   std::printf(
-      "\nBeside the thesis (its Table for the whole workflow; C#, its own hardware). Ours = mean; "
-      "x = thesis / ours (times: how many times faster; motion: how many times shorter).\n\n"
-      "| workpieces | IK + filter ms (thesis, x) | sequencing ms (thesis, x) | path planning ms (thesis, x) "
-      "| whole ms (thesis, x) | first segment ms (thesis, x) | sequence motion s (thesis, x) | path motion s "
-      "(thesis, x) |\n|---:|---:|---:|---:|---:|---:|---:|---:|\n");
+      "\nBeside the thesis (its Table for the whole workflow). Ours = mean (thesis). The times differ "
+      "in hardware (its own), language (C#) and instances (its tasks, not gen-task's), so they are "
+      "listed, not divided; the motion times are the same quantity on different instances.\n\n"
+      "| workpieces | IK + filter ms (thesis) | sequencing ms (thesis) | path planning ms (thesis) "
+      "| whole ms (thesis) | first segment ms (thesis) | sequence motion s (thesis) | path motion s "
+      "(thesis) |\n|---:|---:|---:|---:|---:|---:|---:|---:|\n");
   auto cmp = [](double ours, double thesis, int d = 1) {
-    return F(ours, d) + " (" + F(thesis, d) + ", " + (ours > 0 ? F(thesis / ours, 2) : "-") + ")";
+    return F(ours, d) + " (" + F(thesis, d) + ")";
   };
   for (size_t i = 0; i < rows.size(); ++i) {
     const auto& r = rows[i];

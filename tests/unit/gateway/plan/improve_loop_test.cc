@@ -162,12 +162,11 @@ TEST_F(Rounds, AnOrderFasterByTheEstimatesIsTakenAndTheRoundsStopWhenTheyGainNot
   const ImproveResult r = Improve(*ctx, *p.graph, p.input, query, first, {}, settings, &costs, &stats);
   EXPECT_TRUE(r.changed);
   EXPECT_EQ(Order(r.choice), (std::vector<int>{0, 2, 1}));  // round the detour; a still first
-  ASSERT_EQ(r.rounds.size(), 2u);
+  ASSERT_EQ(r.rounds.size(), 1u);
   EXPECT_GT(r.rounds[0].before_s(), r.rounds[0].after_s() + 8.0);  // the 10 s detour is gone
   EXPECT_GT(r.rounds[0].estimated_moves(), 0u);
-  // Both candidates of every stage were kept in round 1: round 2 learns nothing new, gains 0.
-  EXPECT_EQ(r.rounds[1].estimated_moves(), 0u);
-  EXPECT_DOUBLE_EQ(r.rounds[1].before_s(), r.rounds[1].after_s());
+  // Both candidates of every stage were kept in round 1: round 2 has nothing new to estimate.
+  EXPECT_EQ(r.stopped, "no new move to estimate");
   EXPECT_TRUE(r.left_out.empty());
   // The sequencer was given the estimates, and kept the pinned first pick.
   const pb::SequenceRequest& last = p.backends.seq_requests.back();
@@ -218,8 +217,9 @@ TEST_F(Rounds, APlannedDurationOverridesAnEstimate) {
   const ImproveResult r =
       Improve(*ctx, *p.graph, p.input, query, first, planned, settings, &costs, &stats);
   EXPECT_EQ(Order(r.choice), (std::vector<int>{0, 1, 2}));
-  ASSERT_FALSE(r.rounds.empty());
+  ASSERT_EQ(r.rounds.size(), 1u);
   EXPECT_DOUBLE_EQ(r.rounds[0].before_s(), r.rounds[0].after_s());
+  EXPECT_EQ(r.stopped, "gain below 0.50 %");
 }
 
 // The whole plan: segment 0 is the straight-line order's first pick, streamed as before; the

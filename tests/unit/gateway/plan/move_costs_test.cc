@@ -32,14 +32,14 @@ TEST(MoveCosts, OneCallPerCollisionContextOverDistinctConfigs) {
   ASSERT_TRUE(costs.Estimate(ctx, *p.graph, {to_a, carry, to_b, to_a}, Clock::time_point::max(), &r).ok());
   EXPECT_EQ(r.asked, 3u);
   EXPECT_EQ(r.estimated, 3u);
-  ASSERT_EQ(p.backends.estimate_requests.size(), 2u);  // carry moves ("box") first, then ""
-  const pb::EstimateMovesRequest& empty = p.backends.estimate_requests[1];
+  ASSERT_EQ(p.backends.estimate_requests.size(), 2u);  // "" (the first move's), then "box"
+  const pb::EstimateMovesRequest& empty = p.backends.estimate_requests[0];
   EXPECT_EQ(empty.holding(), "");
   EXPECT_EQ(empty.moves_size(), 2);
   EXPECT_EQ(empty.configs_size(), 4);  // start, grasp a, put-down a, grasp b: each once
   EXPECT_TRUE(empty.has_robot());
   EXPECT_TRUE(empty.has_cell());
-  const pb::EstimateMovesRequest& held = p.backends.estimate_requests[0];
+  const pb::EstimateMovesRequest& held = p.backends.estimate_requests[1];
   EXPECT_EQ(held.holding(), "box");
   EXPECT_EQ(held.moves_size(), 1);
   EXPECT_EQ(held.configs_size(), 2);
