@@ -56,7 +56,7 @@ int main(int argc, char** argv) {
         ->envname("CELLPLAN_GATEWAY_SEQUENCING_BUDGET_MS")->check(CLI::Range(1.0, 60000.0));
     app.add_option("--improve-budget-ms", options.default_improve_budget_ms,
                    "time for path-aware improvement rounds of the order while segment 0 is "
-                   "planned, when the request gives none")
+                   "planned, when the request gives none (0 = no rounds)")
         ->envname("CELLPLAN_GATEWAY_IMPROVE_BUDGET_MS")->check(CLI::Range(0.0, 10000.0));
     app.add_option("--services-curve-secret-key-file", endpoints.curve_secret_key_file,
                    "CurveZMQ towards ik, seq and path: the gateway's secret key file (the services "

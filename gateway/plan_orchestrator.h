@@ -83,8 +83,11 @@ struct OrchestratorOptions {
   double segment_retry_budget_factor = 2;
   uint32_t default_resequence_rounds = 3;
   // Path-aware sequencing (gateway/plan/improve_loop.h): time for the improvement rounds while
-  // segment 0 is planned, when PlanOptions leave it 0 (the gateway's --improve-budget-ms).
-  double default_improve_budget_ms = 100;
+  // segment 0 is planned, when PlanOptions leave it 0 (the gateway's --improve-budget-ms); 0 = no
+  // rounds. Off by measurement (tests/bench/REPORT.md, path-aware A/B): at 100-300 ms the path
+  // service answered too few estimates to change an order, at 1 s they bought 3 % of transfer
+  // time for +35-50 % planning time; and rounds cut by a clock make plans differ between runs.
+  double default_improve_budget_ms = 0;
   // Moves estimated per round: each workpiece's candidates of the current order plus this many
   // more per stage (the first ones, the best by the candidate filter); the others are left out
   // of the improvement rounds' orders.

@@ -20,7 +20,7 @@ Status StreamFirstWhileChoosing(const PlanContext& ctx, const PickGraph& graph,
   std::optional<ConnectedChoice> settled;  // written by the chooser, read after the join
   std::exception_ptr chooser_error;
   const std::optional<ImproveSettings> improve =
-      PathAware(ctx) ? std::optional(ImproveSettingsFor(ctx)) : std::nullopt;
+      PathAware(ctx) ? ImproveSettingsFor(ctx) : std::nullopt;
   MoveCosts costs = learnt->costs;  // the chooser's; handed back after the join
   ImproveResult improved;
   std::thread chooser([&, advisor = learnt->advisor, verdicts = learnt->verdicts.arcs(),

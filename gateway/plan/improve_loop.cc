@@ -94,10 +94,11 @@ bool PathAware(const PlanContext& ctx) {
   return !ctx.request.options().straight_line_sequencing();
 }
 
-ImproveSettings ImproveSettingsFor(const PlanContext& ctx) {
+std::optional<ImproveSettings> ImproveSettingsFor(const PlanContext& ctx) {
   const double ms = ctx.request.options().improve_budget_ms() > 0
                         ? ctx.request.options().improve_budget_ms()
                         : ctx.options.default_improve_budget_ms;
+  if (ms <= 0) return std::nullopt;
   ImproveSettings s;
   s.until = Clock::now() + std::chrono::microseconds(static_cast<int64_t>(ms * 1000));
   s.extra_candidates = ctx.options.improve_extra_candidates;

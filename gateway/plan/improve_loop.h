@@ -6,6 +6,7 @@
 // taken only when it is faster by those costs; the rounds stop when one gains less than
 // min_gain, or the improvement budget, the plan's deadline or `stop` ends them.
 #include <atomic>
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -47,8 +48,8 @@ ImproveResult Improve(const PlanContext& ctx, const PickGraph& graph, const Plan
 // Path-aware sequencing is on unless the request asks for straight-line sequencing (the A/B).
 bool PathAware(const PlanContext& ctx);
 // The rounds' settings, the budget counted from now (PlanOptions.improve_budget_ms, else the
-// gateway's default).
-ImproveSettings ImproveSettingsFor(const PlanContext& ctx);
+// gateway's default); none when that budget is 0.
+std::optional<ImproveSettings> ImproveSettingsFor(const PlanContext& ctx);
 
 // The first-segment chooser's work: ChooseConnected; then, when `settings` is given, the
 // improvement rounds and, when they changed the order, ChooseConnected on that order (its

@@ -241,6 +241,18 @@ std::vector<std::string> PlannedOrder(const pb::PlanRequest& request, fake::Fake
 TEST(PathAwarePlan, TheImprovedOrderIsPlannedAfterTheFirstSegmentAndTheAbCanTurnItOff) {
   pb::PlanRequest request = fake::Request({"a", "b", "c"});
   {
+    // Off by default (OrchestratorOptions::default_improve_budget_ms = 0): no estimates asked.
+    fake::FakeBackends b;
+    b.sequence_answer = BruteForceSequence;
+    b.estimate = DetourFromAToB;
+    pb::PlanSummary summary;
+    std::string first_to;
+    EXPECT_EQ(PlannedOrder(request, b, &summary, &first_to),
+              (std::vector<std::string>{"a", "b", "c"}));
+    EXPECT_TRUE(b.estimate_requests.empty());
+  }
+  request.mutable_options()->set_improve_budget_ms(5000);
+  {
     fake::FakeBackends b;
     b.sequence_answer = BruteForceSequence;
     b.estimate = DetourFromAToB;
