@@ -155,7 +155,7 @@ constexpr Thesis kThesis[] = {
 // same unseen tasks, interleaved per task (the order alternates), then the improvement budget
 // swept on the same tasks. Prints markdown.
 void RunAb(rpc::Client& client, const config::CellFile& cell, const std::vector<int>& sizes,
-           int seeds, uint64_t seed_base, const std::vector<double>& budgets) {
+           int seeds, uint64_t seed_base, const std::vector<double>& budgets, double on_budget_ms) {
   struct Side {
     Stat ratio, exec, straight, whole, path, first, rounds;
     int failed = 0, partial = 0;
@@ -190,6 +190,7 @@ void RunAb(rpc::Client& client, const config::CellFile& cell, const std::vector<
         const bool aware = (side == 0) == (k % 2 == 1);  // alternate which goes first
         Ask ask;
         ask.straight_line = !aware;
+        ask.improve_budget_ms = aware ? on_budget_ms : 0;  // the gateway's default is no rounds
         const Run r = PlanOnce(client, cell, n, seed, ask);
         std::fprintf(stderr,
                      "[workflow_bench ab] %d wp seed %llu %s: %s ratio %.3f whole %.1f ms, %zu "
@@ -262,6 +263,9 @@ int main(int argc, char** argv) {
   uint64_t seed_base = 101;
   std::vector<int> ab_sizes{20, 40};
   std::vector<double> budgets;
+  double ab_budget_ms = 100;
+  app.add_option("--ab-budget-ms", ab_budget_ms, "A/B: the path-aware side's improvement budget")
+      ->check(CLI::Range(1.0, 10000.0));
   app.add_flag("--ab", ab, "only issue 16's A/B: path-aware sequencing on vs off, unseen tasks");
   app.add_option("--seed-base", seed_base, "A/B: first gen-task seed (default 101, unseen elsewhere)");
   app.add_option("--ab-sizes", ab_sizes, "A/B: workpiece counts")->check(CLI::Range(1, 40));
@@ -333,7 +337,7 @@ int main(int argc, char** argv) {
                 seeds, static_cast<unsigned long long>(seed_base),
                 static_cast<unsigned long long>(seed_base),
                 static_cast<unsigned long long>(seed_base + seeds - 1), sysconf(_SC_NPROCESSORS_ONLN));
-    RunAb(client, cell, ab_sizes, seeds, seed_base, budgets);
+    RunAb(client, cell, ab_sizes, seeds, seed_base, budgets, ab_budget_ms);
     std::fflush(stdout);
     StopProcesses();
     return 0;
