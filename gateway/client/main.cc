@@ -41,6 +41,9 @@ int main(int argc, char** argv) {
   p->add_option("--gateway", plan.gateway, "gateway endpoint");
   p->add_option("--deadline-ms", plan.deadline_ms, "deadline for the whole plan")
       ->check(CLI::Range(1, 3600000));
+  p->add_option("--improve-budget-ms", plan.improve_budget_ms,
+                "time for path-aware improvement rounds of the order (0 = the gateway's default)")
+      ->check(CLI::Range(0.0, 10000.0));
   plan.curve.AddTo(p);
 
   int n = 10;

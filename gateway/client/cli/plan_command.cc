@@ -68,6 +68,7 @@ int RunPlanCommand(const PlanArgs& a) {
     *request.mutable_task() = LoadTaskFile(a.task, ctx);
     robot = RobotInfoFrom(cell.robot);
     *request.mutable_robot() = std::move(cell.robot);
+    request.mutable_options()->set_improve_budget_ms(a.improve_budget_ms);
     *request.mutable_cell() = std::move(cell.cell);
   } catch (const StatusError& e) {
     PrintError(e.status());

@@ -11,6 +11,7 @@ struct PlanArgs {
   std::string cell, task, out, urscript, view, gateway = "tcp://127.0.0.1:5600";
   int deadline_ms = 60000;
   bool urscript_movel = false;
+  double improve_budget_ms = 0;  // PlanOptions.improve_budget_ms (0 = the gateway's default)
   CurveArgs curve;
 };
 
