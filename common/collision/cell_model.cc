@@ -335,6 +335,13 @@ CellModel CellFromProto(const v1::CellModel& msg, const std::string& field) {
     const std::string f = field + ".allowed_collisions[" + std::to_string(i) + "]";
     if (p.a().empty()) ThrowInvalidArgument(f + ".a", "empty body name");
     if (p.b().empty()) ThrowInvalidArgument(f + ".b", "empty body name");
+    // Phase-limited pairs (issue #15) are in the contract but not yet in the collision model:
+    // refused rather than widened to every segment.
+    if (p.during_size() > 0) {
+      ThrowInvalidArgument(f + ".during",
+                           "phase-limited allowed pairs are not supported yet; give the pair "
+                           "without `during` (it then holds in every segment)");
+    }
     cell.allowed_collisions.emplace_back(p.a(), p.b());
   }
 

@@ -390,6 +390,14 @@ struct PathService::Impl {
                          const std::string& field, Clock::time_point deadline,
                          const std::atomic<bool>* cancel) {
     CheckHolding(*c, spec.holding(), field + ".holding");
+    // Present workpieces as obstacles (issue #15) are in the contract but not yet in this service's
+    // world: refused rather than planned around as if they were not there.
+    if (spec.present_size() > 0) {
+      throw StatusError(Status{StatusCode::kUnimplemented,
+                               "present workpieces as obstacles are not supported by this path "
+                               "service yet; send the segment without them",
+                               field + ".present"});
+    }
     SegmentRequest req;
     req.start = kinematics::JointsFromProto(spec.start(), field + ".start");
     req.goal = kinematics::JointsFromProto(spec.goal(), field + ".goal");

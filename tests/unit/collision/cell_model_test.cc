@@ -91,6 +91,19 @@ TEST(CellFromProto, RejectsMissingShapeDuplicateNameAndBadPose) {
   ExpectInvalid([&] { CellFromProto(msg); }, "cell.obstacles[0].pose");
 }
 
+TEST(CellFromProto, PhaseLimitedPairsAreRefusedUntilSupported) {
+  v1::CellModel msg = OneBoxCell();
+  auto* pair = msg.add_allowed_collisions();
+  pair->set_a("held");
+  pair->set_b("table");
+  pair->add_during(v1::SEGMENT_KIND_GRASP_RETREAT);
+  const std::string why =
+      ExpectInvalid([&] { CellFromProto(msg); }, "cell.allowed_collisions[0].during");
+  EXPECT_NE(why.find("not supported"), std::string::npos) << why;
+  pair->clear_during();
+  EXPECT_EQ(CellFromProto(msg).allowed_collisions.size(), 1u);
+}
+
 TEST(CellFromProto, RejectsBadGripper) {
   v1::CellModel msg = OneBoxCell();
   msg.mutable_gripper()->set_length(0.15);

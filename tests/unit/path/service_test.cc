@@ -180,6 +180,18 @@ TEST_F(DemoCell, BadInputIsReportedAndStreamingTagsEachSegment) {
     EXPECT_EQ(e.status().code, StatusCode::kInvalidArgument);
     EXPECT_EQ(e.status().field.rfind("segment.goal", 0), 0u) << e.status().field;
   }
+  // Present workpieces are refused, never planned around as if absent.
+  req = Request(testing::Home(), grasp_, "");
+  auto* piece = req.mutable_segment()->add_present();
+  piece->set_id("wp1");
+  piece->set_type("box");
+  try {
+    svc.PlanSegment(req);
+    FAIL();
+  } catch (const StatusError& e) {
+    EXPECT_EQ(e.status().code, StatusCode::kUnimplemented);
+    EXPECT_EQ(e.status().field, "segment.present");
+  }
   v1::PlanSegmentsRequest batch;
   *batch.mutable_robot() = file_.robot;
   *batch.mutable_cell() = file_.cell;
