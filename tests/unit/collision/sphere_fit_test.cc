@@ -72,11 +72,13 @@ TEST(SphereFit, InsideTestSurvivesAHoleInTheMesh) {
   }
   EXPECT_FALSE(InsideMesh(cube, {0.05, 0.05, -0.05}));
   EXPECT_FALSE(InsideMesh(cube, {0.3, 0.05, 0.05}));
-  // The fit still covers every surface point with few spheres (no fallback onto the surface).
+  // The fit still covers every surface point with few spheres: interior centres reach the corners
+  // with 30 (15 mm padding); spheres of radius = padding on the surface (the fallback when the
+  // inside test fails) would need over 100 for the 0.06 m^2 of surface.
   SphereFitOptions options;
   const SphereSet s = FitSpheres(cube, options, "cube");
   for (const Eigen::Vector3d& p : SampleSurface(cube, 0.002)) EXPECT_TRUE(Covered(s, p));
-  EXPECT_LT(s.size(), 30);
+  EXPECT_LE(s.size(), 40);
 }
 
 }  // namespace
