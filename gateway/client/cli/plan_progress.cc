@@ -2,7 +2,9 @@
 
 #include <unistd.h>
 
+#include <cctype>
 #include <cstdio>
+#include <string>
 
 namespace cellplan::client::cli {
 namespace {
@@ -45,9 +47,18 @@ void Progress::On(const v1::PlanEvent& e) {
       count_ = s.count();
       if (!tty_) {
         char buf[200];
-        std::snprintf(buf, sizeof buf, "segment %u/%u: %s -> %s (%s, %.3f s)", s.index() + 1,
-                      s.count(), s.from().c_str(), s.to().c_str(),
-                      s.segment().planner().c_str(), s.segment().duration_s());
+        if (s.kind() != v1::SEGMENT_KIND_TRANSFER) {
+          // A pick's straight tool move: its kind says more than "grasp:X -> grasp:X".
+          std::string kind = v1::SegmentKind_Name(s.kind()).substr(sizeof("SEGMENT_KIND_") - 1);
+          for (char& c : kind) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+          std::snprintf(buf, sizeof buf, "segment %u/%u: %s at %s (%s, %.3f s)", s.index() + 1,
+                        s.count(), kind.c_str(), s.to().c_str(), s.segment().planner().c_str(),
+                        s.segment().duration_s());
+        } else {
+          std::snprintf(buf, sizeof buf, "segment %u/%u: %s -> %s (%s, %.3f s)", s.index() + 1,
+                        s.count(), s.from().c_str(), s.to().c_str(),
+                        s.segment().planner().c_str(), s.segment().duration_s());
+        }
         Log(buf);
       }
       Bar();
