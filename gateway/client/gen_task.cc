@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <numeric>
 #include <random>
 #include <vector>
@@ -50,7 +51,11 @@ Eigen::Matrix4d DownPose(double x, double y, double z, double yaw) {
 void FormatNumber(std::string* out, double v) {
   char buf[40];
   if (std::abs(v) < 5e-16) v = 0;  // no "-0" or 1e-17 noise in files people read
-  std::snprintf(buf, sizeof buf, "%.17g", v);
+  // The shortest form that reads back to the same double: "0.05", not "0.050000000000000003".
+  for (const int digits : {15, 16, 17}) {
+    std::snprintf(buf, sizeof buf, "%.*g", digits, v);
+    if (std::strtod(buf, nullptr) == v) break;
+  }
   *out += buf;
 }
 
