@@ -369,4 +369,13 @@ void LoadUrdfRobot(const UrdfRobotSource& source, const std::string& field, v1::
   }
 }
 
+void AddPackagePaths(const std::vector<std::string>& items, const std::string& field,
+                     UrdfRobotSource* source) {
+  for (const std::string& p : items) {
+    const size_t eq = p.find('=');
+    if (eq == std::string::npos) ThrowInvalidArgument(field, "needs NAME=FOLDER, got '" + p + "'");
+    source->package_paths[p.substr(0, eq)] = p.substr(eq + 1);
+  }
+}
+
 }  // namespace cellplan::config

@@ -5,6 +5,7 @@
 // it read (v1::RobotModel.chain and .links, revision 2).
 #include <map>
 #include <string>
+#include <vector>
 
 #include "cellplan/v1/types.pb.h"
 
@@ -27,5 +28,10 @@ struct UrdfRobotSource {
 // link and the URI).
 void LoadUrdfRobot(const UrdfRobotSource& source, const std::string& field,
                    cellplan::v1::RobotModel* robot);
+
+// Adds command-line `NAME=FOLDER` items (the tools' --package) to source->package_paths. Throws
+// StatusError(INVALID_ARGUMENT, field) for an item without '='.
+void AddPackagePaths(const std::vector<std::string>& items, const std::string& field,
+                     UrdfRobotSource* source);
 
 }  // namespace cellplan::config

@@ -34,15 +34,8 @@ int main(int argc, char** argv) {
                  "geometry a cell with robot.spheres checks with; default: the exact meshes");
   app.add_option("--out", out_path, "output YAML")->required();
   CLI11_PARSE(app, argc, argv);
-  for (const std::string& p : packages) {
-    const size_t eq = p.find('=');
-    if (eq == std::string::npos) {
-      std::fprintf(stderr, "--package needs NAME=FOLDER, got '%s'\n", p.c_str());
-      return 2;
-    }
-    src.package_paths[p.substr(0, eq)] = p.substr(eq + 1);
-  }
   try {
+    config::AddPackagePaths(packages, "--package", &src);
     v1::RobotModel robot;
     config::LoadUrdfRobot(src, "urdf", &robot);
     if (!spheres_path.empty()) {
