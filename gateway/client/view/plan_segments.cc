@@ -10,10 +10,12 @@ namespace {
 using nlohmann::json;
 using namespace plan_fields;
 
-std::string DeriveKind(const PlanSegment& s) {
+// A transfer's role, from its ends; plan.json /1 has no kinds, /2 says only "transfer". The
+// linear kinds (grasp_approach, ...) are kept as the plan names them.
+std::string TransferRole(const PlanSegment& s) {
   if (!s.holding.empty()) return s.from == s.to ? "put-back" : "carry";
-  if (s.to == "end") return "retreat";
-  if (s.to.rfind("grasp:", 0) == 0) return "approach";
+  if (s.to == "end") return "home";
+  if (s.to.rfind("grasp:", 0) == 0) return "to grasp";
   return "move";
 }
 
@@ -33,7 +35,7 @@ std::vector<PlanSegment> ReadSegments(const json& plan, int dof) {
     p.planner = s.contains("planner") && s["planner"].is_string() ? s["planner"].get<std::string>() : "";
     if (s.contains("holding") && !s["holding"].is_null()) p.holding = String(s, "holding", f);
     if (s.contains("kind") && s["kind"].is_string()) p.kind = s["kind"].get<std::string>();
-    if (p.kind.empty()) p.kind = DeriveKind(p);
+    if (p.kind.empty() || p.kind == "transfer") p.kind = TransferRole(p);
     const json& pts = Member(s, "points", f);
     if (!pts.is_array() || pts.empty()) Bad(f + ".points", "must be a non-empty array");
     for (size_t i = 0; i < pts.size(); ++i) {

@@ -27,8 +27,14 @@
   // Playback state.
   let currentTime = 0, currentSegment = 0, playing = false, speed = 1, dirty = true;
 
-  const KIND_COLORS = { approach: '#1f6feb', carry: '#e36209', 'put-back': '#bf3989', retreat: '#6e40c9', move: '#57606a' };
+  // Transfers by role (from their ends), then the linear moves of a pick (plan.json /2 kinds).
+  const KIND_COLORS = {
+    'to grasp': '#1f6feb', carry: '#e36209', 'put-back': '#bf3989', home: '#6e40c9', move: '#57606a',
+    grasp_approach: '#54aeff', grasp_retreat: '#0550ae', put_approach: '#ffa657', put_retreat: '#9a6700',
+  };
+  const KIND_LABELS = { grasp_approach: 'grasp \u2193', grasp_retreat: 'grasp \u2191', put_approach: 'put \u2193', put_retreat: 'put \u2191' };
   const kindColor = (k) => KIND_COLORS[k] || '#57606a';
+  const kindLabel = (k) => KIND_LABELS[k] || k;
   const JOINT_COLORS = ['#1f77b4', '#ff7f0e', '#2ca02c', '#d62728', '#9467bd', '#8c564b'];
   const fmt = (x, d) => (x === undefined || x === null ? '–' : Number(x).toFixed(d === undefined ? 2 : d));
 
@@ -431,7 +437,8 @@
     const badge = document.createElement('span');
     badge.className = 'kind';
     badge.style.background = kindColor(s.kind);
-    badge.textContent = s.kind;
+    badge.textContent = kindLabel(s.kind);
+    badge.title = s.kind;
     kc.append(badge);
     td(s.planner || '–', 'planner');
     td(fmt(s.t1 - s.t0, 2), 'num', 'motion ' + fmt(s.t1 - s.t0, 3) + ' s, then dwell ' + fmt(s.dwell_after_s, 3) + ' s');
@@ -619,7 +626,7 @@
     // Legend.
     let lx = L;
     Object.keys(KIND_COLORS).filter((k) => segs.some((s) => s.kind === k)).concat(['dwell']).forEach((k) => {
-      ctx.fillStyle = k === 'dwell' ? '#9aa4ae' : kindColor(k); ctx.fillRect(lx, 24, 8, 8); ctx.fillStyle = '#444'; ctx.fillText(k, lx + 10, 31); lx += ctx.measureText(k).width + 18;
+      ctx.fillStyle = k === 'dwell' ? '#9aa4ae' : kindColor(k); ctx.fillRect(lx, 24, 8, 8); ctx.fillStyle = '#444'; ctx.fillText(kindLabel(k), lx + 10, 31); lx += ctx.measureText(kindLabel(k)).width + 14;
     });
     barLayout = { L, bw };
   }

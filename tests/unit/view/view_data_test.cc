@@ -191,13 +191,17 @@ TEST_F(ViewDataTest, WorkpiecesAreHeldWhileCarriedAndLeftAtTheTcp) {
 }
 
 TEST_F(ViewDataTest, KindsAreReadOrDerived) {
-  plan_["segments"][2]["kind"] = "home";
+  plan_["segments"][2]["kind"] = "put_retreat";
   const ViewData v = Build();
-  EXPECT_EQ(v.segments[0].kind, "approach");
+  EXPECT_EQ(v.segments[0].kind, "to grasp");
   EXPECT_EQ(v.segments[1].kind, "carry");
-  EXPECT_EQ(v.segments[2].kind, "home");
+  EXPECT_EQ(v.segments[2].kind, "put_retreat");  // a linear kind is kept as the plan names it
   plan_["segments"][1]["to"] = "grasp:w1";  // a put-back: the carry move had no path
   EXPECT_EQ(Build().segments[1].kind, "put-back");
+  plan_["segments"][1]["kind"] = "transfer";  // plan.json /2: a transfer gets its role
+  EXPECT_EQ(Build().segments[1].kind, "put-back");
+  plan_["segments"][2]["kind"] = "transfer";
+  EXPECT_EQ(Build().segments[2].kind, "home");
 }
 
 TEST_F(ViewDataTest, BodiesAreTheCollisionModelsInTheirFrames) {
