@@ -50,6 +50,9 @@ struct Aabb {
   Eigen::Vector3d lo, hi;
 };
 
+// Longest triangle edge in a robot link's tree (MeshBvh max_edge), metres.
+constexpr double kLinkBvhEdge = 0.02;
+
 Geometry MakeMeshGeometry(const TriangleMesh& mesh) {
   auto bvh = std::make_shared<fcl::BVHModel<fcl::OBBRSSd>>();
   std::vector<fcl::Vector3d> points(mesh.vertices.begin(), mesh.vertices.end());
@@ -196,8 +199,8 @@ bool SpheresMayTouch(const BodyGeometry& a, const Eigen::Isometry3d& ta, const B
 }
 
 // True when the two bodies are closer than the margin (or intersect).
-// `spheres_final`: a body's covering spheres decide (RobotGeometry::CollisionCheck::kSpheres);
-// otherwise a sphere touch is confirmed on the exact mesh.
+// `spheres_final`: a body's covering spheres decide (kSpheres, against the cell); otherwise a
+// sphere touch is confirmed on the exact mesh (kExact, and every robot-robot pair).
 bool NarrowPhase(const BodyGeometry& a, const Eigen::Isometry3d& ta, const BodyGeometry& b,
                  const Eigen::Isometry3d& tb, double margin, bool spheres_final) {
   // Covering spheres first: apart means apart (they contain the mesh); a touch is final or is
@@ -205,6 +208,17 @@ bool NarrowPhase(const BodyGeometry& a, const Eigen::Isometry3d& ta, const BodyG
   if (a.spheres || b.spheres) {
     const bool touch = a.spheres ? SpheresMayTouch(a, ta, b, tb, margin) : SpheresMayTouch(b, tb, a, ta, margin);
     if (!touch || spheres_final) return touch;
+    // Two meshes whose spheres touch: each side's spheres against the other's exact mesh first
+    // (one padding instead of two; the spheres contain their mesh, so apart is final), then the
+    // exact mesh pair only when both still touch.
+    // The exact pair: the own BVH pair traversal with exact triangle distances (FCL's mesh-mesh
+    // distance costs ~1 ms here; meshes without spheres still go to FCL below).
+    if (a.spheres && b.spheres && a.bvh && b.bvh) {
+      const Eigen::Isometry3d a_from_b = ta.inverse(Eigen::Isometry) * tb;
+      if (!SpheresTouchMesh(*a.spheres, a_from_b.inverse(Eigen::Isometry), *b.bvh, margin)) return false;
+      if (!SpheresTouchMesh(*b.spheres, a_from_b, *a.bvh, margin)) return false;
+      return a.bvh->MeshWithin(*b.bvh, a_from_b, margin);
+    }
   }
   if (a.is_mesh && a.bvh && !b.is_mesh && b.prim != BodyGeometry::Prim::kOther) {
     return PrimitiveVsMesh(b, tb, a, ta, margin);
@@ -344,6 +358,10 @@ CollisionModel::CollisionModel(const kinematics::RobotModel& robot, const CellMo
         // Pinned covering spheres (never fitted here); a mesh without them is checked exactly.
         if (b.geometry.is_mesh && link.shapes[k].spheres.size() > 0) {
           b.geometry.spheres = std::make_shared<const CoveringSpheres>(link.shapes[k].spheres);
+          // The exact confirmation of near robot pairs traverses this tree: slivers split to 20 mm
+          // (MeshWithin on the UR5's near pairs: ~0.7 ms unsplit, ~0.27 ms split).
+          b.geometry.bvh = std::make_shared<const MeshBvh>(link.shapes[k].shape.mesh.vertices,
+                                                           link.shapes[k].shape.mesh.triangles, kLinkBvhEdge);
         }
         b.local = b.local_closed = link.shapes[k].origin;
         m.moving.push_back(std::move(b));
@@ -585,16 +603,6 @@ CollisionResult CollisionModel::Check(const kinematics::Joints& q, const std::st
   }
 
   CollisionResult out;
-  for (const auto& [i, j] : ctx.self_pairs) {
-    if (!Overlap(box[i], box[j], m.margin)) continue;
-    if (NarrowPhase(m.moving[i].geometry, tf[i], m.moving[j].geometry, tf[j], m.margin, m.spheres_final)) {
-      out.in_collision = true;
-      out.self_collision = true;
-      out.body_a = m.moving[i].name;
-      out.body_b = m.moving[j].name;
-      return out;
-    }
-  }
   for (const auto& [i, s] : ctx.cell_pairs) {
     const StaticBody& o = m.statics[s];
     if (!Overlap(box[i], o.aabb, m.margin)) continue;
@@ -602,6 +610,18 @@ CollisionResult CollisionModel::Check(const kinematics::Joints& q, const std::st
       out.in_collision = true;
       out.body_a = m.moving[i].name;
       out.body_b = o.name;
+      return out;
+    }
+  }
+  // Robot-robot pairs last: a touch of their spheres is confirmed on the exact pair, the costly
+  // step, which a configuration already colliding with the cell never reaches.
+  for (const auto& [i, j] : ctx.self_pairs) {
+    if (!Overlap(box[i], box[j], m.margin)) continue;
+    if (NarrowPhase(m.moving[i].geometry, tf[i], m.moving[j].geometry, tf[j], m.margin, false)) {
+      out.in_collision = true;
+      out.self_collision = true;
+      out.body_a = m.moving[i].name;
+      out.body_b = m.moving[j].name;
       return out;
     }
   }
@@ -701,10 +721,39 @@ void CollisionModel::LinkPairsInContact(const kinematics::Joints& q, std::vector
       if (a.link > 6 || b.link > 6) continue;
       const Eigen::Isometry3d ta = frames[a.frame] * a.local, tb = frames[b.frame] * b.local;
       const bool near = Overlap(WorldAabb(a.geometry, ta), WorldAabb(b.geometry, tb), m.margin) &&
-                        NarrowPhase(a.geometry, ta, b.geometry, tb, m.margin, m.spheres_final);
+                        NarrowPhase(a.geometry, ta, b.geometry, tb, m.margin, false);
       contact->push_back(near ? 1 : 0);
     }
   }
+}
+
+std::vector<CollisionModel::PairVerdict> CollisionModel::CheckEveryPair(const kinematics::Joints& q,
+                                                                        const std::string& holding) const {
+  const Impl& m = *impl_;
+  int context = 0;
+  for (size_t k = 0; k < m.cell.workpiece_types.size(); ++k) {
+    if (m.cell.workpiece_types[k].name == holding) context = 1 + static_cast<int>(k);
+  }
+  if (!holding.empty() && context == 0) ThrowInvalidArgument("holding", "unknown workpiece type '" + holding + "'");
+  const bool closed = context > 0;
+  const Impl::Context& ctx = m.contexts[context];
+  const auto frames = kinematics::LinkFrames(m.robot, q);
+  const auto pose = [&](int i) { return frames[m.moving[i].frame] * m.Local(m.moving[i], closed); };
+  std::vector<PairVerdict> out;
+  for (const auto& [i, j] : ctx.self_pairs) {
+    const Eigen::Isometry3d ti = pose(i), tj = pose(j);
+    const bool hit = Overlap(WorldAabb(m.moving[i].geometry, ti), WorldAabb(m.moving[j].geometry, tj), m.margin) &&
+                     NarrowPhase(m.moving[i].geometry, ti, m.moving[j].geometry, tj, m.margin, false);
+    out.push_back({m.moving[i].name, m.moving[j].name, true, hit});
+  }
+  for (const auto& [i, s] : ctx.cell_pairs) {
+    const StaticBody& o = m.statics[s];
+    const Eigen::Isometry3d ti = pose(i);
+    const bool hit = Overlap(WorldAabb(m.moving[i].geometry, ti), o.aabb, m.margin) &&
+                     NarrowPhase(m.moving[i].geometry, ti, o.geometry, o.pose, m.margin, m.spheres_final);
+    out.push_back({m.moving[i].name, o.name, false, hit});
+  }
+  return out;
 }
 
 std::vector<DisabledPair> ComputeDisabledPairs(const CollisionModel& model, int samples,

@@ -13,9 +13,12 @@
 // Margin: two bodies closer than cell.safety_margin collide. Primitives are inflated by half the
 // margin each (by the whole margin against a mesh); mesh-mesh pairs use FCL distance.
 // A URDF link mesh with covering spheres (RobotGeometry, pinned on the wire) is checked by its
-// spheres grown by the margin (sphere_checker.h): their verdict alone (CollisionCheck::kSpheres,
-// conservative: a pair is free when the spheres, or the meshes' bounding boxes, are apart), or a
-// sphere touch confirmed on the exact mesh (kExact). A mesh without spheres is checked exactly.
+// spheres grown by the margin (sphere_checker.h). CollisionCheck::kSpheres: against the cell, the
+// spheres' verdict (conservative: free when the spheres, or the bounding boxes, are apart); between
+// two bodies of the robot, a sphere touch is confirmed on the exact geometry of that one pair
+// (each side's spheres against the other's mesh, then mesh against mesh), since two paddings make
+// near links' spheres overlap where the meshes do not. kExact confirms every sphere touch exactly.
+// Both are conservative against the exact meshes. A mesh without spheres is checked exactly.
 #include <memory>
 #include <span>
 #include <string>
@@ -96,6 +99,16 @@ class CollisionModel {
   };
   std::vector<LinkPair> LinkPairs() const;
   void LinkPairsInContact(const kinematics::Joints& q, std::vector<char>* contact) const;
+
+  // Every pair Check tests in a context and its verdict at `q`, without Check's early exit: for
+  // accuracy reports comparing two models pair by pair (tests/bench/collision/sphere_accuracy).
+  struct PairVerdict {
+    std::string a, b;
+    bool self = false;
+    bool in_collision = false;
+  };
+  std::vector<PairVerdict> CheckEveryPair(const kinematics::Joints& q,
+                                          const std::string& holding = "") const;
 
  private:
   struct Impl;

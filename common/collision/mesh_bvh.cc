@@ -143,9 +143,34 @@ bool BoxTriangleOverlap(const V& h, const V& a, const V& b, const V& c) {
   return true;
 }
 
-MeshBvh::MeshBvh(const std::vector<V>& vertices, const std::vector<Eigen::Vector3i>& triangles) {
+MeshBvh::MeshBvh(const std::vector<V>& vertices, const std::vector<Eigen::Vector3i>& triangles,
+                 double max_edge) {
   tris_.reserve(triangles.size());
-  for (const auto& t : triangles) tris_.push_back({vertices[t.x()], vertices[t.y()], vertices[t.z()]});
+  const double max2 = max_edge * max_edge;
+  std::vector<Tri> todo;
+  for (const auto& t : triangles) {
+    todo.push_back({vertices[t.x()], vertices[t.y()], vertices[t.z()]});
+    while (!todo.empty()) {
+      const Tri x = todo.back();
+      todo.pop_back();
+      const double ab = (x.b - x.a).squaredNorm(), bc = (x.c - x.b).squaredNorm(), ca = (x.a - x.c).squaredNorm();
+      if (max_edge <= 0 || std::max({ab, bc, ca}) <= max2) {
+        tris_.push_back(x);
+      } else if (ab >= bc && ab >= ca) {  // bisect the longest edge
+        const V m = (x.a + x.b) / 2;
+        todo.push_back({x.a, m, x.c});
+        todo.push_back({m, x.b, x.c});
+      } else if (bc >= ca) {
+        const V m = (x.b + x.c) / 2;
+        todo.push_back({x.a, x.b, m});
+        todo.push_back({x.a, m, x.c});
+      } else {
+        const V m = (x.c + x.a) / 2;
+        todo.push_back({x.a, x.b, m});
+        todo.push_back({m, x.b, x.c});
+      }
+    }
+  }
   nodes_.reserve(2 * tris_.size() + 1);
   if (!tris_.empty()) Build(0, static_cast<int>(tris_.size()));
 }
@@ -218,6 +243,68 @@ bool MeshBvh::BoxHits(const Eigen::Matrix3d& R, const V& t, const V& half) const
   return Query(t - ext, t + ext, [&](const Tri& tri) {
     return BoxTriangleOverlap(half, Rt * (tri.a - t), Rt * (tri.b - t), Rt * (tri.c - t));
   });
+}
+
+bool MeshBvh::MeshWithin(const MeshBvh& other, const Eigen::Isometry3d& this_from_other,
+                         double distance) const {
+  if (nodes_.empty() || other.nodes_.empty()) return false;
+  const Eigen::Matrix3d R = this_from_other.linear();
+  const Eigen::Matrix3d absR = R.cwiseAbs();
+  const V t = this_from_other.translation();
+  const double d2 = distance * distance;
+  // Two triangles are within d when an edge of one is within d of the other (an intersection
+  // crosses some edge; otherwise the closest points lie on an edge of one of them).
+  const auto tri_within = [d2](const Tri& x, const V& a, const V& b, const V& c) {
+    return SegmentTriangleDistanceSquared(x.a, x.b, a, b, c) <= d2 ||
+           SegmentTriangleDistanceSquared(x.b, x.c, a, b, c) <= d2 ||
+           SegmentTriangleDistanceSquared(x.c, x.a, a, b, c) <= d2 ||
+           SegmentTriangleDistanceSquared(a, b, x.a, x.b, x.c) <= d2 ||
+           SegmentTriangleDistanceSquared(b, c, x.a, x.b, x.c) <= d2 ||
+           SegmentTriangleDistanceSquared(c, a, x.a, x.b, x.c) <= d2;
+  };
+  std::vector<std::pair<int, int>> stack;
+  stack.reserve(64);
+  stack.emplace_back(0, 0);
+  while (!stack.empty()) {
+    const auto [i, j] = stack.back();
+    stack.pop_back();
+    const Node& n = nodes_[i];
+    const Node& m = other.nodes_[j];
+    // m's box in this frame (its axis-aligned hull): apart by more than d on one axis = apart.
+    const V mc = R * ((m.lo + m.hi) / 2) + t;
+    const V mh = absR * ((m.hi - m.lo) / 2);
+    const V nc = (n.lo + n.hi) / 2, nh = (n.hi - n.lo) / 2;
+    if (((mc - nc).cwiseAbs() - nh - mh).maxCoeff() > distance) continue;
+    // The boxes' bounding spheres (rotation does not inflate them): prunes diagonal neighbours.
+    if ((mc - nc).norm() > (m.hi - m.lo).norm() / 2 + nh.norm() + distance) continue;
+    const bool n_leaf = n.left < 0, m_leaf = m.left < 0;
+    if (n_leaf && m_leaf) {
+      for (int q = m.first; q < m.first + m.count; ++q) {
+        const Tri& o = other.tris_[q];
+        const V a = R * o.a + t, b = R * o.b + t, c = R * o.c + t;
+        const V oc = (a + b + c) / 3;
+        const double orad = std::sqrt(std::max({(a - oc).squaredNorm(), (b - oc).squaredNorm(), (c - oc).squaredNorm()}));
+        for (int p = n.first; p < n.first + n.count; ++p) {
+          const Tri& x = tris_[p];
+          const V xc = (x.a + x.b + x.c) / 3;
+          const double xrad =
+              std::sqrt(std::max({(x.a - xc).squaredNorm(), (x.b - xc).squaredNorm(), (x.c - xc).squaredNorm()}));
+          if ((xc - oc).norm() > xrad + orad + distance) continue;
+          if (tri_within(x, a, b, c)) return true;
+        }
+      }
+      continue;
+    }
+    // Split the bigger box (or the one that is not a leaf).
+    if (m_leaf || (!n_leaf && nh.maxCoeff() >= mh.maxCoeff())) {
+      stack.emplace_back(n.right, j);
+      stack.emplace_back(n.left, j);
+    } else {
+      stack.emplace_back(i, m.right);
+      stack.emplace_back(i, m.left);
+    }
+  }
+  return false;
 }
 
 }  // namespace cellplan::collision

@@ -3,6 +3,7 @@
 // "robot body vs large STL obstacle" (FCL's OBB traversal and GJK per triangle cost ~50 us there).
 // All queries are inclusive: touching counts as a hit, so callers stay conservative.
 #include <Eigen/Core>
+#include <Eigen/Geometry>
 #include <vector>
 
 namespace cellplan::collision {
@@ -25,8 +26,11 @@ bool BoxTriangleOverlap(const Eigen::Vector3d& half, const Eigen::Vector3d& a,
 // Axis-aligned bounding-volume tree over a triangle mesh, in the mesh's own frame. Built once.
 class MeshBvh {
  public:
+  // `max_edge` > 0: triangles with a longer edge are bisected (across that edge) until none is
+  // longer, so that the boxes of long slivers (the sides of a cylinder) stay tight. The surface is
+  // the same; only the tree's pieces are smaller.
   MeshBvh(const std::vector<Eigen::Vector3d>& vertices,
-          const std::vector<Eigen::Vector3i>& triangles);
+          const std::vector<Eigen::Vector3i>& triangles, double max_edge = 0);
 
   // Capsule: segment p0-p1 (mesh frame) swept by `radius`: any triangle within `radius`?
   bool CapsuleHits(const Eigen::Vector3d& p0, const Eigen::Vector3d& p1, double radius) const;
@@ -37,6 +41,11 @@ class MeshBvh {
   // Box with half extents `half`, pose box->mesh given by rotation R and centre t.
   bool BoxHits(const Eigen::Matrix3d& R, const Eigen::Vector3d& t,
                const Eigen::Vector3d& half) const;
+
+  // Another mesh's tree, placed in this mesh's frame by `this_from_other`: is any triangle of it
+  // within `distance` of a triangle of this one (touching and intersecting count)? Exact
+  // triangle-triangle distances below pairs of boxes closer than `distance`; stops at the first hit.
+  bool MeshWithin(const MeshBvh& other, const Eigen::Isometry3d& this_from_other, double distance) const;
 
   int triangle_count() const { return static_cast<int>(tris_.size()); }
 

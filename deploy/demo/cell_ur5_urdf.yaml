@@ -12,10 +12,9 @@ robot:
   base_link: base_link
   tip_link: tool0
   package_paths: {ur_description: ../robots/ur_description}
-  # Self-collision pairs to skip, computed on the geometry this cell decides with: the covering
-  # spheres below (cellplan-robot-pairs --spheres; see the file). ur5_self_collision.yaml is the
-  # exact meshes' list.
-  self_collision: ../robots/ur5_self_collision_spheres.yaml
+  # Self-collision pairs to skip, computed on the exact meshes (cellplan-robot-pairs; see the file):
+  # a pair list judged on the spheres would skip pairs the meshes can collide in.
+  self_collision: ../robots/ur5_self_collision.yaml
   # Covering spheres of the link meshes, fitted once (cellplan-fit-spheres; see the file).
   spheres: ../robots/ur5_spheres.yaml
   collision_check: spheres

@@ -6,3 +6,7 @@ target_compile_definitions(collision_bench PRIVATE CELLPLAN_SOURCE_DIR="${PROJEC
 add_executable(sphere_fit_report sphere_fit_report.cc)
 target_link_libraries(sphere_fit_report PRIVATE cellplan_collision cellplan_config cellplan_kinematics)
 target_compile_definitions(sphere_fit_report PRIVATE CELLPLAN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+add_executable(sphere_accuracy sphere_accuracy.cc)
+target_link_libraries(sphere_accuracy PRIVATE cellplan_collision cellplan_config cellplan_kinematics)
+target_compile_definitions(sphere_accuracy PRIVATE CELLPLAN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -177,9 +177,70 @@ TEST(PinnedSpheres, WireSpheresAreValidatedWithTheFieldNamed) {
 namespace cellplan::collision {
 namespace {
 
-// The spheres' verdict leaves free space, and the pairs that collide are listed (diagnosis). Measured
-// 2026-12-19: 8 of these 400 random configurations are free on the spheres, about a quarter on the
-// exact meshes: 15 mm spheres are far more conservative than the meshes (deploy/robots/README.md).
+// Pair by pair, on random configurations and on configurations within 1e-3 rad of a collision
+// boundary (bisected between a colliding and a free one): where the exact meshes (FCL, no spheres)
+// find a pair colliding, the default checker does too, for the cell's pairs and the robot's own.
+// Robot-robot pairs are confirmed on the exact pair, so of the configurations the meshes find free
+// only the cell's pairs (15 mm padding) may call a few colliding (measured: 1.0 %,
+// tests/bench/collision/sphere_accuracy; 91-99 % before the confirmation).
+TEST(PinnedSpheres, NoFalseFreeAndFewFalseCollisionsPairByPair) {
+  const config::CellFile spheres = config::LoadCellFile(kDemo + "cell_ur5_urdf.yaml");
+  const config::CellFile exact = ExactMeshes(spheres);
+  const auto ms = CollisionModelFromProto(spheres.robot, spheres.cell);
+  const auto me = CollisionModelFromProto(exact.robot, exact.cell);
+  std::vector<Joints> qs = RandomConfigs(300, 11);
+  // Near the boundary: bisect between consecutive random configurations of different verdicts.
+  const std::vector<Joints> base = RandomConfigs(400, 12);
+  int near = 0;
+  for (size_t k = 0; k + 1 < base.size() && near < 60; ++k) {
+    Joints lo = base[k], hi = base[k + 1];
+    if (me->IsFree(lo) == me->IsFree(hi)) continue;
+    const bool lo_free = me->IsFree(lo);
+    for (int it = 0; it < 12; ++it) {
+      const Joints mid = (lo + hi) / 2;
+      (me->IsFree(mid) == lo_free ? lo : hi) = mid;
+    }
+    qs.push_back(lo);
+    qs.push_back(hi);
+    ++near;
+  }
+  ASSERT_GE(near, 30);
+  int exact_free = 0, called = 0, self_hits = 0, env_hits = 0;
+  for (const char* holding : {"", "box"}) {
+    for (size_t k = 0; k < qs.size(); ++k) {
+      const Joints& q = qs[k];
+      const bool random = k < 300;  // the rest sit on a boundary, where padding must say colliding
+      const auto vs = ms->CheckEveryPair(q, holding), ve = me->CheckEveryPair(q, holding);
+      ASSERT_EQ(vs.size(), ve.size());
+      bool any_e = false, any_s = false;
+      for (size_t p = 0; p < vs.size(); ++p) {
+        ASSERT_EQ(vs[p].a + vs[p].b, ve[p].a + ve[p].b);
+        if (ve[p].in_collision) {
+          (ve[p].self ? self_hits : env_hits) += 1;
+          EXPECT_TRUE(vs[p].in_collision) << "false free: " << vs[p].a << "/" << vs[p].b << " holding '" << holding
+                                          << "' at " << q.transpose();
+        }
+        // A robot pair is decided exactly: the same verdict.
+        if (vs[p].self) {
+          EXPECT_EQ(vs[p].in_collision, ve[p].in_collision) << vs[p].a << "/" << vs[p].b << " at " << q.transpose();
+        }
+        any_e = any_e || ve[p].in_collision;
+        any_s = any_s || vs[p].in_collision;
+      }
+      EXPECT_EQ(ms->Check(q, holding).in_collision, any_s);
+      if (!any_e && random) {
+        ++exact_free;
+        called += any_s;
+      }
+    }
+  }
+  EXPECT_GT(self_hits, 50);  // both kinds of pair collide in the sample
+  EXPECT_GT(env_hits, 50);
+  ASSERT_GT(exact_free, 80);
+  EXPECT_LT(called, exact_free / 10) << called << " of " << exact_free << " exact-free configurations called colliding";
+}
+
+// The spheres' verdict leaves free space, and the pairs that collide are listed (diagnosis).
 TEST(PinnedSpheres, SpheresLeaveFreeConfigurations) {
   const config::CellFile f = config::LoadCellFile(kDemo + "cell_ur5_urdf.yaml");
   const auto m = CollisionModelFromProto(f.robot, f.cell);
