@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 
 #include "tests/e2e/cluster.h"
+#include "tests/e2e/mesh_recheck.h"
 #include "tests/e2e/plan_checks.h"
 
 namespace cellplan::e2e {
@@ -28,12 +29,15 @@ class PlanE2E : public ::testing::Test {
     return r.out;
   }
 
+  static std::string DemoCell() { return SourceDir() + "/deploy/demo/cell.yaml"; }
+
   // Plans `task_text`; returns the client's result and fills `plan` when a plan file was written.
-  RunResult PlanTask(const std::string& task_text, const std::string& ext, json* plan) {
+  RunResult PlanTask(const std::string& task_text, const std::string& ext, json* plan,
+                     const std::string& cell = DemoCell()) {
     const std::string task = dir_ + "/task." + ext, out = dir_ + "/plan.json";
     std::remove(out.c_str());
     WriteFile(task, task_text);
-    const RunResult r = cluster_.Client({"plan", "--cell", SourceDir() + "/deploy/demo/cell.yaml",
+    const RunResult r = cluster_.Client({"plan", "--cell", cell,
                                          "--task", task, "--out", out, "--urscript",
                                          dir_ + "/plan.script", "--deadline-ms", "60000"},
                                         std::chrono::seconds(90));
@@ -64,6 +68,7 @@ class PlanE2E : public ::testing::Test {
     ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
     const auto problems = CheckPlan(plan, FromYaml(task));
     for (const auto& p : problems) ADD_FAILURE() << p;
+    for (const auto& p : MeshRecheck(plan, DemoCell())) ADD_FAILURE() << p;
     EXPECT_EQ(plan["order"].size(), static_cast<size_t>(n));
     EXPECT_FALSE(ReadFile(dir_ + "/plan.script").empty());
   }
@@ -84,6 +89,7 @@ TEST_F(PlanE2E, ApproachAndRetreatAreStraightLinesInOrder) {
   const RunResult r = PlanTask(task, "yaml", &plan);
   ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
   for (const auto& p : CheckPlan(plan, FromYaml(task))) ADD_FAILURE() << p;
+  for (const auto& p : MeshRecheck(plan, DemoCell())) ADD_FAILURE() << p;
   const auto& segs = plan["segments"];
   ASSERT_EQ(plan["order"].size(), 5u);
   ASSERT_EQ(segs.size(), 6u * 5 + 1);  // 2N+1 transfers and 4N linear moves
@@ -111,6 +117,7 @@ TEST_F(PlanE2E, ApproachAndRetreatAreStraightLinesInOrder) {
   json flat;
   ASSERT_EQ(PlanTask(off.c_str(), "yaml", &flat).exit_code, 0);
   for (const auto& p : CheckPlan(flat, FromYaml(task))) ADD_FAILURE() << p;
+  for (const auto& p : MeshRecheck(flat, DemoCell())) ADD_FAILURE() << p;
   EXPECT_EQ(flat["segments"].size(), 2u * 5 + 1);
   for (const auto& s : flat["segments"]) EXPECT_EQ(s["kind"], "transfer");
 }
@@ -141,6 +148,7 @@ TEST_F(PlanE2E, TenWorkpiecesThesisTextFormat) {
   const RunResult r = PlanTask(task, "txt", &plan);
   ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
   for (const auto& p : CheckPlan(plan, ExpectationsFromTextTask(task))) ADD_FAILURE() << p;
+  for (const auto& p : MeshRecheck(plan, DemoCell())) ADD_FAILURE() << p;
 }
 
 TEST_F(PlanE2E, PrecedenceIsHonoured) {
@@ -166,6 +174,7 @@ TEST_F(PlanE2E, PrecedenceIsHonoured) {
   const PlanExpectations e = FromYaml(task);
   ASSERT_EQ(e.precedence.size(), ids.size() - 1);
   for (const auto& p : CheckPlan(plan, e)) ADD_FAILURE() << p;
+  for (const auto& p : MeshRecheck(plan, DemoCell())) ADD_FAILURE() << p;
   std::vector<std::string> reversed(ids.rbegin(), ids.rend());
   EXPECT_EQ(plan["order"].get<std::vector<std::string>>(), reversed);
 }
@@ -195,6 +204,25 @@ TEST_F(PlanE2E, UnreachableWorkpieceGivesPartialWithItsReason) {
   EXPECT_EQ(plan["unreachable"][0]["workpiece"], "wp1");
   EXPECT_FALSE(plan["unreachable"][0]["reason"].get<std::string>().empty());
   for (const auto& p : CheckPlan(plan, ExpectationsFromTextTask(edited))) ADD_FAILURE() << p;
+  for (const auto& p : MeshRecheck(plan, DemoCell())) ADD_FAILURE() << p;
+}
+
+// Issue 12: the real UR5 (its URDF meshes, planned on the pinned covering spheres, robot pairs
+// confirmed on the exact pair) plans the demo cell, and every segment is free on the exact meshes
+// when re-checked densely without the spheres (MeshRecheck: FCL mesh-mesh, exact BVH).
+TEST_F(PlanE2E, RealUr5PlanIsFreeOnTheExactMeshes) {
+  const std::string task = GenTask(2, 18, "yaml");
+  json plan;
+  const std::string cell = SourceDir() + "/deploy/demo/cell_ur5_urdf.yaml";
+  const RunResult r = PlanTask(task, "yaml", &plan, cell);
+  ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
+  // (CheckPlan rebuilds the robot from a preset name for its FK checks, which a URDF plan has not.)
+  EXPECT_EQ(plan["status"], "OK");
+  EXPECT_EQ(plan["order"].size(), 2u);
+  MeshRecheckStats stats;
+  for (const auto& p : MeshRecheck(plan, cell, {}, &stats)) ADD_FAILURE() << p;
+  EXPECT_EQ(stats.segments, static_cast<int>(plan["segments"].size()));
+  EXPECT_GT(stats.configurations, 100 * stats.segments / 10);  // dense: many states per segment
 }
 
 TEST_F(PlanE2E, MalformedTaskExitsTwoNamingTheLine) {

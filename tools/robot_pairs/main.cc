@@ -30,8 +30,8 @@ int main(int argc, char** argv) {
   app.add_option("--seed", seed, "random seed");
   app.add_option("--margin", margin, "safety margin (m) the pairs are judged at")->check(CLI::Range(0.0, 0.1));
   app.add_option("--spheres", spheres_path,
-                 "pinned covering spheres (cellplan-fit-spheres): judge the pairs on the spheres, the "
-                 "geometry a cell with robot.spheres checks with; default: the exact meshes");
+                 "pinned covering spheres (cellplan-fit-spheres) as the exact pairs' broad phase: the "
+                 "same verdict as the meshes (robot pairs are confirmed on them), faster");
   app.add_option("--out", out_path, "output YAML")->required();
   CLI11_PARSE(app, argc, argv);
   try {
@@ -53,7 +53,8 @@ int main(int argc, char** argv) {
     std::ofstream out(out_path);
     out << "# Self-collision pairs to skip, computed by cellplan-robot-pairs from the URDF's collision\n"
         << "# geometry (adjacent links; pairs never / always in contact over the samples), judged on "
-        << (spheres_path.empty() ? "the exact meshes" : "the covering spheres of " + spheres_path) << ".\n"
+        << (spheres_path.empty() ? "the exact meshes" : "the exact meshes (broad phase: the spheres of " + spheres_path + ")")
+        << ".\n"
         << "# Regenerate: cellplan-robot-pairs --urdf " << src.urdf_path;
     for (const std::string& p : packages) out << " --package " << p;
     if (!spheres_path.empty()) out << " --spheres " << spheres_path;

@@ -142,7 +142,7 @@ BENCHMARK_CAPTURE(BM_MeshCellCheck, random, false)->Unit(benchmark::kMicrosecond
 BENCHMARK_CAPTURE(BM_MeshCellCheck, free_only, true)->Unit(benchmark::kMicrosecond);
 
 // One check per configuration of the demo cell, the same configurations for each robot model:
-// today's capsules (deploy/demo/cell.yaml), the real UR5's pinned covering spheres alone
+// the capsules (deploy/demo/cell.yaml), the real UR5's pinned covering spheres alone
 // (deploy/demo/cell_ur5_urdf.yaml, collision_check: spheres, the default), the spheres confirmed on
 // the exact meshes (collision_check: exact), and the exact meshes alone (the same cell with the
 // spheres stripped: FCL BVH mesh-mesh and the own BVH for primitives). `free_only`: the configurations the
@@ -209,6 +209,29 @@ BENCHMARK_CAPTURE(BM_ArmModelCheck, spheres_free, ArmModel::kSpheres, true)->Uni
 BENCHMARK_CAPTURE(BM_ArmModelCheck, spheres_then_exact_free, ArmModel::kSpheresThenExact, true)
     ->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(BM_ArmModelCheck, exact_mesh_free, ArmModel::kExactMesh, true)->Unit(benchmark::kMicrosecond);
+
+// Along edges, as the planner checks them: straight joint-space lines between consecutive
+// exact-free configurations, a state every 0.01 rad (largest joint step), every state checked.
+void BM_ArmModelEdge(benchmark::State& state, ArmModel kind) {
+  const auto model = ArmModelFor(kind);
+  const std::vector<Joints>& ends = ArmConfigs(true);
+  std::vector<Joints> states;
+  for (size_t k = 0; k + 1 < ends.size() && k < 32; ++k) {
+    const int n = std::max(1, int(std::ceil((ends[k + 1] - ends[k]).cwiseAbs().maxCoeff() / 0.01)));
+    for (int i = 0; i <= n; ++i) states.push_back(ends[k] + (ends[k + 1] - ends[k]) * (double(i) / n));
+  }
+  size_t i = 0, hits = 0;
+  for (auto _ : state) {
+    const CollisionResult r = model->Check(states[i++ % states.size()]);
+    hits += r.in_collision;
+    benchmark::DoNotOptimize(r);
+  }
+  state.counters["states"] = double(states.size());
+  state.counters["colliding_frac"] = double(hits) / double(state.iterations());
+}
+BENCHMARK_CAPTURE(BM_ArmModelEdge, capsules, ArmModel::kCapsules)->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_ArmModelEdge, spheres, ArmModel::kSpheres)->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_ArmModelEdge, exact_mesh, ArmModel::kExactMesh)->Unit(benchmark::kMicrosecond);
 
 // The batched entry point over the free configurations (one call per 64 configurations, spheres).
 void BM_ArmModelFirstCollision(benchmark::State& state) {
