@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <random>
 
 #include "common/collision/collision_model.h"
@@ -152,6 +153,53 @@ TEST(MeshBvh, AgreesWithBruteForce) {
   // Both outcomes are exercised.
   EXPECT_GT(hits, 40);
   EXPECT_GT(misses, 40);
+}
+
+// Two meshes within a distance: the tree pair traversal against every triangle pair, for a bumpy
+// grid against a long thin prism (slivers, as on the sides of a link's cylinder), with and without
+// the slivers split (max_edge): the same verdicts, both outcomes exercised.
+TEST(MeshBvh, MeshWithinAgreesWithBruteForce) {
+  std::vector<V> gv, pv;
+  std::vector<Eigen::Vector3i> gt, pt;
+  Grid(12, &gv, &gt);
+  // A triangular prism 0.8 long, 0.03 across: 2 caps and 6 long side triangles.
+  const double w = 0.03;
+  for (double x : {0.0, 0.8}) {
+    pv.push_back({x, 0, 0});
+    pv.push_back({x, w, 0});
+    pv.push_back({x, w / 2, w});
+  }
+  pt = {{0, 1, 2}, {3, 5, 4}, {0, 3, 4}, {0, 4, 1}, {1, 4, 5}, {1, 5, 2}, {2, 5, 3}, {2, 3, 0}};
+  const auto tri_dist2 = [](const V& a, const V& b, const V& c, const V& d, const V& e, const V& f) {
+    return std::min({SegmentTriangleDistanceSquared(a, b, d, e, f), SegmentTriangleDistanceSquared(b, c, d, e, f),
+                     SegmentTriangleDistanceSquared(c, a, d, e, f), SegmentTriangleDistanceSquared(d, e, a, b, c),
+                     SegmentTriangleDistanceSquared(e, f, a, b, c), SegmentTriangleDistanceSquared(f, d, a, b, c)});
+  };
+  const MeshBvh grid(gv, gt), prism(pv, pt), prism_split(pv, pt, 0.02);
+  EXPECT_EQ(prism.triangle_count(), 8);
+  EXPECT_GT(prism_split.triangle_count(), 8 * 20);
+  std::mt19937_64 rng(13);
+  std::uniform_real_distribution<double> u(-0.3, 1.0), z(-0.1, 0.15), ang(-M_PI, M_PI), d(0.0, 0.05);
+  int hits = 0, misses = 0;
+  for (int k = 0; k < 300; ++k) {
+    Eigen::Isometry3d grid_from_prism = Eigen::Isometry3d::Identity();
+    grid_from_prism.linear() = Eigen::AngleAxisd(ang(rng), V(u(rng), u(rng), z(rng) + 0.2).normalized()).toRotationMatrix();
+    grid_from_prism.translation() = V(u(rng), u(rng), z(rng));
+    const double dist = d(rng);
+    bool brute = false;
+    for (const auto& a : gt) {
+      for (const auto& b : pt) {
+        brute = brute || tri_dist2(gv[a.x()], gv[a.y()], gv[a.z()], grid_from_prism * pv[b.x()],
+                                   grid_from_prism * pv[b.y()], grid_from_prism * pv[b.z()]) <= dist * dist;
+      }
+    }
+    EXPECT_EQ(grid.MeshWithin(prism, grid_from_prism, dist), brute) << k;
+    EXPECT_EQ(grid.MeshWithin(prism_split, grid_from_prism, dist), brute) << k;
+    EXPECT_EQ(prism_split.MeshWithin(grid, grid_from_prism.inverse(), dist), brute) << k;
+    (brute ? hits : misses)++;
+  }
+  EXPECT_GT(hits, 30);
+  EXPECT_GT(misses, 30);
 }
 
 TEST(MeshBvh, CapsuleMargin) {
