@@ -12,11 +12,23 @@ namespace cellplan::e2e {
 std::vector<std::string> MeshRecheck(const nlohmann::json& plan, const std::string& cell_path,
                                      const std::map<std::string, std::string>& types,
                                      MeshRecheckStats* stats) {
+  return MeshRecheckWithRobot(plan, cell_path, "", types, stats);
+}
+
+std::vector<std::string> MeshRecheckWithRobot(const nlohmann::json& plan, const std::string& cell_path,
+                                              const std::string& robot_cell_path,
+                                              const std::map<std::string, std::string>& types,
+                                              MeshRecheckStats* stats) {
   std::vector<std::string> problems;
   MeshRecheckStats local;
   MeshRecheckStats& st = stats ? *stats : local;
   try {
     config::CellFile file = config::LoadCellFile(cell_path);
+    if (!robot_cell_path.empty()) {
+      const config::CellFile other = config::LoadCellFile(robot_cell_path);
+      file.robot = other.robot;
+      *file.cell.mutable_allowed_collisions() = other.cell.allowed_collisions();
+    }
     for (auto& link : *file.robot.mutable_links()) {
       for (auto& shape : *link.mutable_collision()) shape.clear_spheres();
     }

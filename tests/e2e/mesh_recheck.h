@@ -26,4 +26,12 @@ std::vector<std::string> MeshRecheck(const nlohmann::json& plan, const std::stri
                                      const std::map<std::string, std::string>& types = {},
                                      MeshRecheckStats* stats = nullptr);
 
+// The same with another robot: the robot (and the allowed pairs, which name its bodies) of
+// `robot_cell_path`, the gripper, workpieces and obstacles of `cell_path`. For "would this plan of
+// the capsule model be free on the real UR5's meshes" (the two cells share the obstacles' names).
+std::vector<std::string> MeshRecheckWithRobot(const nlohmann::json& plan, const std::string& cell_path,
+                                              const std::string& robot_cell_path,
+                                              const std::map<std::string, std::string>& types = {},
+                                              MeshRecheckStats* stats = nullptr);
+
 }  // namespace cellplan::e2e

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 #include <yaml-cpp/yaml.h>
 
+#include <cstdio>
 #include <fstream>
 #include <nlohmann/json.hpp>
 
@@ -223,6 +224,36 @@ TEST_F(PlanE2E, RealUr5PlanIsFreeOnTheExactMeshes) {
   for (const auto& p : MeshRecheck(plan, cell, {}, &stats)) ADD_FAILURE() << p;
   EXPECT_EQ(stats.segments, static_cast<int>(plan["segments"].size()));
   EXPECT_GT(stats.configurations, 100 * stats.segments / 10);  // dense: many states per segment
+}
+
+// Issue 12's benchmark question, and the re-check's teeth: plans of the capsule model (the demo
+// cell) re-checked on the real UR5's exact meshes in the same cell. The capsules do not cover the
+// real arm (deploy/robots/README.md: the demo plan drove the wrist-1 housing 5 mm into the post),
+// so some of these plans are not free on the meshes; the count is tests/bench/REPORT.md's.
+TEST_F(PlanE2E, CapsulePlansRecheckedOnTheRealUr5Meshes) {
+  const std::string real = SourceDir() + "/deploy/demo/cell_ur5_urdf.yaml";
+  int plans = 0, not_free = 0, bad_segments = 0, segments = 0;
+  for (int seed : {1, 2, 3}) {
+    const std::string task = GenTask(10, seed, "yaml");
+    json plan;
+    ASSERT_EQ(PlanTask(task, "yaml", &plan).exit_code, 0);
+    for (const auto& p : MeshRecheck(plan, DemoCell())) ADD_FAILURE() << p;  // free on its own model
+    MeshRecheckStats stats;
+    const auto problems = MeshRecheckWithRobot(plan, DemoCell(), real, {}, &stats);
+    for (const auto& p : problems) {
+      EXPECT_EQ(p.find("mesh recheck:"), std::string::npos) << p;  // a collision, not an error
+      std::printf("seed %d: %s\n", seed, p.c_str());
+    }
+    ++plans;
+    not_free += !problems.empty();
+    bad_segments += static_cast<int>(problems.size());
+    segments += stats.segments;
+  }
+  std::printf("capsule plans not free on the real UR5 meshes: %d of %d (%d of %d segments)\n", not_free, plans,
+              bad_segments, segments);
+  RecordProperty("not_free", not_free);
+  EXPECT_GT(not_free, 0) << "the capsules miss the real arm's joint housings; a re-check that finds "
+                            "nothing here is blind";
 }
 
 TEST_F(PlanE2E, MalformedTaskExitsTwoNamingTheLine) {
