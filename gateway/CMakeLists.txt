@@ -29,6 +29,7 @@ add_library(cellplan_gateway STATIC
   plan/segment_dispatcher.cc
   plan/trajectory_stream.cc
   plan/recovery.cc
+  plan/world_state.cc
 )
 target_include_directories(cellplan_gateway PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(cellplan_gateway

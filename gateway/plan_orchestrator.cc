@@ -47,6 +47,7 @@ Status PlanPicks(const PlanContext& ctx, const PickGraph& graph, const PlanInput
   const auto put_back = [&](const std::string& why) {
     const int k = stream.holding();
     stream.PutBack(at, why);
+    dispatcher.StreamedPutBack();
     remaining.erase(std::remove(remaining.begin(), remaining.end(), k), remaining.end());
   };
   for (;;) {
@@ -116,8 +117,10 @@ Status PlanPicks(const PlanContext& ctx, const PickGraph& graph, const PlanInput
     }
     // Everything not yet streamed at once, in execution order.
     std::vector<SegmentTicket> results;
+    WorldState world = dispatcher.StreamedWorld();  // each move sees the pieces placed before it
     for (size_t k = 0; k + 1 < path.size(); ++k) {
-      results.push_back(dispatcher.Dispatch({path[k], path[k + 1]}));
+      results.push_back(dispatcher.Dispatch({path[k], path[k + 1]}, world));
+      world.Apply({path[k], path[k + 1]});
       // Behind a first move already known to have no path, the rest would be planned for nothing.
       if (k == 0 && dispatcher.DoneFailed(results[0])) break;
     }
@@ -137,8 +140,10 @@ Status PlanPicks(const PlanContext& ctx, const PickGraph& graph, const PlanInput
       // Everything already planned in a row goes out together.
       size_t until = next + 1;
       while (until < segs && dispatcher.DoneOk(results[until])) ++until;
-      for (size_t k = next; k < until; ++k)
+      for (size_t k = next; k < until; ++k) {
         stream.Emit(path[k], path[k + 1], results[k]->segment, count);
+        dispatcher.Streamed({path[k], path[k + 1]});
+      }
       next = until;
       at = path[next];
     }

@@ -4,6 +4,7 @@
 #include <assimp/scene.h>
 
 #include <assimp/Importer.hpp>
+#include <algorithm>
 #include <cerrno>
 #include <cmath>
 #include <cstring>
@@ -289,7 +290,20 @@ CellModel CellFromProto(const v1::CellModel& msg, const std::string& field) {
     const std::string f = field + ".allowed_collisions[" + std::to_string(i) + "]";
     if (p.a().empty()) ThrowInvalidArgument(f + ".a", "empty body name");
     if (p.b().empty()) ThrowInvalidArgument(f + ".b", "empty body name");
-    cell.allowed_collisions.emplace_back(p.a(), p.b());
+    if (p.during().empty()) {
+      cell.allowed_collisions.emplace_back(p.a(), p.b());
+      continue;
+    }
+    PhasedPair phased{p.a(), p.b(), 0, i};
+    for (int k = 0; k < p.during_size(); ++k) {
+      const int kind = p.during(k);
+      if (!v1::SegmentKind_IsValid(kind)) {
+        ThrowInvalidArgument(f + ".during[" + std::to_string(k) + "]",
+                             "unknown segment kind " + std::to_string(kind));
+      }
+      phased.kinds |= 1u << kind;
+    }
+    cell.phased_collisions.push_back(std::move(phased));
   }
 
   if (!std::isfinite(msg.safety_margin())) {
@@ -303,6 +317,35 @@ CellModel CellFromProto(const v1::CellModel& msg, const std::string& field) {
     cell.safety_margin = 0;
   } else if (msg.safety_margin() > 0) {
     cell.safety_margin = msg.safety_margin();
+  }
+
+  // Checked after the margin, which both defaults depend on.
+  const double release = g.release_width();
+  if (!std::isfinite(release) || release < 0) {
+    ThrowInvalidArgument(gf + ".release_width", "must be a finite length >= 0 (0 = default), got " +
+                                                    Num(release));
+  }
+  if (release == 0) {
+    cell.gripper.release_width = std::min(
+        cell.gripper.open_width, cell.gripper.closed_width + 2 * cell.safety_margin + 0.005);
+  } else if (release < cell.gripper.closed_width || release > cell.gripper.open_width) {
+    ThrowInvalidArgument(gf + ".release_width",
+                         "must lie between closed_width (" + Num(cell.gripper.closed_width) +
+                             " m) and open_width (" + Num(cell.gripper.open_width) + " m), got " +
+                             Num(release));
+  } else {
+    cell.gripper.release_width = release;
+  }
+  const double zone = msg.contact_zone();
+  if (!std::isfinite(zone) || zone < 0) {
+    ThrowInvalidArgument(field + ".contact_zone",
+                         "must be a finite length >= 0 (0 = default 0.005), got " + Num(zone));
+  }
+  cell.contact_zone = zone > 0 ? zone : std::max(0.005, cell.safety_margin);
+  if (cell.contact_zone < cell.safety_margin) {
+    ThrowInvalidArgument(field + ".contact_zone",
+                         "must be at least the safety margin (" + Num(cell.safety_margin) +
+                             " m), got " + Num(cell.contact_zone));
   }
   return cell;
 }

@@ -34,6 +34,7 @@ struct Gripper {
   double length = 0;        // flange to TCP, m
   double open_width = 0;    // m
   double closed_width = 0;  // m
+  double release_width = 0;  // m; jaw opening after a put-down (CellFromProto fills the default)
   Eigen::Vector3d body_size = Eigen::Vector3d::Zero();
   Eigen::Vector3d finger_size = Eigen::Vector3d::Zero();
 };
@@ -44,13 +45,24 @@ struct WorkpieceType {
   Eigen::Isometry3d grasp_offset = Eigen::Isometry3d::Identity();  // in the TCP frame
 };
 
+// An allowed pair limited to segment kinds (v1::AllowedPair.during): e.g. the held piece and the
+// tray during the grasp retreat. Used only within the contact zone of the rest pose (QueryWorld).
+struct PhasedPair {
+  std::string a, b;
+  uint32_t kinds = 0;  // bit k set: allowed during v1::SegmentKind k
+  int index = 0;       // its index in v1::CellModel.allowed_collisions (for error fields)
+};
+
 struct CellModel {
   std::string name;
   std::vector<Obstacle> obstacles;
   Gripper gripper;
   std::vector<WorkpieceType> workpiece_types;
+  // Pairs that may touch in every segment (static pairs such as base/table).
   std::vector<std::pair<std::string, std::string>> allowed_collisions;
+  std::vector<PhasedPair> phased_collisions;
   double safety_margin = 0.005;  // m
+  double contact_zone = 0.005;   // m; see v1::CellModel.contact_zone
 };
 
 // A mesh replacing the primitive model of one robot link (from v1::RobotModel.link_meshes).

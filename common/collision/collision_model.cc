@@ -1,6 +1,7 @@
 #include "common/collision/collision_model.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <fcl/geometry/bvh/BVH_model.h>
 #include <fcl/geometry/shape/box.h>
@@ -262,6 +263,7 @@ struct MovingBody {
   int frame = 0;  // index into LinkFrames: 0 root .. 6 links, 7 flange, 8 TCP
   Eigen::Isometry3d local = Eigen::Isometry3d::Identity();         // gripper open / default
   Eigen::Isometry3d local_closed = Eigen::Isometry3d::Identity();  // gripper closed (holding)
+  Eigen::Isometry3d local_released = Eigen::Isometry3d::Identity();  // at release_width (issue #15)
   BodyGeometry geometry;
   int link = -1;  // 0..6 for arm links, 7 for gripper parts, 8 for held pieces
 };
@@ -302,12 +304,24 @@ struct CollisionModel::Impl {
     std::vector<int> bodies;
     std::vector<std::pair<int, int>> self_pairs;
     std::vector<std::pair<int, int>> cell_pairs;
+    // The same with the phase-limited pairs of segment kind k also allowed (CheckOptions).
+    std::array<std::vector<std::pair<int, int>>, kSegmentKinds> phase_self_pairs, phase_cell_pairs;
   };
   std::vector<Context> contexts;
 
   bool Allowed(const std::string& a, const std::string& b) const {
     for (const auto& [pa, pb] : cell.allowed_collisions) {
       if ((NameMatches(pa, a) && NameMatches(pb, b)) || (NameMatches(pa, b) && NameMatches(pb, a))) {
+        return true;
+      }
+    }
+    return false;
+  }
+
+  bool PhaseAllowed(const std::string& a, const std::string& b, int kind) const {
+    for (const PhasedPair& p : cell.phased_collisions) {
+      if (!(p.kinds & (1u << kind))) continue;
+      if ((NameMatches(p.a, a) && NameMatches(p.b, b)) || (NameMatches(p.a, b) && NameMatches(p.b, a))) {
         return true;
       }
     }
@@ -464,6 +478,8 @@ CollisionModel::CollisionModel(const kinematics::RobotModel& robot, const CellMo
       const double z = len - finger.z() / 2;
       f.local.translation() = Eigen::Vector3d(0, side * (g.open_width + finger.y()) / 2, z);
       f.local_closed.translation() = Eigen::Vector3d(0, side * (g.closed_width + finger.y()) / 2, z);
+      f.local_released.translation() =
+          Eigen::Vector3d(0, side * (std::max(g.release_width, g.closed_width) + finger.y()) / 2, z);
       m.moving.push_back(std::move(f));
     }
   }
@@ -480,6 +496,10 @@ CollisionModel::CollisionModel(const kinematics::RobotModel& robot, const CellMo
     m.moving.push_back(std::move(h));
   }
 
+  for (MovingBody& b : m.moving) {
+    if (b.name.rfind("gripper.finger_", 0) != 0) b.local_released = b.local;
+  }
+
   // --- Obstacles.
   for (const auto& o : cell.obstacles) {
     StaticBody s;
@@ -491,17 +511,21 @@ CollisionModel::CollisionModel(const kinematics::RobotModel& robot, const CellMo
   }
 
   // Every allowed-pair name must name something, so that a typo is not silently ignored.
-  for (size_t i = 0; i < cell.allowed_collisions.size(); ++i) {
+  const size_t n_static = cell.allowed_collisions.size();
+  for (size_t i = 0; i < n_static + cell.phased_collisions.size(); ++i) {
     for (int side = 0; side < 2; ++side) {
+      const PhasedPair* phased = i < n_static ? nullptr : &cell.phased_collisions[i - n_static];
       const std::string& name =
-          side == 0 ? cell.allowed_collisions[i].first : cell.allowed_collisions[i].second;
+          phased ? (side == 0 ? phased->a : phased->b)
+                 : (side == 0 ? cell.allowed_collisions[i].first : cell.allowed_collisions[i].second);
       bool found = false;
       for (const auto& b : m.moving) found = found || NameMatches(name, b.name);
       for (const auto& b : m.statics) found = found || NameMatches(name, b.name);
       found = found || name == "held" || name == "gripper";
       if (!found) {
         ThrowInvalidArgument(
-            "cell.allowed_collisions[" + std::to_string(i) + "]." + (side == 0 ? "a" : "b"),
+            "cell.allowed_collisions[" + std::to_string(phased ? phased->index : static_cast<int>(i)) +
+                "]." + (side == 0 ? "a" : "b"),
             "unknown body '" + name + "' (known: " + [&] {
               std::string all;
               for (const auto& n : BodyNames()) all += (all.empty() ? "" : ", ") + n;
@@ -524,10 +548,17 @@ CollisionModel::CollisionModel(const kinematics::RobotModel& robot, const CellMo
         const MovingBody& b = m.moving[ctx.bodies[y]];
         if (Impl::Adjacent(a, b) || m.Allowed(a.name, b.name)) continue;
         ctx.self_pairs.emplace_back(ctx.bodies[x], ctx.bodies[y]);
+        for (int k = 0; k < kSegmentKinds; ++k) {
+          if (!m.PhaseAllowed(a.name, b.name, k)) ctx.phase_self_pairs[k].emplace_back(ctx.bodies[x], ctx.bodies[y]);
+        }
       }
       for (size_t s = 0; s < m.statics.size(); ++s) {
-        if (m.Allowed(m.moving[ctx.bodies[x]].name, m.statics[s].name)) continue;
+        const std::string& a = m.moving[ctx.bodies[x]].name;
+        if (m.Allowed(a, m.statics[s].name)) continue;
         ctx.cell_pairs.emplace_back(ctx.bodies[x], static_cast<int>(s));
+        for (int k = 0; k < kSegmentKinds; ++k) {
+          if (!m.PhaseAllowed(a, m.statics[s].name, k)) ctx.phase_cell_pairs[k].emplace_back(ctx.bodies[x], static_cast<int>(s));
+        }
       }
     }
   }
@@ -566,6 +597,9 @@ CollisionModel::CollisionModel(const kinematics::RobotModel& robot, const CellMo
     }
     for (auto& ctx : m.contexts) {
       std::erase_if(ctx.self_pairs, [&](const auto& p) { return always.count(p) > 0; });
+      for (auto& pairs : ctx.phase_self_pairs) {
+        std::erase_if(pairs, [&](const auto& p) { return always.count(p) > 0; });
+      }
     }
   }
 }
@@ -573,7 +607,14 @@ CollisionModel::CollisionModel(const kinematics::RobotModel& robot, const CellMo
 CollisionModel::~CollisionModel() = default;
 
 CollisionResult CollisionModel::Check(const kinematics::Joints& q, const std::string& holding) const {
+  CheckOptions options;
+  options.holding = holding;
+  return Check(q, options);
+}
+
+CollisionResult CollisionModel::Check(const kinematics::Joints& q, const CheckOptions& options) const {
   const Impl& m = *impl_;
+  const std::string& holding = options.holding;
   int context = 0;
   if (!holding.empty()) {
     for (size_t k = 0; k < m.cell.workpiece_types.size(); ++k) {
@@ -582,7 +623,10 @@ CollisionResult CollisionModel::Check(const kinematics::Joints& q, const std::st
     if (context == 0) ThrowInvalidArgument("holding", "unknown workpiece type '" + holding + "'");
   }
   const bool closed = context > 0;
+  const bool released = !closed && options.released;
   const Impl::Context& ctx = m.contexts[context];
+  const int phase = options.allow_phase;
+  if (phase >= kSegmentKinds) ThrowInvalidArgument("allow_phase", "unknown segment kind");
   const auto frames = kinematics::LinkFrames(m.robot, q);
 
   // World poses and boxes of this context's moving bodies (indexed by body id; few bodies).
@@ -595,12 +639,31 @@ CollisionResult CollisionModel::Check(const kinematics::Joints& q, const std::st
   }
   for (int i : ctx.bodies) {
     const MovingBody& b = m.moving[i];
-    tf[i] = frames[b.frame] * m.Local(b, closed);
+    tf[i] = frames[b.frame] * (released ? b.local_released : m.Local(b, closed));
     box[i] = WorldAabb(b.geometry, tf[i]);
   }
 
   CollisionResult out;
-  for (const auto& [i, j] : ctx.self_pairs) {
+  const auto& self_pairs = phase >= 0 ? ctx.phase_self_pairs[phase] : ctx.self_pairs;
+  const auto& cell_pairs = phase >= 0 ? ctx.phase_cell_pairs[phase] : ctx.cell_pairs;
+  if (options.pieces) {
+    // The workpieces lying in the cell: each is its type's held body, placed at its pose.
+    for (const PresentPiece& p : *options.pieces) {
+      const BodyGeometry& g = m.moving.at(m.first_held + p.type).geometry;
+      const Aabb pbox = WorldAabb(g, p.pose);
+      for (int i : ctx.bodies) {
+        if (!Overlap(box[i], pbox, m.margin)) continue;
+        if (NarrowPhase(m.moving[i].geometry, tf[i], g, p.pose, m.margin)) {
+          out.in_collision = true;
+          out.body_a = m.moving[i].name;
+          out.body_b = "workpiece:" + p.id;
+          return out;
+        }
+      }
+    }
+  }
+  if (options.skip_cell) return out;
+  for (const auto& [i, j] : self_pairs) {
     if (!Overlap(box[i], box[j], m.margin)) continue;
     if (NarrowPhase(m.moving[i].geometry, tf[i], m.moving[j].geometry, tf[j], m.margin)) {
       out.in_collision = true;
@@ -610,7 +673,7 @@ CollisionResult CollisionModel::Check(const kinematics::Joints& q, const std::st
       return out;
     }
   }
-  for (const auto& [i, s] : ctx.cell_pairs) {
+  for (const auto& [i, s] : cell_pairs) {
     const StaticBody& o = m.statics[s];
     if (!Overlap(box[i], o.aabb, m.margin)) continue;
     if (NarrowPhase(m.moving[i].geometry, tf[i], o.geometry, o.pose, m.margin)) {

@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "common/collision/cell_model.h"
+#include "common/collision/present_piece.h"
 #include "common/kinematics/robot_model.h"
 
 namespace cellplan::collision {
@@ -37,6 +38,20 @@ struct RobotBody {
   Eigen::Isometry3d local_closed = Eigen::Isometry3d::Identity();  // gripper closed (holding)
 };
 
+// v1::SegmentKind values (transfer .. put_retreat).
+inline constexpr int kSegmentKinds = 5;
+
+// What one check adds to the static cell (services/path QueryWorld builds it per segment).
+struct CheckOptions {
+  std::string holding;    // as in Check(q, holding)
+  bool released = false;  // empty-handed with the fingers at gripper.release_width, not open_width
+  // A v1::SegmentKind whose phase-limited pairs (CellModel.phased_collisions) may touch now; -1:
+  // none (only the unconditional pairs). The caller decides when (the contact zone).
+  int allow_phase = -1;
+  const std::vector<PresentPiece>* pieces = nullptr;  // obstacles besides the cell; not owned
+  bool skip_cell = false;  // the pieces only: the cell and self pairs were checked already
+};
+
 class CollisionModel {
  public:
   // Throws StatusError(INVALID_ARGUMENT) on bad geometry.
@@ -55,6 +70,9 @@ class CollisionModel {
   // TCP with the gripper closed. Throws StatusError(INVALID_ARGUMENT, "holding") for an unknown type.
   // Safe to call concurrently from several threads.
   CollisionResult Check(const kinematics::Joints& q, const std::string& holding = "") const;
+  // The general form (issue #15): present workpieces, released fingers, phase-limited pairs.
+  // Safe to call concurrently. A piece's type must index cell().workpiece_types.
+  CollisionResult Check(const kinematics::Joints& q, const CheckOptions& options) const;
   bool IsFree(const kinematics::Joints& q, const std::string& holding = "") const {
     return !Check(q, holding).in_collision;
   }

@@ -4,6 +4,7 @@
 #include <google/protobuf/io/zero_copy_stream_impl_lite.h>
 #include <yaml-cpp/yaml.h>
 
+#include <cctype>
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
@@ -26,6 +27,15 @@ namespace cellplan::config {
 namespace {
 
 namespace fs = std::filesystem;
+
+std::string Upper(std::string s) {
+  for (char& c : s) c = static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
+  return s;
+}
+std::string Lower(std::string s) {
+  for (char& c : s) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return s;
+}
 
 // Walks the YAML tree into the protos. Every node visited is remembered under the proto field path
 // it fills, so errors found later by the proto validators can still be pointed at a line.
@@ -391,7 +401,7 @@ class Parser {
     if (root["name"]) cell->set_name(String(root["name"], "name"));
     if (const YAML::Node g = root["gripper"]) {
       Remember("cell.gripper", g, "gripper");
-      CheckKeys(g, "gripper", {"length", "open_width", "closed_width", "body", "finger"});
+      CheckKeys(g, "gripper", {"length", "open_width", "closed_width", "release_width", "body", "finger"});
       v1::Gripper* out = cell->mutable_gripper();
       if (!g["length"]) Fail(g, "gripper", "missing key 'length'");
       out->set_length(Positive(g["length"], "gripper.length"));
@@ -399,7 +409,10 @@ class Parser {
       if (g["closed_width"]) {
         out->set_closed_width(NonNegative(g["closed_width"], "gripper.closed_width"));
       }
-      for (const char* key : {"open_width", "closed_width"}) {
+      if (g["release_width"]) {
+        out->set_release_width(NonNegative(g["release_width"], "gripper.release_width"));
+      }
+      for (const char* key : {"open_width", "closed_width", "release_width"}) {
         if (g[key]) Remember(std::string("cell.gripper.") + key, g[key], Join("gripper", key));
       }
       for (const char* key : {"body", "finger"}) {
@@ -453,13 +466,44 @@ class Parser {
       for (size_t i = 0; i < allowed.size(); ++i) {
         const std::string kp = Index("allowed_collisions", i);
         Remember(Index("cell.allowed_collisions", i), allowed[i], kp);
-        if (!allowed[i].IsSequence() || allowed[i].size() != 2) {
-          Fail(allowed[i], kp, "expected a pair [a, b] of body names");
+        // [a, b]: in every segment; {pair: [a, b], during: [kinds]}: only in those segments.
+        YAML::Node pair = allowed[i];
+        std::string pk = kp;
+        if (allowed[i].IsMap()) {
+          CheckKeys(allowed[i], kp, {"pair", "during"});
+          if (!allowed[i]["pair"]) Fail(allowed[i], kp, "missing key 'pair'");
+          pair.reset(allowed[i]["pair"]);  // reset, not =: = would overwrite the entry
+          pk = Join(kp, "pair");
+        }
+        if (!pair.IsSequence() || pair.size() != 2) {
+          Fail(pair, pk, "expected a pair [a, b] of body names");
         }
         v1::AllowedPair* p = cell->add_allowed_collisions();
-        p->set_a(String(allowed[i][0], Index(kp, 0)));
-        p->set_b(String(allowed[i][1], Index(kp, 1)));
+        p->set_a(String(pair[0], Index(pk, 0)));
+        p->set_b(String(pair[1], Index(pk, 1)));
+        if (allowed[i].IsMap() && allowed[i]["during"]) {
+          const YAML::Node during = allowed[i]["during"];
+          const std::string dk = Join(kp, "during");
+          if (!during.IsSequence() || during.size() == 0) {
+            Fail(during, dk, "expected a non-empty list of segment kinds (transfer, grasp_approach, "
+                             "grasp_retreat, put_approach, put_retreat)");
+          }
+          for (size_t k = 0; k < during.size(); ++k) {
+            const std::string name = String(during[k], Index(dk, k));
+            v1::SegmentKind kind;
+            if (!v1::SegmentKind_Parse("SEGMENT_KIND_" + Upper(name), &kind) || name != Lower(name)) {
+              Fail(during[k], Index(dk, k),
+                   "unknown segment kind '" + name +
+                       "' (transfer, grasp_approach, grasp_retreat, put_approach, put_retreat)");
+            }
+            p->add_during(kind);
+          }
+        }
       }
+    }
+    if (const YAML::Node z = root["contact_zone"]) {
+      Remember("cell.contact_zone", z, "contact_zone");
+      cell->set_contact_zone(Positive(z, "contact_zone"));
     }
     if (const YAML::Node m = root["safety_margin"]) {
       Remember("cell.safety_margin", m, "safety_margin");
@@ -494,7 +538,7 @@ CellFile ParseCellYaml(const std::string& yaml_text, const std::string& base_dir
   Parser p(source_name, base_dir);
   if (!root.IsMap()) p.Fail(root, "(top)", "expected a mapping with robot, gripper, obstacles, ...");
   p.CheckKeys(root, "", {"name", "robot", "gripper", "obstacles", "workpiece_types",
-                         "allowed_collisions", "safety_margin"});
+                         "allowed_collisions", "safety_margin", "contact_zone"});
   if (!root["robot"]) p.Fail(root, "robot", "missing key 'robot'");
   CellFile out;
   bool has_tcp = false;

@@ -11,6 +11,7 @@ gripper:
   length: 0.15                # G_h, flange to TCP
   open_width: 0.08            # G_w when empty-handed
   closed_width: 0.03          # G_w when holding: the workpiece's 0.03 m width
+  release_width: 0.045        # lets go opening only this far: the fingers clear placed neighbours
   # body / finger unset: sized from the length (palm 0.06 x 0.11 x 0.09, fingers 0.0225 x 0.01 x
   # 0.06, fingertips at the TCP, closing along the tool y axis).
 
@@ -21,7 +22,7 @@ obstacles:
   - name: tray                # top at z = 0.03
     box: [0.40, 0.30, 0.03]
     pose: {xyz: [0.40, -0.30, 0.015]}
-  - name: fixture             # top at z = 0.05; slots at x 0.30..0.50, y 0.175..0.525 (modelled solid)
+  - name: fixture             # top at z = 0.05; 5 x 8 slots, x 0.28..0.52, y 0.1575..0.5425 (solid)
     box: [0.30, 0.45, 0.05]
     pose: {xyz: [0.40, 0.35, 0.025]}
   - name: post                # stands across the straight swing from tray to fixture
@@ -38,14 +39,20 @@ workpiece_types:
 
 # Why these pairs may touch:
 # - base / table: the robot is bolted onto the table top (z = 0).
-# - held / tray: at the grasp the held piece still rests on the tray (bottom z = 0.03 = tray top).
-# - held / fixture: at the put-down the piece rests in its slot (bottom z = 0.05 = fixture top).
+# - held / tray, only during grasp_retreat: the piece leaves the tray (bottom z = 0.03 = tray top).
+# - held / fixture, only during put_approach: it lands in its slot (bottom z = 0.05 = fixture top).
+# A phase-limited pair applies only within contact_zone (default 5 mm) of the rest pose: a carry
+# move may not drag the piece over the tray or through the fixture. Until the gateway sends the
+# approach/retreat segments, the transfer from a grasp to a put-down gets those two pairs within the
+# zone of its two ends only (services/path/lib/query_world.h).
 # The fingers need no pair: their tips end at the TCP, 0.01 m above the tray at the grasp
 # (TCP z = 0.04) and above the fixture at the put-down (TCP z = 0.06), i.e. clear of the 0.005 m
-# margin. The piece about to be grasped is not an obstacle (workpieces on the tray are not modelled).
+# margin. The other workpieces are obstacles: those on the tray (except the one being grasped) and
+# those already put down. Slot pitches leave 10 mm between placed pieces along x and, across, room
+# for the fingers at release_width (7.5 mm to the neighbour beyond the margin).
 allowed_collisions:
   - [base, table]
-  - [held, tray]
-  - [held, fixture]
+  - {pair: [held, tray], during: [grasp_retreat]}
+  - {pair: [held, fixture], during: [put_approach]}
 
 safety_margin: 0.005

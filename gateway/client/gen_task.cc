@@ -20,7 +20,9 @@ constexpr double kGap = 0.006;        // between neighbouring workpieces
 constexpr double kBoxW = 0.05, kBoxH = 0.03;
 constexpr double kGraspZ = 0.04, kPutawayZ = 0.06;
 constexpr int kSlotsX = 5, kSlotsY = 8;
-constexpr double kSlotX0 = 0.30, kSlotY0 = 0.175, kSlotStep = 0.05;
+// Fixture slots with clearance (issue #15: placed pieces are obstacles): 10 mm between placed
+// pieces along x; across, room for the fingers at the gripper's release width.
+constexpr double kSlotX0 = 0.28, kSlotY0 = 0.1575, kSlotStepX = 0.06, kSlotStepY = 0.055;
 
 // Uniform in [0, 1) from the raw 64-bit engine output: portable, unlike std distributions.
 double Uniform01(std::mt19937_64& rng) { return (rng() >> 11) * 0x1.0p-53; }
@@ -113,8 +115,8 @@ cellplan::v1::Task GenerateDemoTask(const GenTaskOptions& options) {
     const double jx = std::max(0.0, (room_w - w) / 2), jy = std::max(0.0, (room_h - h) / 2);
     const double x = x0 + Uniform(rng, -jx, jx), y = y0 + Uniform(rng, -jy, jy);
     const int slot = slots[i];
-    const double sx = kSlotX0 + (slot % kSlotsX) * kSlotStep;
-    const double sy = kSlotY0 + (slot / kSlotsX) * kSlotStep;
+    const double sx = kSlotX0 + (slot % kSlotsX) * kSlotStepX;
+    const double sy = kSlotY0 + (slot / kSlotsX) * kSlotStepY;
 
     auto* wp = task.add_workpieces();
     wp->set_id("wp" + std::to_string(i));

@@ -40,7 +40,10 @@ Status StreamFirstWhileChoosing(const PlanContext& ctx, const PickGraph& graph,
   } join{chooser, stop};
   const bool in_time = dispatcher.WaitDone(first);
   const uint32_t count = static_cast<uint32_t>(path->size() - 1);
-  if (in_time && first->status.ok()) stream.Emit((*path)[0], pin, first->segment, count);
+  if (in_time && first->status.ok()) {
+    stream.Emit((*path)[0], pin, first->segment, count);
+    dispatcher.Streamed({(*path)[0], pin});
+  }
   // A failed segment 0 makes the pinned order moot: no further rounds around it.
   if (!in_time || !first->status.ok()) stop = true;
   chooser.join();

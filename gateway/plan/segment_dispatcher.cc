@@ -10,17 +10,38 @@ namespace cellplan::gateway::plan {
 namespace pb = cellplan::v1;
 
 SegmentDispatcher::SegmentDispatcher(const PlanContext& ctx, const PickGraph& graph)
-    : ctx_(ctx), graph_(graph), pool_(ctx.options.max_parallel_calls) {}
+    : ctx_(ctx), graph_(graph), streamed_(graph, ctx.request.cell()),
+      pool_(ctx.options.max_parallel_calls) {}
 
 SegmentDispatcher::~SegmentDispatcher() = default;
 
-SegmentTicket SegmentDispatcher::Dispatch(const Arc& move) {
+WorldState SegmentDispatcher::StreamedWorld() const {
   std::lock_guard<std::mutex> lock(mu_);
-  auto& slot = cache_[move];
-  if (slot) return slot;
-  slot = std::make_shared<SegmentResult>();
-  slot->move = move;
-  std::shared_ptr<SegmentResult> result = slot;
+  return streamed_;
+}
+
+void SegmentDispatcher::Streamed(const Arc& move) {
+  std::lock_guard<std::mutex> lock(mu_);
+  streamed_.Apply(move);
+}
+
+void SegmentDispatcher::StreamedPutBack() {
+  std::lock_guard<std::mutex> lock(mu_);
+  streamed_.PutBack();
+}
+
+SegmentTicket SegmentDispatcher::Dispatch(const Arc& move) { return Dispatch(move, StreamedWorld()); }
+
+SegmentTicket SegmentDispatcher::Dispatch(const Arc& move, const WorldState& world) {
+  std::lock_guard<std::mutex> lock(mu_);
+  auto& slots = cache_[move];
+  for (const auto& r : slots) {
+    if (r->world == world.Key()) return r;
+  }
+  std::shared_ptr<SegmentResult> result = std::make_shared<SegmentResult>();
+  result->move = move;
+  result->world = world.Key();
+  slots.push_back(result);
   pb::PlanSegmentRequest call;
   ctx_.scene.Fill(&call);
   auto* spec = call.mutable_segment();
@@ -28,6 +49,7 @@ SegmentTicket SegmentDispatcher::Dispatch(const Arc& move) {
   *spec->mutable_start() = graph_.Config(move.from);
   *spec->mutable_goal() = graph_.Config(move.to);
   if (move.to.kind == pb::SeqNode::PUTAWAY) spec->set_holding(graph_.Type(move.to.workpiece));
+  for (auto& w : world.PresentDuring(move)) *spec->add_present() = std::move(w);
   const auto& o = ctx_.request.options();
   call.mutable_options()->set_time_budget_ms(
       o.segment_budget_ms() > 0 ? o.segment_budget_ms() : ctx_.options.default_segment_budget_ms);
@@ -85,15 +107,22 @@ bool SegmentDispatcher::DoneFailed(const SegmentTicket& t) const {
 bool SegmentDispatcher::Covered(const Arc& move) const {
   std::lock_guard<std::mutex> lock(mu_);
   const auto it = cache_.find(move);
-  return it != cache_.end() && !(it->second->done && !it->second->status.ok());
+  if (it == cache_.end()) return false;
+  for (const auto& r : it->second) {
+    if (!(r->done && !r->status.ok())) return true;
+  }
+  return false;
 }
 
 std::vector<Arc> SegmentDispatcher::KnownFailures() const {
   std::lock_guard<std::mutex> lock(mu_);
   std::vector<Arc> out;
-  for (const auto& [move, r] : cache_) {
-    if (!r->done || r->status.ok() || IsFatal(*r, ctx_.deadline)) continue;
-    out.push_back(move);
+  for (const auto& [move, results] : cache_) {
+    for (const auto& r : results) {
+      if (!r->done || r->status.ok() || IsFatal(*r, ctx_.deadline)) continue;
+      out.push_back(move);
+      break;
+    }
   }
   // In a fixed order, so that the sequencer's requests do not depend on the hash.
   const auto key = [](const Arc& a) {
@@ -107,9 +136,10 @@ std::vector<Arc> SegmentDispatcher::KnownFailures() const {
 std::vector<std::pair<Arc, double>> SegmentDispatcher::KnownDurations() const {
   std::lock_guard<std::mutex> lock(mu_);
   std::vector<std::pair<Arc, double>> out;
-  for (const auto& [move, r] : cache_) {
-    if (!r->done || !r->status.ok()) continue;
-    out.emplace_back(move, r->segment.duration_s());
+  for (const auto& [move, results] : cache_) {
+    // The first world's duration stands for the move's (deterministic: the first asked).
+    const auto& r = results.front();
+    if (r->done && r->status.ok()) out.emplace_back(move, r->segment.duration_s());
   }
   const auto key = [](const std::pair<Arc, double>& p) {
     const Arc& a = p.first;

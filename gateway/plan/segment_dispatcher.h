@@ -11,6 +11,7 @@
 #include "common/concurrency/task_pool.h"
 #include "gateway/plan/pick_graph.h"
 #include "gateway/plan/plan_context.h"
+#include "gateway/plan/world_state.h"
 
 namespace cellplan::gateway::plan {
 
@@ -19,6 +20,7 @@ namespace cellplan::gateway::plan {
 // other fields are immutable once it is true, so they may then be read without a lock.
 struct SegmentResult {
   Arc move;
+  std::string world;      // WorldState::Key() of the world it was planned in
   bool done = false;
   Status status;          // not OK: failed, for the reason in `message`
   bool no_path = false;   // the failure is the path service's typed verdict on this move
@@ -40,7 +42,14 @@ class SegmentDispatcher {
   SegmentDispatcher(const PlanContext& ctx, const PickGraph& graph);
   ~SegmentDispatcher();
 
+  // The move planned in `world` (its present workpieces go with the request, issue #15); once per
+  // (move, world). Without `world`: the world where the streamed prefix ends (Streamed).
+  SegmentTicket Dispatch(const Arc& move, const WorldState& world);
   SegmentTicket Dispatch(const Arc& move);
+  // The world where the streamed prefix ends; the plan's thread advances it as it streams.
+  WorldState StreamedWorld() const;
+  void Streamed(const Arc& move);
+  void StreamedPutBack();
   // Until `t` is done (true) or the plan's deadline has passed (false).
   bool WaitDone(const SegmentTicket& t);
   // Until one of `tickets` has a path or all are done (true), or the deadline (false).
@@ -50,7 +59,8 @@ class SegmentDispatcher {
   bool DoneFailed(const SegmentTicket& t) const;
   // Dispatched and not known to have failed: a roadmap check would tell nothing new.
   bool Covered(const Arc& move) const;
-  // Every move known to have no path (failed, not fatally), in no particular order.
+  // Every move known to have no path (failed, not fatally) in some world, in a fixed order: the
+  // simplest correct rule forbids it in every order.
   std::vector<Arc> KnownFailures() const;
   // Every move planned so far with its planned duration, in the same fixed order.
   std::vector<std::pair<Arc, double>> KnownDurations() const;
@@ -61,7 +71,9 @@ class SegmentDispatcher {
   const PickGraph& graph_;
   mutable std::mutex mu_;
   std::condition_variable cv_;
-  std::unordered_map<Arc, std::shared_ptr<SegmentResult>, ArcHash> cache_;  // guarded by mu_
+  // Per move, one result per world it was asked in.
+  std::unordered_map<Arc, std::vector<std::shared_ptr<SegmentResult>>, ArcHash> cache_;  // mu_
+  WorldState streamed_;  // guarded by mu_
   uint32_t dispatched_ = 0;                                                 // guarded by mu_
   concurrency::TaskPool pool_;  // last: joined before the rest goes
 };

@@ -8,13 +8,15 @@ add_library(cellplan_path STATIC
   lib/blended_path.cc
   lib/path_velocity.cc
   lib/time_parameterization.cc
+  lib/query_world.cc
   lib/segment_planner.cc
   lib/cache_dir.cc
   lib/path_service.cc
 )
 target_include_directories(cellplan_path PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(cellplan_path
-  PUBLIC proto cellplan_status cellplan_limits cellplan_motion cellplan_cache Eigen3::Eigen Threads::Threads
+  PUBLIC proto cellplan_status cellplan_limits cellplan_motion cellplan_cache cellplan_collision Eigen3::Eigen
+         Threads::Threads
   PRIVATE cellplan_kinematics cellplan_collision cellplan_concurrency cellplan_config ompl_iface
           spdlog::spdlog)
 

@@ -140,7 +140,12 @@ void SolveCandidates(const CellContext& ctx, const std::vector<Eigen::Isometry3d
       while (i < ik.solutions.size()) {
         size_t j = i;
         while (j < ik.solutions.size() && ik.solutions[j].branch == ik.solutions[i].branch) ++j;
-        const collision::CollisionResult c = ctx.collision->Check(ik.solutions[i].q, holding);
+        // A put-down is the rest pose of the put approach: its phase-limited pairs (the held
+        // piece on the fixture, issue #15) apply there.
+        collision::CheckOptions check;
+        check.holding = holding;
+        check.allow_phase = holding.empty() ? -1 : cellplan::v1::SEGMENT_KIND_PUT_APPROACH;
+        const collision::CollisionResult c = ctx.collision->Check(ik.solutions[i].q, check);
         if (c.in_collision) {
           IkRejection* rej = rejected->Add();
           rej->set_pose_index(static_cast<uint32_t>(p));

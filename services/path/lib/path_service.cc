@@ -25,6 +25,7 @@
 #include "common/kinematics/inverse_kinematics.h"
 #include "common/kinematics/robot_proto.h"
 #include "common/limits/budget_check.h"
+#include "services/path/lib/query_world.h"
 #include "services/path/lib/segment_planner.h"
 
 namespace cellplan::path {
@@ -174,7 +175,12 @@ PlanningSpace SpaceFor(const CellEntry& c, const std::string& holding) {
   s.a_max = c.robot.a_max;
   const collision::CollisionModel* model = c.model.get();
   s.check = [model, holding](const Joints& q) {
-    const collision::CollisionResult r = model->Check(q, holding);
+    // Empty-handed moves carry the fingers at the release width (issue #15): the gripper opens
+    // fully only for a grasp, which IK checks.
+    collision::CheckOptions o;
+    o.holding = holding;
+    o.released = holding.empty();
+    const collision::CollisionResult r = model->Check(q, o);
     return r.in_collision ? StateCheck{false, r.body_a, r.body_b} : StateCheck{};
   };
   const kinematics::RobotModel* robot = &c.robot;
@@ -405,7 +411,16 @@ struct PathService::Impl {
     }
     req.time_budget_ms = budget;
     RoadmapEntry* e = Roadmap(c, spec.holding());
-    SegmentResult r = PlanOneSegment(e->space, e->ready.load(), req);
+    // The segment's own world (present workpieces, contact zone) is checked per query.
+    const QueryWorld world(*c->model, spec, req.start, req.goal, field);
+    SegmentResult r;
+    if (world.Trivial()) {
+      r = PlanOneSegment(e->space, e->ready.load(), req);
+    } else {
+      const PlanningSpace full = world.Space(e->space), pieces = world.PiecesSpace(e->space);
+      const QuerySpaces spaces{&e->space, {&full, &pieces}};
+      r = PlanOneSegment(full, e->ready.load(), req, &spaces);
+    }
     spdlog::debug("segment {} {}: plan {:.1f} ms, smooth {:.1f} ms, validate {:.1f} ms, {} -> {} waypoints; {}",
                   spec.index(), r.planner, r.plan_ms, r.smooth_ms, r.validate_ms, r.raw_path.size(),
                   r.waypoints.size(), r.tried);

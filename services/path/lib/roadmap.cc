@@ -17,7 +17,8 @@ namespace {
 
 constexpr char kMagic[8] = {'C', 'P', 'R', 'O', 'A', 'D', 'M', '1'};
 // 2: edges checked with the grouped TCP step bound (DenseSamples).
-constexpr uint32_t kFormatVersion = 2;
+// 3: empty-handed roadmaps carry the fingers at gripper.release_width (issue #15).
+constexpr uint32_t kFormatVersion = 3;
 
 uint64_t Fnv1a(const void* data, size_t n, uint64_t h = 1469598103934665603ull) {
   const auto* p = static_cast<const unsigned char*>(data);
@@ -296,8 +297,12 @@ std::vector<double> Roadmap::CruiseTimesFrom(
 }
 
 RoadmapQueryResult Roadmap::Query(const PlanningSpace& space, const Joints& start, const Joints& goal,
-                                  std::chrono::steady_clock::time_point deadline) const {
+                                  std::chrono::steady_clock::time_point deadline,
+                                  const RoadmapOverlay* overlay) const {
   RoadmapQueryResult result;
+  // The links from start and goal are checked in the query's whole world; roadmap edges keep their
+  // shared static state and, with an overlay, are re-validated against its extra bodies here only.
+  const PlanningSpace& ends = overlay ? *overlay->ends : space;
   const uint32_t n = static_cast<uint32_t>(nodes_.size());
   if (n == 0) {
     result.endpoint_unlinked = true;
@@ -330,8 +335,13 @@ RoadmapQueryResult Roadmap::Query(const PlanningSpace& space, const Joints& star
     temp_adj_of[temp[t].u == S ? 0 : 1].push_back(t);
   }
   const uint32_t base = static_cast<uint32_t>(edges_.size());
+  std::vector<uint8_t> extra_state(overlay ? edges_.size() : 0, kUnknown);  // this query's only
   auto edge_state = [&](uint32_t e) -> uint8_t {
-    return e < base ? state_[e].load(std::memory_order_relaxed) : temp[e - base].state;
+    if (e >= base) return temp[e - base].state;
+    const uint8_t st = state_[e].load(std::memory_order_relaxed);
+    if (!overlay || st == kInvalid) return st;
+    if (extra_state[e] == kInvalid) return kInvalid;
+    return st == kValid && extra_state[e] == kValid ? kValid : kUnknown;
   };
 
   std::vector<double> g(n + 2);
@@ -391,8 +401,8 @@ RoadmapQueryResult Roadmap::Query(const PlanningSpace& space, const Joints& star
         for (uint32_t t : temp_adj_of[side]) {
           if (temp[t].state == kUnknown) {
             const Joints& q = side == 0 ? start : goal;
-            temp[t].state = CheckMotion(space, q, nodes_[temp[t].v], options_.dense).valid ? kValid
-                                                                                           : kInvalid;
+            temp[t].state = CheckMotion(ends, q, nodes_[temp[t].v], options_.dense).valid ? kValid
+                                                                                          : kInvalid;
             ++result.edges_checked;
           }
           if (temp[t].state == kValid) {
@@ -424,14 +434,21 @@ RoadmapQueryResult Roadmap::Query(const PlanningSpace& space, const Joints& star
       if (edge_state(e) == kValid) continue;
       const Joints& a = node(path_nodes[idx]);
       const Joints& b = node(path_nodes[idx + 1]);
-      const bool ok = CheckMotion(space, a, b, options_.dense).valid;
-      ++result.edges_checked;
-      const uint8_t st = ok ? kValid : kInvalid;
-      if (e < base) {
-        state_[e].store(st, std::memory_order_relaxed);
+      bool ok = true;
+      if (e >= base) {
+        ok = CheckMotion(ends, a, b, options_.dense).valid;
+        temp[e - base].state = ok ? kValid : kInvalid;
       } else {
-        temp[e - base].state = st;
+        if (state_[e].load(std::memory_order_relaxed) == kUnknown) {
+          ok = CheckMotion(space, a, b, options_.dense).valid;
+          state_[e].store(ok ? kValid : kInvalid, std::memory_order_relaxed);
+        }
+        if (ok && overlay) {
+          ok = CheckMotion(*overlay->extra, a, b, options_.dense).valid;
+          extra_state[e] = ok ? kValid : kInvalid;
+        }
       }
+      ++result.edges_checked;
       if (!ok) {
         all_valid = false;
         break;

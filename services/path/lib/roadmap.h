@@ -85,6 +85,16 @@ struct RoadmapKey {
   uint64_t options_fingerprint = 0;
 };
 
+// A query's world beyond the static cell the roadmap was built for (issue #15: present workpieces,
+// contact rules; services/path QueryWorld). `ends` checks the links from start and goal (the
+// query's whole world); `extra` only what the static cell lacks. Roadmap edges keep their shared
+// static state and are re-validated against `extra` lazily, per query, never written back: one
+// plan's workpieces do not change the cached roadmap.
+struct RoadmapOverlay {
+  const PlanningSpace* ends = nullptr;
+  const PlanningSpace* extra = nullptr;
+};
+
 class Roadmap {
  public:
   ~Roadmap();
@@ -94,8 +104,10 @@ class Roadmap {
   // Phase 2: checks every unknown edge; returns false if stopped before the end.
   bool ValidateAllEdges(const PlanningSpace& space, const std::atomic<bool>* stop = nullptr);
 
+  // `space`: the static one the roadmap was built for; `overlay` (optional): the query's world.
   RoadmapQueryResult Query(const PlanningSpace& space, const Joints& start, const Joints& goal,
-                           std::chrono::steady_clock::time_point deadline) const;
+                           std::chrono::steady_clock::time_point deadline,
+                           const RoadmapOverlay* overlay = nullptr) const;
 
   // The component of the nearest node (of the query_neighbors nearest) that a free straight move
   // from `q` reaches. Once every edge is checked, two configurations located in different

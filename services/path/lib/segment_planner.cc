@@ -72,7 +72,7 @@ Clock::time_point After(Clock::time_point t, double ms) {
 }  // namespace
 
 SegmentResult PlanOneSegment(const PlanningSpace& space, const Roadmap* roadmap,
-                             const SegmentRequest& request) {
+                             const SegmentRequest& request, const QuerySpaces* world) {
   const Clock::time_point t_begin = Clock::now();
   const double budget =
       limits::BudgetMsOrDefault(request.time_budget_ms, kDefaultBudgetMs, request.field + ".time_budget_ms");
@@ -107,7 +107,10 @@ SegmentResult PlanOneSegment(const PlanningSpace& space, const Roadmap* roadmap,
   // 2. The roadmap (lazy A*), given at most half the budget so the fallback keeps its share.
   if (out.planner.empty() && roadmap) {
     const Clock::time_point rm_deadline = Clock::now() + (deadline - Clock::now()) / 2;
-    const RoadmapQueryResult q = roadmap->Query(space, request.start, request.goal, rm_deadline);
+    const RoadmapQueryResult q =
+        world ? roadmap->Query(*world->roadmap_space, request.start, request.goal, rm_deadline,
+                               &world->overlay)
+              : roadmap->Query(space, request.start, request.goal, rm_deadline);
     if (q.status == RoadmapQueryStatus::kFound) {
       out.planner = "roadmap";
       out.raw_path = q.path;

@@ -54,11 +54,18 @@ struct SegmentResult {
 };
 
 
+// A query whose world goes beyond the roadmap's static cell (QueryWorld): `space` then checks the
+// whole world, the roadmap is searched in `roadmap_space` with `overlay` re-validating its edges.
+struct QuerySpaces {
+  const PlanningSpace* roadmap_space = nullptr;
+  RoadmapOverlay overlay;
+};
+
 // `roadmap` may be null (not built yet): the roadmap step is then skipped.
 // Throws StatusError INVALID_ARGUMENT (not finite or outside the limits, field named) for bad
 // input, INTERNAL if a planned path fails the dense re-check, and CANCELLED once request.cancel is
 // raised. Everything else is an outcome.
 SegmentResult PlanOneSegment(const PlanningSpace& space, const Roadmap* roadmap,
-                             const SegmentRequest& request);
+                             const SegmentRequest& request, const QuerySpaces* world = nullptr);
 
 }  // namespace cellplan::path

@@ -23,12 +23,16 @@ class DemoCell : public ::testing::Test {
   static void TearDownTestSuite() { delete model_; }
 
   // Collision-free IK solutions of a pose.
+  // `phase`: the segment kind whose phase-limited pairs apply (the rest pose of that move).
   static std::vector<Joints> FreeSolutions(const Eigen::Isometry3d& tcp, const std::string& holding,
-                                           std::string* why = nullptr) {
+                                           std::string* why = nullptr, int phase = -1) {
     std::vector<Joints> out;
     const auto ik = kinematics::SolveIk(model_->robot(), tcp);
+    CheckOptions o;
+    o.holding = holding;
+    o.allow_phase = phase;
     for (const auto& s : ik.solutions) {
-      const CollisionResult r = model_->Check(s.q, holding);
+      const CollisionResult r = model_->Check(s.q, o);
       if (!r.in_collision) {
         out.push_back(s.q);
       } else if (why) {
@@ -61,9 +65,13 @@ TEST_F(DemoCell, GraspsOverTheTrayAreFree) {
         std::string why;
         EXPECT_FALSE(FreeSolutions(testing::ToolDown({x, y, 0.04}, yaw), "", &why).empty())
             << "grasp at " << x << ", " << y << " yaw " << yaw << ": " << why;
-        // Just after closing the gripper the piece still rests on the tray: allowed.
-        EXPECT_FALSE(FreeSolutions(testing::ToolDown({x, y, 0.04}, yaw), "box").empty())
+        // Just after closing the gripper the piece still rests on the tray: allowed at the start
+        // of the grasp retreat only (issue #15).
+        EXPECT_FALSE(FreeSolutions(testing::ToolDown({x, y, 0.04}, yaw), "box", nullptr,
+                                   v1::SEGMENT_KIND_GRASP_RETREAT)
+                         .empty())
             << "holding at " << x << ", " << y;
+        EXPECT_TRUE(FreeSolutions(testing::ToolDown({x, y, 0.04}, yaw), "box").empty());
       }
     }
   }
@@ -72,10 +80,12 @@ TEST_F(DemoCell, GraspsOverTheTrayAreFree) {
 TEST_F(DemoCell, PutDownsOverEverySlotAreFree) {
   for (int i = 0; i < 5; ++i) {
     for (int j = 0; j < 8; ++j) {
-      const double x = 0.30 + 0.05 * i, y = 0.175 + 0.05 * j;
+      const double x = 0.28 + 0.06 * i, y = 0.1575 + 0.055 * j;  // gen-task's slots
       for (double yaw : {0.0, M_PI / 2}) {
         std::string why;
-        EXPECT_FALSE(FreeSolutions(testing::ToolDown({x, y, 0.06}, yaw), "box", &why).empty())
+        EXPECT_FALSE(FreeSolutions(testing::ToolDown({x, y, 0.06}, yaw), "box", &why,
+                                   v1::SEGMENT_KIND_PUT_APPROACH)
+                         .empty())
             << "put-down at slot " << x << ", " << y << " yaw " << yaw << ": " << why;
       }
     }

@@ -16,6 +16,7 @@ cellplan_add_test(gateway_stage_test LABEL unit
     plan/segment_dispatcher_test.cc
     plan/trajectory_stream_test.cc
     plan/recovery_test.cc
+    plan/world_state_test.cc
   LIBS cellplan_gateway)
 cellplan_add_test(gateway_request_limits_test LABEL unit
   SOURCES request_limits_test.cc

@@ -1,0 +1,87 @@
+#include "gateway/plan/world_state.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "gateway/pose_math.h"
+
+namespace cellplan::gateway::plan {
+
+namespace pb = cellplan::v1;
+
+WorldState::WorldState(const PickGraph& graph, const pb::CellModel& cell) : graph_(&graph) {
+  const pb::Task& task = graph.task();
+  offset_.assign(graph.workpieces(), Eigen::Matrix4d::Identity());
+  pieces_.resize(graph.workpieces());
+  for (int i = 0; i < graph.workpieces(); ++i) {
+    for (const auto& t : cell.workpiece_types()) {
+      if (t.name() == graph.Type(i) && t.has_grasp_offset() && t.grasp_offset().m_size() == 16) {
+        offset_[i] = posemath::FromProto(t.grasp_offset());
+      }
+    }
+    const auto& w = task.workpieces(i);
+    if (w.grasp_poses_size() > 0) pieces_[i].pose = posemath::FromProto(w.grasp_poses(0)) * offset_[i];
+  }
+  UpdateKey();
+}
+
+Eigen::Matrix4d WorldState::PieceAt(const NodeId& n) const {
+  const auto& w = graph_->task().workpieces(n.workpiece);
+  const auto& poses = n.kind == pb::SeqNode::GRASP ? w.grasp_poses() : w.putaway_poses();
+  const pb::IkCandidate& c = graph_->Candidate(n);
+  const uint32_t sym = std::max<uint32_t>(1, w.symmetry());
+  const int idx = std::min<int>(c.pose_index(), poses.size() - 1);
+  return posemath::FromProto(poses[idx]) *
+         posemath::RotZ(2 * M_PI * (c.symmetry_step() % sym) / sym) * offset_[n.workpiece];
+}
+
+void WorldState::Apply(const Arc& move) {
+  const NodeId& to = move.to;
+  if (to.kind == pb::SeqNode::GRASP) {
+    Piece& p = pieces_[to.workpiece];
+    p.where = Where::kHeld;
+    p.candidate = to.candidate;
+    held_ = to.workpiece;
+  } else if (to.kind == pb::SeqNode::PUTAWAY) {
+    Piece& p = pieces_[to.workpiece];
+    p.where = Where::kPlaced;
+    p.candidate = to.candidate;
+    p.pose = PieceAt(to);
+    if (held_ == to.workpiece) held_ = -1;
+  }
+  UpdateKey();
+}
+
+void WorldState::PutBack() {
+  if (held_ < 0) return;
+  Piece& p = pieces_[held_];
+  p.where = Where::kPutBack;
+  p.pose = PieceAt(NodeId::Grasp(held_, p.candidate));
+  held_ = -1;
+  UpdateKey();
+}
+
+std::vector<pb::PresentWorkpiece> WorldState::PresentDuring(const Arc& move) const {
+  std::vector<pb::PresentWorkpiece> out;
+  const int grasped = move.to.kind == pb::SeqNode::GRASP ? move.to.workpiece : -1;
+  for (int i = 0; i < static_cast<int>(pieces_.size()); ++i) {
+    const Piece& p = pieces_[i];
+    if (p.where == Where::kHeld || i == grasped) continue;
+    pb::PresentWorkpiece w;
+    w.set_id(graph_->Id(i));
+    w.set_type(graph_->Type(i));
+    posemath::ToProto(p.pose, w.mutable_pose());
+    out.push_back(std::move(w));
+  }
+  return out;
+}
+
+void WorldState::UpdateKey() {
+  key_.clear();
+  for (const Piece& p : pieces_) {
+    key_ += static_cast<char>(p.where);
+    if (p.where != Where::kTray) key_ += std::to_string(p.candidate) + ",";
+  }
+}
+
+}  // namespace cellplan::gateway::plan

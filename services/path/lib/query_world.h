@@ -1,0 +1,65 @@
+#pragma once
+// The world of one segment query (issue #15): the static cell, whose roadmaps stay cached and
+// shared, plus what the segment carries: the workpieces lying in the cell (SegmentSpec.present),
+// the finger state, and which phase-limited pairs may touch where (the contact zone).
+//
+// Contact rules. A phase-limited pair (AllowedPair.during) applies only within the contact zone
+// of the segment's rest pose: at the start of a retreat (grasp_retreat: held piece on the tray),
+// at the end of an approach (put_approach: on the fixture). Every other configuration of the
+// segment is checked with the unconditional pairs only, so a carry move never drags the held piece
+// through its support.
+//
+// INTERIM (until the approach/retreat segments of issue #15 exist): a TRANSFER that holds a piece
+// still starts at its grasp and ends at its put-down, in contact. Such a transfer gets the
+// grasp_retreat pairs within the zone of its start and the put_approach pairs within the zone of
+// its goal, nothing in between. Once the gateway sends the linear segments, transfers start and
+// end clear of any support and this rule no longer allows anything; delete kInterimTransferContact
+// then.
+#include <string>
+#include <vector>
+
+#include "cellplan/v1/path.pb.h"
+#include "common/collision/collision_model.h"
+#include "services/path/lib/planning_space.h"
+
+namespace cellplan::path {
+
+inline constexpr bool kInterimTransferContact = true;
+
+class QueryWorld {
+ public:
+  // `field` names the spec ("segment", "segments[2]"); throws StatusError(INVALID_ARGUMENT) for a
+  // bad `present` (PresentPiecesFromProto) or kind. `start`/`goal` are the spec's, already checked.
+  QueryWorld(const collision::CollisionModel& model, const v1::SegmentSpec& spec,
+             const Joints& start, const Joints& goal, const std::string& field);
+
+  // Nothing beyond the static context: no pieces, no contact zone (the old behaviour, no overlay).
+  bool Trivial() const { return pieces_.empty() && zones_.empty(); }
+  // The whole world at q: static cell (with the zone's pairs), pieces, held piece. Thread-safe.
+  StateCheck Check(const Joints& q) const;
+  // The present pieces only (the roadmap's overlay: its edges already passed the static cell).
+  StateCheck PiecesOnly(const Joints& q) const;
+  // `base` (the context's static space) with Check / PiecesOnly as its checker.
+  PlanningSpace Space(const PlanningSpace& base) const;
+  PlanningSpace PiecesSpace(const PlanningSpace& base) const;
+
+  const std::vector<collision::PresentPiece>& pieces() const { return pieces_; }
+  // The phase whose pairs apply at q (within a zone), or -1.
+  int PhaseAt(const Joints& q) const;
+
+ private:
+  struct Zone {
+    int phase = -1;
+    Eigen::Isometry3d rest;  // the held piece's frame at the rest pose
+  };
+  Eigen::Isometry3d HeldPose(const Joints& q) const;
+
+  const collision::CollisionModel& model_;
+  std::string holding_;
+  int held_type_ = -1;
+  double held_radius_ = 0;  // the held shape's farthest point from its frame origin
+  std::vector<collision::PresentPiece> pieces_;
+  std::vector<Zone> zones_;
+};
+
+}  // namespace cellplan::path

@@ -1,0 +1,212 @@
+// Issue #15 in the collision model: present workpieces as obstacles, fingers at the release width,
+// phase-limited allowed pairs, and the validation of all three from the wire and the cell file.
+#include <gtest/gtest.h>
+
+#include "common/collision/collision_model.h"
+#include "common/collision/present_piece.h"
+#include "common/config/cell_file.h"
+#include "common/kinematics/inverse_kinematics.h"
+#include "common/status/status.h"
+#include "tests/unit/collision/test_util.h"
+
+namespace cellplan::collision {
+namespace {
+
+using kinematics::Joints;
+
+class WorldCheck : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    file_ = new config::CellFile(
+        config::LoadCellFile(std::string(CELLPLAN_SOURCE_DIR) + "/deploy/demo/cell.yaml"));
+    model_ = CollisionModelFromProto(file_->robot, file_->cell).release();
+  }
+  static void TearDownTestSuite() {
+    delete model_;
+    delete file_;
+  }
+  // The first IK solution of a tool-down pose that is free with open fingers (empty-handed).
+  static Joints FreeConfig(const Eigen::Isometry3d& tcp) {
+    for (const auto& s : kinematics::SolveIk(model_->robot(), tcp).solutions) {
+      if (model_->IsFree(s.q)) return s.q;
+    }
+    ADD_FAILURE() << "no free IK solution";
+    return Joints::Zero();
+  }
+  static PresentPiece Piece(const std::string& id, const Eigen::Vector3d& at, double yaw = 0) {
+    PresentPiece p;
+    p.id = id;
+    p.pose = testing::ToolDown(at, yaw);
+    return p;
+  }
+  static config::CellFile* file_;
+  static CollisionModel* model_;
+};
+config::CellFile* WorldCheck::file_ = nullptr;
+CollisionModel* WorldCheck::model_ = nullptr;
+
+TEST_F(WorldCheck, APresentPieceIsAnObstacleNamedByItsId) {
+  const Joints q = FreeConfig(testing::ToolDown({0.40, -0.30, 0.10}));
+  std::vector<PresentPiece> pieces{Piece("far", {0.25, -0.40, 0.04}),
+                                   Piece("wp7", {0.40, -0.30 + 0.045, 0.10})};  // at a finger
+  CheckOptions o;
+  o.pieces = &pieces;
+  const CollisionResult r = model_->Check(q, o);
+  ASSERT_TRUE(r.in_collision);
+  EXPECT_EQ(r.body_b, "workpiece:wp7");
+  pieces.pop_back();
+  EXPECT_FALSE(model_->Check(q, o).in_collision);
+  // Only the pieces: a configuration in the post is free of them.
+  const auto in_post = kinematics::SolveIk(model_->robot(), testing::ToolDown({0.45, 0.02, 0.25}));
+  ASSERT_FALSE(in_post.solutions.empty());
+  ASSERT_TRUE(model_->Check(in_post.solutions[0].q).in_collision);
+  o.skip_cell = true;
+  EXPECT_FALSE(model_->Check(in_post.solutions[0].q, o).in_collision);
+}
+
+TEST_F(WorldCheck, FingersAtTheReleaseWidthClearANeighbourTheOpenFingersHit) {
+  // Put down at (0.40, 0.35): a neighbour one slot pitch (0.055) across, along the closing axis.
+  const Joints q = FreeConfig(testing::ToolDown({0.40, 0.35, 0.06}));
+  std::vector<PresentPiece> pieces{Piece("released", {0.40, 0.35, 0.06}),
+                                   Piece("neighbour", {0.40, 0.35 + 0.055, 0.06})};
+  CheckOptions o;
+  o.pieces = &pieces;
+  const CollisionResult open = model_->Check(q, o);
+  ASSERT_TRUE(open.in_collision);
+  EXPECT_EQ(open.body_b, "workpiece:neighbour");
+  o.released = true;
+  const CollisionResult released = model_->Check(q, o);
+  EXPECT_FALSE(released.in_collision) << released.body_a << " / " << released.body_b;
+  EXPECT_DOUBLE_EQ(model_->cell().gripper.release_width, 0.045);
+}
+
+TEST_F(WorldCheck, HeldPieceTouchesItsSupportOnlyInItsPhase) {
+  const Joints grasp = FreeConfig(testing::ToolDown({0.40, -0.30, 0.04}));
+  const CollisionResult strict = model_->Check(grasp, "box");
+  ASSERT_TRUE(strict.in_collision);
+  EXPECT_EQ(strict.body_a, "held:box");
+  EXPECT_EQ(strict.body_b, "tray");
+  CheckOptions o;
+  o.holding = "box";
+  o.allow_phase = v1::SEGMENT_KIND_GRASP_RETREAT;
+  EXPECT_FALSE(model_->Check(grasp, o).in_collision);
+  o.allow_phase = v1::SEGMENT_KIND_PUT_APPROACH;  // the tray pair is not a put-down's
+  EXPECT_TRUE(model_->Check(grasp, o).in_collision);
+  o.allow_phase = v1::SEGMENT_KIND_TRANSFER;
+  EXPECT_TRUE(model_->Check(grasp, o).in_collision);
+
+  const Joints put = FreeConfig(testing::ToolDown({0.40, 0.35, 0.06}));
+  EXPECT_EQ(model_->Check(put, "box").body_b, "fixture");
+  o.allow_phase = v1::SEGMENT_KIND_PUT_APPROACH;
+  EXPECT_FALSE(model_->Check(put, o).in_collision);
+}
+
+TEST(PresentPieces, BadElementsNameTheirField) {
+  CellModel cell;
+  WorkpieceType t;
+  t.name = "box";
+  t.shape.box_size = {0.05, 0.03, 0.02};
+  cell.workpiece_types.push_back(t);
+  google::protobuf::RepeatedPtrField<v1::PresentWorkpiece> msg;
+  const auto add = [&](const std::string& id, const std::string& type) {
+    v1::PresentWorkpiece* w = msg.Add();
+    w->set_id(id);
+    w->set_type(type);
+    const Eigen::Matrix4d m = Eigen::Matrix4d::Identity();
+    for (int r = 0; r < 4; ++r)
+      for (int c = 0; c < 4; ++c) w->mutable_pose()->add_m(m(r, c));
+    return w;
+  };
+  const auto field_of = [&] {
+    try {
+      PresentPiecesFromProto(msg, cell, "segment.present");
+    } catch (const StatusError& e) {
+      return e.status().field;
+    }
+    return std::string("(accepted)");
+  };
+  add("a", "box");
+  EXPECT_EQ(PresentPiecesFromProto(msg, cell, "segment.present").size(), 1u);
+  add("b", "cylinder");
+  EXPECT_EQ(field_of(), "segment.present[1].type");
+  msg.Mutable(1)->set_type("box");
+  msg.Mutable(1)->mutable_pose()->set_m(0, 2.0);  // not a rotation
+  EXPECT_EQ(field_of(), "segment.present[1].pose");
+  msg.Mutable(1)->mutable_pose()->set_m(0, 1.0);
+  msg.Mutable(1)->set_id("");
+  EXPECT_EQ(field_of(), "segment.present[1].id");
+  msg.Mutable(1)->set_id("b");
+  while (msg.size() <= kMaxPresentPieces) add("x", "box");
+  EXPECT_EQ(field_of(), "segment.present");
+}
+
+TEST(PhasedPairs, CellFileAndWireValidation) {
+  const std::string yaml = R"(
+robot: {preset: ur5}
+gripper: {length: 0.15, open_width: 0.08, closed_width: 0.03, release_width: 0.04}
+obstacles:
+  - {name: tray, box: [0.4, 0.3, 0.03], pose: {xyz: [0.4, -0.3, 0.015]}}
+workpiece_types:
+  - {name: box, box: [0.05, 0.03, 0.02]}
+allowed_collisions:
+  - [base, tray]
+  - {pair: [held, tray], during: [grasp_retreat, put_retreat]}
+contact_zone: 0.006
+)";
+  const config::CellFile f = config::ParseCellYaml(yaml, "", "t.yaml");
+  ASSERT_EQ(f.cell.allowed_collisions_size(), 2);
+  EXPECT_EQ(f.cell.allowed_collisions(0).during_size(), 0);
+  ASSERT_EQ(f.cell.allowed_collisions(1).during_size(), 2);
+  EXPECT_EQ(f.cell.allowed_collisions(1).during(0), v1::SEGMENT_KIND_GRASP_RETREAT);
+  const CellModel cell = CellFromProto(f.cell);
+  ASSERT_EQ(cell.allowed_collisions.size(), 1u);
+  ASSERT_EQ(cell.phased_collisions.size(), 1u);
+  EXPECT_EQ(cell.phased_collisions[0].kinds,
+            (1u << v1::SEGMENT_KIND_GRASP_RETREAT) | (1u << v1::SEGMENT_KIND_PUT_RETREAT));
+  EXPECT_EQ(cell.phased_collisions[0].index, 1);
+  EXPECT_DOUBLE_EQ(cell.gripper.release_width, 0.04);
+  EXPECT_DOUBLE_EQ(cell.contact_zone, 0.006);
+
+  const auto yaml_error = [](const std::string& text) {
+    try {
+      config::ParseCellYaml(text, "", "t.yaml");
+    } catch (const StatusError& e) {
+      return e.status().message;
+    }
+    return std::string("(accepted)");
+  };
+  std::string bad = yaml;
+  bad.replace(bad.find("put_retreat"), 11, "carrying");
+  EXPECT_NE(yaml_error(bad).find("unknown segment kind 'carrying'"), std::string::npos)
+      << yaml_error(bad);
+
+  const auto wire_field = [](const v1::CellModel& msg) {
+    try {
+      CellFromProto(msg);
+    } catch (const StatusError& e) {
+      return e.status().field;
+    }
+    return std::string("(accepted)");
+  };
+  v1::CellModel msg = f.cell;
+  msg.mutable_allowed_collisions(1)->add_during(static_cast<v1::SegmentKind>(17));
+  EXPECT_EQ(wire_field(msg), "cell.allowed_collisions[1].during[2]");
+  msg = f.cell;
+  msg.mutable_gripper()->set_release_width(0.09);  // wider than open
+  EXPECT_EQ(wire_field(msg), "cell.gripper.release_width");
+  msg.mutable_gripper()->set_release_width(0.02);  // narrower than closed
+  EXPECT_EQ(wire_field(msg), "cell.gripper.release_width");
+  msg = f.cell;
+  msg.set_contact_zone(0.001);  // below the 5 mm margin
+  EXPECT_EQ(wire_field(msg), "cell.contact_zone");
+  msg = f.cell;
+  msg.mutable_gripper()->clear_release_width();  // default: closed + 2 margin + 5 mm
+  EXPECT_DOUBLE_EQ(CellFromProto(msg).gripper.release_width, 0.045);
+  // A phase-limited pair naming no body is refused like any other pair.
+  msg = f.cell;
+  msg.mutable_allowed_collisions(1)->set_b("trey");
+  EXPECT_THROW(CollisionModelFromProto(f.robot, msg), StatusError);
+}
+
+}  // namespace
+}  // namespace cellplan::collision
