@@ -102,3 +102,45 @@ TEST(SegmentDispatcher, WaitingEndsAtThePlansDeadline) {
 
 }  // namespace
 }  // namespace cellplan::gateway::plan
+
+namespace cellplan::gateway::plan {
+namespace {
+
+// Issue #15: a move carries the workpieces present in its world, and the same move in another
+// world (another order placed other pieces first) is planned again, not answered from the cache.
+TEST(SegmentDispatcher, MovesCarryTheirWorldAndArePlannedOncePerWorld) {
+  StagePlan p({"a", "b"});
+  p.Solve();
+  const PlanContext ctx = p.ctx();
+  SegmentDispatcher d(ctx, *p.graph);
+  const Arc to_b{NodeId::Start(), NodeId::Grasp(1, 0)};
+  const SegmentTicket first = d.Dispatch(to_b);  // the streamed world: everything on the tray
+  ASSERT_TRUE(d.WaitDone(first));
+  ASSERT_EQ(p.backends.path_requests.size(), 1u);
+  const pb::SegmentSpec spec0 = p.backends.path_requests[0];
+  ASSERT_EQ(spec0.present_size(), 1);  // b is about to be grasped: only a is an obstacle
+  EXPECT_EQ(spec0.present(0).id(), "a");
+  EXPECT_EQ(spec0.present(0).type(), "box");
+
+  WorldState after_a = d.StreamedWorld();
+  after_a.Apply({NodeId::Start(), NodeId::Grasp(0, 0)});
+  after_a.Apply({NodeId::Grasp(0, 0), NodeId::Putaway(0, 1)});
+  const SegmentTicket second = d.Dispatch(to_b, after_a);
+  EXPECT_NE(second, first);
+  EXPECT_EQ(d.Dispatch(to_b, after_a), second);  // once per world
+  ASSERT_TRUE(d.WaitDone(second));
+  ASSERT_EQ(p.backends.path_requests.size(), 2u);
+  const pb::SegmentSpec& spec1 = p.backends.path_requests[1];
+  ASSERT_EQ(spec1.present_size(), 1);
+  EXPECT_EQ(spec1.present(0).id(), "a");  // now at its put-down, not on the tray
+  EXPECT_NE(spec1.present(0).pose().m(3), spec0.present(0).pose().m(3));
+
+  // The streamed world advances with what is streamed.
+  d.Streamed({NodeId::Start(), NodeId::Grasp(0, 0)});
+  EXPECT_EQ(d.StreamedWorld().held(), 0);
+  d.StreamedPutBack();
+  EXPECT_EQ(d.StreamedWorld().held(), -1);
+}
+
+}  // namespace
+}  // namespace cellplan::gateway::plan
