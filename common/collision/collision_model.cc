@@ -304,8 +304,8 @@ struct CollisionModel::Impl {
     std::vector<int> bodies;
     std::vector<std::pair<int, int>> self_pairs;
     std::vector<std::pair<int, int>> cell_pairs;
-    // The same with the phase-limited pairs of segment kind k also allowed (CheckOptions).
-    std::array<std::vector<std::pair<int, int>>, kSegmentKinds> phase_self_pairs, phase_cell_pairs;
+    // The same with the phase-limited pairs of the kinds in mask m also allowed (CheckOptions).
+    std::array<std::vector<std::pair<int, int>>, kPhaseMasks> phase_self_pairs, phase_cell_pairs;
   };
   std::vector<Context> contexts;
 
@@ -318,9 +318,9 @@ struct CollisionModel::Impl {
     return false;
   }
 
-  bool PhaseAllowed(const std::string& a, const std::string& b, int kind) const {
+  bool PhaseAllowed(const std::string& a, const std::string& b, uint32_t mask) const {
     for (const PhasedPair& p : cell.phased_collisions) {
-      if (!(p.kinds & (1u << kind))) continue;
+      if (!(p.kinds & mask)) continue;
       if ((NameMatches(p.a, a) && NameMatches(p.b, b)) || (NameMatches(p.a, b) && NameMatches(p.b, a))) {
         return true;
       }
@@ -548,7 +548,7 @@ CollisionModel::CollisionModel(const kinematics::RobotModel& robot, const CellMo
         const MovingBody& b = m.moving[ctx.bodies[y]];
         if (Impl::Adjacent(a, b) || m.Allowed(a.name, b.name)) continue;
         ctx.self_pairs.emplace_back(ctx.bodies[x], ctx.bodies[y]);
-        for (int k = 0; k < kSegmentKinds; ++k) {
+        for (uint32_t k = 0; k < kPhaseMasks; ++k) {
           if (!m.PhaseAllowed(a.name, b.name, k)) ctx.phase_self_pairs[k].emplace_back(ctx.bodies[x], ctx.bodies[y]);
         }
       }
@@ -556,7 +556,7 @@ CollisionModel::CollisionModel(const kinematics::RobotModel& robot, const CellMo
         const std::string& a = m.moving[ctx.bodies[x]].name;
         if (m.Allowed(a, m.statics[s].name)) continue;
         ctx.cell_pairs.emplace_back(ctx.bodies[x], static_cast<int>(s));
-        for (int k = 0; k < kSegmentKinds; ++k) {
+        for (uint32_t k = 0; k < kPhaseMasks; ++k) {
           if (!m.PhaseAllowed(a, m.statics[s].name, k)) ctx.phase_cell_pairs[k].emplace_back(ctx.bodies[x], static_cast<int>(s));
         }
       }
@@ -625,8 +625,8 @@ CollisionResult CollisionModel::Check(const kinematics::Joints& q, const CheckOp
   const bool closed = context > 0;
   const bool released = !closed && options.released;
   const Impl::Context& ctx = m.contexts[context];
-  const int phase = options.allow_phase;
-  if (phase >= kSegmentKinds) ThrowInvalidArgument("allow_phase", "unknown segment kind");
+  const uint32_t phases = options.allow_phases;
+  if (phases >= kPhaseMasks) ThrowInvalidArgument("allow_phases", "unknown segment kind");
   const auto frames = kinematics::LinkFrames(m.robot, q);
 
   // World poses and boxes of this context's moving bodies (indexed by body id; few bodies).
@@ -644,8 +644,8 @@ CollisionResult CollisionModel::Check(const kinematics::Joints& q, const CheckOp
   }
 
   CollisionResult out;
-  const auto& self_pairs = phase >= 0 ? ctx.phase_self_pairs[phase] : ctx.self_pairs;
-  const auto& cell_pairs = phase >= 0 ? ctx.phase_cell_pairs[phase] : ctx.cell_pairs;
+  const auto& self_pairs = phases ? ctx.phase_self_pairs[phases] : ctx.self_pairs;
+  const auto& cell_pairs = phases ? ctx.phase_cell_pairs[phases] : ctx.cell_pairs;
   if (options.pieces) {
     // The workpieces lying in the cell: each is its type's held body, placed at its pose.
     for (const PresentPiece& p : *options.pieces) {

@@ -38,16 +38,18 @@ struct RobotBody {
   Eigen::Isometry3d local_closed = Eigen::Isometry3d::Identity();  // gripper closed (holding)
 };
 
-// v1::SegmentKind values (transfer .. put_retreat).
+// v1::SegmentKind values (transfer .. put_retreat), and the sets of them (bit k = kind k).
 inline constexpr int kSegmentKinds = 5;
+inline constexpr uint32_t kPhaseMasks = 1u << kSegmentKinds;
+inline constexpr uint32_t PhaseBit(int kind) { return 1u << kind; }
 
 // What one check adds to the static cell (services/path QueryWorld builds it per segment).
 struct CheckOptions {
   std::string holding;    // as in Check(q, holding)
   bool released = false;  // empty-handed with the fingers at gripper.release_width, not open_width
-  // A v1::SegmentKind whose phase-limited pairs (CellModel.phased_collisions) may touch now; -1:
-  // none (only the unconditional pairs). The caller decides when (the contact zone).
-  int allow_phase = -1;
+  // The v1::SegmentKinds (PhaseBit) whose phase-limited pairs (CellModel.phased_collisions) may
+  // touch now; 0: none, only the unconditional pairs. The caller decides when (the contact zone).
+  uint32_t allow_phases = 0;
   const std::vector<PresentPiece>* pieces = nullptr;  // obstacles besides the cell; not owned
   bool skip_cell = false;  // the pieces only: the cell and self pairs were checked already
 };

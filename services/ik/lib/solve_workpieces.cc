@@ -144,7 +144,8 @@ void SolveCandidates(const CellContext& ctx, const std::vector<Eigen::Isometry3d
         // piece on the fixture, issue #15) apply there.
         collision::CheckOptions check;
         check.holding = holding;
-        check.allow_phase = holding.empty() ? -1 : cellplan::v1::SEGMENT_KIND_PUT_APPROACH;
+        check.allow_phases =
+            holding.empty() ? 0u : collision::PhaseBit(cellplan::v1::SEGMENT_KIND_PUT_APPROACH);
         const collision::CollisionResult c = ctx.collision->Check(ik.solutions[i].q, check);
         if (c.in_collision) {
           IkRejection* rej = rejected->Add();

@@ -537,6 +537,8 @@ v1::LocateConfigsResponse PathService::LocateConfigs(const v1::LocateConfigsRequ
     resp.set_roadmap_nodes(static_cast<uint32_t>(rm->nodes().size()));
     resp.set_roadmap_components(rm->ComponentCount());
   }
+  // Grasps and put-downs holding a piece rest on their supports (issue #15).
+  const PlanningSpace advice = RestPoseAdviceSpace(*c->model, e->space, request.holding());
   for (const Joints& q : qs) {
     if (Clock::now() >= deadline) {
       throw StatusError(Status{StatusCode::kDeadlineExceeded,
@@ -552,13 +554,13 @@ v1::LocateConfigsResponse PathService::LocateConfigs(const v1::LocateConfigsRequ
       out->set_reason("outside the joint limits");
       continue;
     }
-    const StateCheck sc = e->space.check(q);
+    const StateCheck sc = advice.check(q);
     if (!sc.valid) {
       out->set_status(v1::LOCATION_INVALID);
       out->set_reason("in collision: " + sc.body_a + " touches " + sc.body_b);
       continue;
     }
-    const RoadmapLocation loc = rm->Locate(e->space, q);
+    const RoadmapLocation loc = rm->Locate(advice, q);
     if (loc.status == LocateStatus::kLocated) {
       out->set_status(v1::LOCATION_LOCATED);
       out->set_component(loc.component);
@@ -609,14 +611,15 @@ v1::EstimateMovesResponse PathService::EstimateMoves(const v1::EstimateMovesRequ
     for (int m = 0; m < request.moves_size(); ++m) resp.add_estimates();  // ESTIMATE_UNKNOWN
     return resp;
   }
+  const PlanningSpace advice = RestPoseAdviceSpace(*c->model, e->space, request.holding());
   for (size_t i = 0; i < qs.size(); ++i) {
-    const StateCheck sc = e->space.check(qs[i]);
+    const StateCheck sc = advice.check(qs[i]);
     if (!sc.valid) {
       ThrowInvalidArgument("configs[" + std::to_string(i) + "]",
                            "in collision: " + sc.body_a + " touches " + sc.body_b);
     }
   }
-  MoveEstimator est(e->space, *rm, std::move(qs));
+  MoveEstimator est(advice, *rm, std::move(qs));
   for (int m = 0; m < request.moves_size(); ++m) {
     if (Clock::now() >= deadline) {
       throw StatusError(Status{StatusCode::kDeadlineExceeded,

@@ -45,24 +45,25 @@ QueryWorld::QueryWorld(const collision::CollisionModel& model, const v1::Segment
     }
   }
   if (held_type_ < 0 || cell.phased_collisions.empty()) return;  // zones matter for a held piece
-  const auto zone = [&](int phase, const Joints& q) {
+  const auto zone = [&](int phase, const Joints& q, double radius) {
     bool any = false;
     for (const auto& p : cell.phased_collisions) any = any || (p.kinds & (1u << phase));
-    if (any) zones_.push_back({phase, HeldPose(q)});
+    if (any) zones_.push_back({phase, HeldPose(q), radius});
   };
   switch (spec.kind()) {
     case v1::SEGMENT_KIND_GRASP_RETREAT:
     case v1::SEGMENT_KIND_PUT_RETREAT:
-      zone(spec.kind(), start);  // leaves the support it rested on
+      zone(spec.kind(), start, cell.contact_zone);  // leaves the support it rested on
       break;
     case v1::SEGMENT_KIND_GRASP_APPROACH:
     case v1::SEGMENT_KIND_PUT_APPROACH:
-      zone(spec.kind(), goal);  // lands on its support
+      zone(spec.kind(), goal, cell.contact_zone);  // lands on its support
       break;
     default:
       if (kInterimTransferContact) {  // see the header: a transfer from a grasp to a put-down
-        zone(v1::SEGMENT_KIND_GRASP_RETREAT, start);
-        zone(v1::SEGMENT_KIND_PUT_APPROACH, goal);
+        const double r = std::max(cell.contact_zone, kInterimTransferZone);
+        zone(v1::SEGMENT_KIND_GRASP_RETREAT, start, r);
+        zone(v1::SEGMENT_KIND_PUT_APPROACH, goal, r);
       }
       break;
   }
@@ -73,24 +74,24 @@ Eigen::Isometry3d QueryWorld::HeldPose(const Joints& q) const {
          model_.cell().workpiece_types[held_type_].grasp_offset;
 }
 
-int QueryWorld::PhaseAt(const Joints& q) const {
-  if (zones_.empty()) return -1;
+uint32_t QueryWorld::PhasesAt(const Joints& q) const {
+  if (zones_.empty()) return 0;
   const Eigen::Isometry3d pose = HeldPose(q);
-  const double zone = model_.cell().contact_zone;
+  uint32_t phases = 0;
   for (const Zone& z : zones_) {
     // Every point of the held piece moves at most |dt| + angle * radius from its rest position.
     const double dt = (pose.translation() - z.rest.translation()).norm();
     const double angle = Eigen::AngleAxisd(z.rest.linear().transpose() * pose.linear()).angle();
-    if (dt + std::abs(angle) * held_radius_ <= zone) return z.phase;
+    if (dt + std::abs(angle) * held_radius_ <= z.radius) phases |= collision::PhaseBit(z.phase);
   }
-  return -1;
+  return phases;
 }
 
 StateCheck QueryWorld::Check(const Joints& q) const {
   collision::CheckOptions o;
   o.holding = holding_;
   o.released = holding_.empty();
-  o.allow_phase = PhaseAt(q);
+  o.allow_phases = PhasesAt(q);
   o.pieces = &pieces_;
   return ToState(model_.Check(q, o));
 }
@@ -107,6 +108,20 @@ StateCheck QueryWorld::PiecesOnly(const Joints& q) const {
 PlanningSpace QueryWorld::Space(const PlanningSpace& base) const {
   PlanningSpace s = base;
   s.check = [this](const Joints& q) { return Check(q); };
+  return s;
+}
+
+PlanningSpace RestPoseAdviceSpace(const collision::CollisionModel& model, const PlanningSpace& base,
+                                  const std::string& holding) {
+  if (holding.empty()) return base;
+  PlanningSpace s = base;
+  s.check = [&model, holding](const Joints& q) {
+    collision::CheckOptions o;
+    o.holding = holding;
+    o.allow_phases = collision::PhaseBit(v1::SEGMENT_KIND_GRASP_RETREAT) |
+                     collision::PhaseBit(v1::SEGMENT_KIND_PUT_APPROACH);
+    return ToState(model.Check(q, o));
+  };
   return s;
 }
 

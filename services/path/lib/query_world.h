@@ -11,10 +11,12 @@
 //
 // INTERIM (until the approach/retreat segments of issue #15 exist): a TRANSFER that holds a piece
 // still starts at its grasp and ends at its put-down, in contact. Such a transfer gets the
-// grasp_retreat pairs within the zone of its start and the put_approach pairs within the zone of
-// its goal, nothing in between. Once the gateway sends the linear segments, transfers start and
-// end clear of any support and this rule no longer allows anything; delete kInterimTransferContact
-// then.
+// grasp_retreat pairs near its start and the put_approach pairs near its goal, nothing in between.
+// "Near" is kInterimTransferZone, not the contact zone: a free joint-space move does not leave its
+// support straight up as a linear retreat does, and within a 5 mm zone it would still be within
+// the safety margin of the support when it leaves the zone. Once the gateway sends the linear
+// segments, transfers start and end clear of any support and this rule no longer allows
+// anything; delete kInterimTransferContact and kInterimTransferZone then.
 #include <string>
 #include <vector>
 
@@ -25,6 +27,7 @@
 namespace cellplan::path {
 
 inline constexpr bool kInterimTransferContact = true;
+inline constexpr double kInterimTransferZone = 0.03;  // m
 
 class QueryWorld {
  public:
@@ -44,13 +47,14 @@ class QueryWorld {
   PlanningSpace PiecesSpace(const PlanningSpace& base) const;
 
   const std::vector<collision::PresentPiece>& pieces() const { return pieces_; }
-  // The phase whose pairs apply at q (within a zone), or -1.
-  int PhaseAt(const Joints& q) const;
+  // The phases (collision::PhaseBit) whose pairs apply at q: the zones q lies in.
+  uint32_t PhasesAt(const Joints& q) const;
 
  private:
   struct Zone {
     int phase = -1;
     Eigen::Isometry3d rest;  // the held piece's frame at the rest pose
+    double radius = 0;       // m
   };
   Eigen::Isometry3d HeldPose(const Joints& q) const;
 
@@ -61,5 +65,12 @@ class QueryWorld {
   std::vector<collision::PresentPiece> pieces_;
   std::vector<Zone> zones_;
 };
+
+// For advice only (LocateConfigs, EstimateMoves), whose configurations holding a piece are grasps
+// and put-downs, i.e. rest poses: `base` with the held piece allowed to touch its supports (the
+// grasp_retreat and put_approach pairs) anywhere. Labels and estimates steer the choice of moves;
+// every planned segment is still checked with its QueryWorld.
+PlanningSpace RestPoseAdviceSpace(const collision::CollisionModel& model, const PlanningSpace& base,
+                                  const std::string& holding);
 
 }  // namespace cellplan::path

@@ -30,7 +30,7 @@ class DemoCell : public ::testing::Test {
     const auto ik = kinematics::SolveIk(model_->robot(), tcp);
     CheckOptions o;
     o.holding = holding;
-    o.allow_phase = phase;
+    o.allow_phases = phase < 0 ? 0u : PhaseBit(phase);
     for (const auto& s : ik.solutions) {
       const CollisionResult r = model_->Check(s.q, o);
       if (!r.in_collision) {

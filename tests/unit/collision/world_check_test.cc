@@ -88,16 +88,16 @@ TEST_F(WorldCheck, HeldPieceTouchesItsSupportOnlyInItsPhase) {
   EXPECT_EQ(strict.body_b, "tray");
   CheckOptions o;
   o.holding = "box";
-  o.allow_phase = v1::SEGMENT_KIND_GRASP_RETREAT;
+  o.allow_phases = PhaseBit(v1::SEGMENT_KIND_GRASP_RETREAT);
   EXPECT_FALSE(model_->Check(grasp, o).in_collision);
-  o.allow_phase = v1::SEGMENT_KIND_PUT_APPROACH;  // the tray pair is not a put-down's
+  o.allow_phases = PhaseBit(v1::SEGMENT_KIND_PUT_APPROACH);  // the tray pair is not a put-down's
   EXPECT_TRUE(model_->Check(grasp, o).in_collision);
-  o.allow_phase = v1::SEGMENT_KIND_TRANSFER;
+  o.allow_phases = PhaseBit(v1::SEGMENT_KIND_TRANSFER);
   EXPECT_TRUE(model_->Check(grasp, o).in_collision);
 
   const Joints put = FreeConfig(testing::ToolDown({0.40, 0.35, 0.06}));
   EXPECT_EQ(model_->Check(put, "box").body_b, "fixture");
-  o.allow_phase = v1::SEGMENT_KIND_PUT_APPROACH;
+  o.allow_phases = PhaseBit(v1::SEGMENT_KIND_PUT_APPROACH);
   EXPECT_FALSE(model_->Check(put, o).in_collision);
 }
 

@@ -34,7 +34,15 @@ inline std::optional<kinematics::Joints> TopDownConfig(const kinematics::RobotMo
   std::optional<kinematics::Joints> best;
   double best_d = 1e18;
   for (const auto& s : kinematics::SolveIk(robot, tcp).solutions) {
-    if (!model.IsFree(s.q, holding)) continue;
+    // Holding a piece, the configuration is a rest pose (a grasp or a put-down): the held piece
+    // rests on its support there (the phase-limited pairs of issue #15).
+    collision::CheckOptions o;
+    o.holding = holding;
+    if (!holding.empty()) {
+      o.allow_phases = collision::PhaseBit(v1::SEGMENT_KIND_GRASP_RETREAT) |
+                       collision::PhaseBit(v1::SEGMENT_KIND_PUT_APPROACH);
+    }
+    if (model.Check(s.q, o).in_collision) continue;
     const double d = (s.q - near).cwiseAbs().maxCoeff();
     if (d < best_d) {
       best_d = d;

@@ -11,6 +11,7 @@
 #include "common/kinematics/forward_kinematics.h"
 #include "common/motion/motion_time.h"
 #include "services/path/lib/path_service.h"
+#include "services/path/lib/query_world.h"
 #include "tests/unit/path/demo_util.h"
 
 namespace cellplan::path {
@@ -49,9 +50,12 @@ class DemoCell : public ::testing::Test {
     return req;
   }
 
-  // Independent of the planner: 0.2 deg steps along the waypoints and along the timed samples,
-  // CollisionModel::Check directly.
+  // Independent of the planner's search: 0.2 deg steps along the waypoints and along the timed
+  // samples, in the segment's world (QueryWorld: the contact zone at the rest poses, issue #15).
   void ExpectValid(const v1::Segment& s, const Joints& a, const Joints& b, const std::string& holding) {
+    v1::SegmentSpec spec;
+    spec.set_holding(holding);
+    const QueryWorld world(*model_, spec, a, b, "segment");
     ASSERT_GE(s.waypoints_size(), 2);
     std::vector<Joints> wp, timed;
     for (const auto& w : s.waypoints()) wp.push_back(kinematics::JointsFromProto(w, "w"));
@@ -74,8 +78,8 @@ class DemoCell : public ::testing::Test {
         const Joints& q = (*path)[i + 1];
         const int n = std::max(1, int(std::ceil((q - p).cwiseAbs().maxCoeff() / (0.2 * M_PI / 180))));
         for (int k = 0; k <= n; ++k) {
-          const auto r = model_->Check(p + (q - p) * (double(k) / n), holding);
-          ASSERT_FALSE(r.in_collision) << r.body_a << " / " << r.body_b << " segment " << i;
+          const StateCheck r = world.Check(p + (q - p) * (double(k) / n));
+          ASSERT_TRUE(r.valid) << r.body_a << " / " << r.body_b << " segment " << i;
         }
       }
     }
@@ -452,6 +456,143 @@ TEST(CacheDir, OldestRoadmapFilesGoFirstAndOthersAreKept) {
   EXPECT_FALSE(fs::exists(dir / "roadmap-0-empty.bin"));
   EXPECT_TRUE(fs::exists(dir / "roadmap-4-empty.bin"));
   fs::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace cellplan::path
+
+namespace cellplan::path {
+namespace {
+
+// Issue #15: the world of one query.
+class QueryWorldDemo : public DemoCell {
+ protected:
+  v1::PresentWorkpiece Present(const std::string& id, const Eigen::Isometry3d& pose) {
+    v1::PresentWorkpiece w;
+    w.set_id(id);
+    w.set_type("box");
+    kinematics::PoseToProto(pose, w.mutable_pose());
+    return w;
+  }
+  // Every 0.2 deg of the waypoints in `world`.
+  void ExpectValidIn(const QueryWorld& world, const v1::Segment& s) {
+    std::vector<Joints> wp;
+    for (const auto& w : s.waypoints()) wp.push_back(kinematics::JointsFromProto(w, "w"));
+    for (size_t i = 0; i + 1 < wp.size(); ++i) {
+      const int n = std::max(1, int(std::ceil((wp[i + 1] - wp[i]).cwiseAbs().maxCoeff() /
+                                              (0.2 * M_PI / 180))));
+      for (int k = 0; k <= n; ++k) {
+        const StateCheck r = world.Check(wp[i] + (wp[i + 1] - wp[i]) * (double(k) / n));
+        ASSERT_TRUE(r.valid) << r.body_a << " / " << r.body_b << " segment " << i;
+      }
+    }
+  }
+};
+
+TEST_F(QueryWorldDemo, APresentPieceInTheStraightMoveIsGoneAround) {
+  PathService svc(options_);
+  ASSERT_TRUE(svc.WaitUntilBuilt(file_.robot, file_.cell, "empty", std::chrono::seconds(60)));
+  v1::PlanSegmentRequest req = Request(testing::Home(), grasp_, "");
+  const v1::PlanSegmentResponse free = svc.PlanSegment(req);
+  ASSERT_EQ(free.outcome(), v1::SEGMENT_PLANNED);
+  ASSERT_EQ(free.segment().planner(), "direct");
+  // A piece where the forearm passes halfway along the straight move.
+  const Joints mid = (testing::Home() + grasp_) / 2;
+  Eigen::Isometry3d at = Eigen::Isometry3d::Identity();
+  at.translation() = kinematics::LinkFrames(robot_, mid)[4].translation();
+  *req.mutable_segment()->add_present() = Present("in_the_way", at);
+  const v1::PlanSegmentResponse around = svc.PlanSegment(req);
+  ASSERT_EQ(around.outcome(), v1::SEGMENT_PLANNED) << around.detail();
+  EXPECT_NE(around.segment().planner(), "direct");
+  EXPECT_NE(around.segment().stats().tried().find("workpiece:in_the_way"), std::string::npos)
+      << around.segment().stats().tried();
+  const QueryWorld world(*model_, req.segment(), testing::Home(), grasp_, "segment");
+  ExpectValidIn(world, around.segment());
+  // The shared roadmap is not changed by one query's pieces: the same move without it is direct.
+  req.mutable_segment()->clear_present();
+  EXPECT_EQ(svc.PlanSegment(req).segment().planner(), "direct");
+}
+
+TEST_F(QueryWorldDemo, BadPresentPiecesNameTheirField) {
+  PathService svc(options_);
+  v1::PlanSegmentRequest req = Request(testing::Home(), grasp_, "");
+  *req.mutable_segment()->add_present() = Present("a", Eigen::Isometry3d::Identity());
+  *req.mutable_segment()->add_present() = Present("b", Eigen::Isometry3d::Identity());
+  req.mutable_segment()->mutable_present(1)->set_type("sphere");
+  try {
+    svc.PlanSegment(req);
+    ADD_FAILURE() << "accepted an unknown type";
+  } catch (const StatusError& e) {
+    EXPECT_EQ(e.status().field, "segment.present[1].type");
+  }
+  req.mutable_segment()->mutable_present(1)->set_type("box");
+  req.mutable_segment()->mutable_present(1)->mutable_pose()->set_m(5, 3.0);
+  try {
+    svc.PlanSegment(req);
+    ADD_FAILURE() << "accepted a pose that is not rigid";
+  } catch (const StatusError& e) {
+    EXPECT_EQ(e.status().field, "segment.present[1].pose");
+  }
+}
+
+TEST_F(QueryWorldDemo, TheHeldPieceTouchesItsSupportOnlyInTheContactZone) {
+  // A transfer from the grasp to the put-down (no approach moves yet): contact within the zone of
+  // its two ends only.
+  v1::SegmentSpec spec;
+  spec.set_holding("box");
+  const QueryWorld world(*model_, spec, grasp_, put_, "segment");
+  EXPECT_TRUE(world.Check(grasp_).valid);
+  EXPECT_TRUE(world.Check(put_).valid);
+  // The piece on the fixture at another slot, 12 cm away: no contact allowed there (the interim
+  // transfer zone is 3 cm, query_world.h).
+  const auto other_slot =
+      testing::TopDownConfig(robot_, *model_, 0.33, 0.325, 0.06, 0.0, "box", put_);
+  ASSERT_TRUE(other_slot.has_value());
+  const StateCheck dragged = world.Check(*other_slot);
+  EXPECT_FALSE(dragged.valid);
+  EXPECT_EQ(dragged.body_b, "fixture");
+  // 3 mm above the put-down: within the zone.
+  const auto above = testing::TopDownConfig(robot_, *model_, 0.45, 0.325, 0.063, 0.0, "box", put_);
+  ASSERT_TRUE(above.has_value());
+  EXPECT_TRUE(world.Check(*above).valid);
+  // A grasp retreat has the tray pair at its start only; a put approach the fixture pair within
+  // the 5 mm contact zone of its goal only.
+  spec.set_kind(v1::SEGMENT_KIND_GRASP_RETREAT);
+  const QueryWorld retreat(*model_, spec, grasp_, put_, "segment");
+  EXPECT_TRUE(retreat.Check(grasp_).valid);
+  EXPECT_FALSE(retreat.Check(put_).valid);
+  spec.set_kind(v1::SEGMENT_KIND_PUT_APPROACH);
+  const QueryWorld approach(*model_, spec, *other_slot, put_, "segment");
+  EXPECT_TRUE(approach.Check(put_).valid);
+  EXPECT_FALSE(approach.Check(*other_slot).valid);
+  const auto near_slot =
+      testing::TopDownConfig(robot_, *model_, 0.45 + 0.008, 0.325, 0.06, 0.0, "box", put_);
+  ASSERT_TRUE(near_slot.has_value());
+  EXPECT_FALSE(approach.Check(*near_slot).valid);  // 8 mm along the fixture: outside the zone
+}
+
+TEST_F(QueryWorldDemo, ACarryMoveDraggingThePieceThroughTheFixtureIsRejected) {
+  PathService svc(options_);
+  const auto other_slot =
+      testing::TopDownConfig(robot_, *model_, 0.33, 0.325, 0.06, 0.0, "box", put_);
+  ASSERT_TRUE(other_slot.has_value());
+  // Landing in slot B from slot A along the fixture: slot A is outside the zone of this put
+  // approach's rest pose, so the piece may not touch the fixture there.
+  v1::PlanSegmentRequest req = Request(*other_slot, put_, "box");
+  req.mutable_segment()->set_kind(v1::SEGMENT_KIND_PUT_APPROACH);
+  const v1::PlanSegmentResponse r = svc.PlanSegment(req);
+  EXPECT_EQ(r.outcome(), v1::SEGMENT_START_OR_GOAL_INVALID);
+  EXPECT_EQ(r.field(), "segment.start");
+  EXPECT_NE(r.detail().find("held:box touches fixture"), std::string::npos) << r.detail();
+  // From 4 cm above slot A it plans, and no configuration of the path but the last 5 mm touches.
+  const auto lifted = testing::TopDownConfig(robot_, *model_, 0.33, 0.325, 0.10, 0.0, "box", put_);
+  ASSERT_TRUE(lifted.has_value());
+  req = Request(*lifted, put_, "box");
+  req.mutable_segment()->set_kind(v1::SEGMENT_KIND_PUT_APPROACH);
+  const v1::PlanSegmentResponse ok = svc.PlanSegment(req);
+  ASSERT_EQ(ok.outcome(), v1::SEGMENT_PLANNED) << ok.detail();
+  const QueryWorld world(*model_, req.segment(), *lifted, put_, "segment");
+  ExpectValidIn(world, ok.segment());
 }
 
 }  // namespace
