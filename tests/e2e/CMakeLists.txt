@@ -1,12 +1,12 @@
 # End-to-end: the real launcher, all four processes, the real client. Each test process has its own
 # port range; the lock keeps clusters from competing for the two cores (timeouts, not correctness).
-add_library(cellplan_e2e_support STATIC process.cc cluster.cc plan_checks.cc)
+add_library(cellplan_e2e_support STATIC process.cc cluster.cc plan_checks.cc world_recheck.cc)
 target_include_directories(cellplan_e2e_support PUBLIC ${PROJECT_SOURCE_DIR})
 target_compile_definitions(cellplan_e2e_support PRIVATE
   CELLPLAN_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}"
   CELLPLAN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_link_libraries(cellplan_e2e_support PUBLIC nlohmann_json::nlohmann_json cellplan_kinematics
-  PRIVATE cellplan_config cellplan_test_support)
+  PRIVATE cellplan_config cellplan_collision cellplan_path cellplan_test_support)
 
 cellplan_add_test(plan_e2e_test LABEL e2e TIMEOUT 300 LOCK e2e_cluster SOURCES plan_e2e_test.cc
   LIBS cellplan_e2e_support yaml-cpp)

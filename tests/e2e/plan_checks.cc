@@ -8,6 +8,7 @@
 
 #include "common/kinematics/forward_kinematics.h"
 #include "common/kinematics/robot_model.h"
+#include "tests/e2e/world_recheck.h"
 
 namespace cellplan::e2e {
 namespace {
@@ -156,6 +157,9 @@ std::vector<std::string> CheckPlan(const json& plan, const PlanExpectations& exp
       if (!plan.at("timing_ms").contains(k)) fail(std::string("timing_ms.") + k + " missing");
   } catch (const std::exception& e) {
     fail(std::string("plan.json is malformed: ") + e.what());
+  }
+  if (!expect.cell_file.empty()) {
+    for (auto& p : CheckPlanWorld(plan, expect, expect.cell_file)) problems.push_back(std::move(p));
   }
   return problems;
 }

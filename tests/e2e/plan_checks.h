@@ -16,6 +16,9 @@ struct PlanExpectations {
   // Task poses per id (16 numbers each), when known: each chosen pose must be one of them up to a
   // rotation about its own z axis.
   std::map<std::string, std::vector<std::vector<double>>> grasp_poses, putaway_poses;
+  // When set (the cell file the plan was made for): every segment is also re-checked against the
+  // full world of its moment (world_recheck.h); needs grasp_poses of every workpiece.
+  std::string cell_file;
 };
 
 // Returns the problems found; empty means the plan is valid.

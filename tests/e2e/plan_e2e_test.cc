@@ -42,12 +42,23 @@ class PlanE2E : public ::testing::Test {
     return r;
   }
 
+  // The plans are the demo cell's: every segment is also re-checked in its world (issue #15).
+  static PlanExpectations WithCell(PlanExpectations e) {
+    e.cell_file = SourceDir() + "/deploy/demo/cell.yaml";
+    return e;
+  }
+
   static PlanExpectations FromYaml(const std::string& text) {
     PlanExpectations e;
     const YAML::Node root = YAML::Load(text);
     e.start = root["start"].as<std::vector<double>>();
     e.end = root["end"].as<std::vector<double>>();
-    for (const auto& wp : root["workpieces"]) e.workpiece_ids.push_back(wp["id"].as<std::string>());
+    for (const auto& wp : root["workpieces"]) {
+      const std::string id = wp["id"].as<std::string>();
+      e.workpiece_ids.push_back(id);
+      for (const auto& g : wp["grasp_poses"]) e.grasp_poses[id].push_back(g.as<std::vector<double>>());
+    }
+    e.cell_file = SourceDir() + "/deploy/demo/cell.yaml";  // and re-check every segment's world
     if (root["precedence"]) {
       for (const auto& p : root["precedence"]) {
         if (p.IsSequence()) e.precedence.emplace_back(p[0].as<std::string>(), p[1].as<std::string>());
@@ -99,7 +110,7 @@ TEST_F(PlanE2E, TenWorkpiecesThesisTextFormat) {
   json plan;
   const RunResult r = PlanTask(task, "txt", &plan);
   ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
-  for (const auto& p : CheckPlan(plan, ExpectationsFromTextTask(task))) ADD_FAILURE() << p;
+  for (const auto& p : CheckPlan(plan, WithCell(ExpectationsFromTextTask(task)))) ADD_FAILURE() << p;
 }
 
 TEST_F(PlanE2E, PrecedenceIsHonoured) {
@@ -153,7 +164,7 @@ TEST_F(PlanE2E, UnreachableWorkpieceGivesPartialWithItsReason) {
   ASSERT_EQ(plan["unreachable"].size(), 1u);
   EXPECT_EQ(plan["unreachable"][0]["workpiece"], "wp1");
   EXPECT_FALSE(plan["unreachable"][0]["reason"].get<std::string>().empty());
-  for (const auto& p : CheckPlan(plan, ExpectationsFromTextTask(edited))) ADD_FAILURE() << p;
+  for (const auto& p : CheckPlan(plan, WithCell(ExpectationsFromTextTask(edited)))) ADD_FAILURE() << p;
 }
 
 TEST_F(PlanE2E, MalformedTaskExitsTwoNamingTheLine) {

@@ -1,0 +1,113 @@
+#include "tests/e2e/world_recheck.h"
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+
+#include "common/collision/collision_model.h"
+#include "common/config/cell_file.h"
+#include "common/kinematics/robot_proto.h"
+#include "services/path/lib/query_world.h"
+
+namespace cellplan::e2e {
+namespace {
+
+using json = nlohmann::json;
+
+Eigen::Isometry3d Pose(const std::vector<double>& m) {
+  Eigen::Matrix4d t;
+  for (int r = 0; r < 4; ++r)
+    for (int c = 0; c < 4; ++c) t(r, c) = m.at(4 * r + c);
+  return Eigen::Isometry3d(t);
+}
+
+kinematics::Joints Q(const json& j) {
+  const std::vector<double> v = j.get<std::vector<double>>();
+  kinematics::Joints q;
+  for (int k = 0; k < 6; ++k) q[k] = v.at(k);
+  return q;
+}
+
+}  // namespace
+
+std::vector<std::string> CheckPlanWorld(const json& plan, const PlanExpectations& expect,
+                                        const std::string& cell_file) {
+  std::vector<std::string> problems;
+  try {
+    const config::CellFile file = config::LoadCellFile(cell_file);
+    const auto model = collision::CollisionModelFromProto(file.robot, file.cell);
+    const collision::CellModel& cell = model->cell();
+    if (cell.workpiece_types.empty()) return {"the cell has no workpiece type"};
+    // The demo tasks name no type: the cell's first, as the gateway does.
+    const std::string type = cell.workpiece_types[0].name;
+    const Eigen::Isometry3d offset = cell.workpiece_types[0].grasp_offset;
+    std::map<std::string, Eigen::Isometry3d> lying;  // id -> pose, for every piece not held
+    for (const auto& id : expect.workpiece_ids) {
+      const auto it = expect.grasp_poses.find(id);
+      if (it == expect.grasp_poses.end() || it->second.empty()) {
+        return {"no grasp pose known for " + id + ": cannot rebuild the world"};
+      }
+      lying[id] = Pose(it->second[0]) * offset;
+    }
+    std::map<std::string, std::pair<Eigen::Isometry3d, Eigen::Isometry3d>> picked;
+    for (const auto& p : plan.at("picks")) {
+      picked[p.at("workpiece")] = {Pose(p.at("grasp_pose").get<std::vector<double>>()) * offset,
+                                   Pose(p.at("putaway_pose").get<std::vector<double>>()) * offset};
+    }
+    const auto& segments = plan.at("segments");
+    for (size_t s = 0; s < segments.size(); ++s) {
+      const json& seg = segments[s];
+      const std::string tag = "segments[" + std::to_string(s) + "]";
+      const std::string to = seg.at("to");
+      const bool holding = !seg.at("holding").is_null();
+      const bool put_back = seg.value("planner", "") == "put-back";
+      std::string held, grasped;
+      if (holding) held = to.substr(to.find(':') + 1);
+      if (!holding && to.rfind("grasp:", 0) == 0) grasped = to.substr(6);
+      v1::SegmentSpec spec;
+      if (holding) spec.set_holding(type);
+      for (const auto& [id, pose] : lying) {
+        if (id == held || id == grasped) continue;
+        v1::PresentWorkpiece* w = spec.add_present();
+        w->set_id(id);
+        w->set_type(type);
+        kinematics::PoseToProto(pose, w->mutable_pose());
+      }
+      const json& pts = seg.at("points");
+      if (pts.size() < 2) continue;
+      const kinematics::Joints a = Q(pts.front().at("q")), b = Q(pts.back().at("q"));
+      const path::QueryWorld world(*model, spec, a, b, tag);
+      bool bad = false;
+      for (size_t k = 0; k + 1 < pts.size() && !bad; ++k) {
+        const kinematics::Joints p = Q(pts[k].at("q")), q = Q(pts[k + 1].at("q"));
+        const int n = std::max(1, static_cast<int>(std::ceil((q - p).cwiseAbs().maxCoeff() /
+                                                             (0.5 * M_PI / 180))));
+        for (int i = 0; i <= n && !bad; ++i) {
+          const path::StateCheck c = world.Check(p + (q - p) * (static_cast<double>(i) / n));
+          if (!c.valid) {
+            problems.push_back(tag + " (" + seg.at("from").get<std::string>() + " -> " + to +
+                               ") collides in its world: " + c.body_a + " touches " + c.body_b);
+            bad = true;
+          }
+        }
+      }
+      // The world after the segment.
+      if (!holding && !grasped.empty()) {
+        lying.erase(grasped);
+      } else if (put_back) {
+        lying[held] = picked.count(held) ? picked[held].first : Pose(expect.grasp_poses.at(held)[0]) * offset;
+      } else if (holding && to.rfind("putaway:", 0) == 0) {
+        if (!picked.count(held)) {
+          problems.push_back(tag + " puts down " + held + ", which is not among the picks");
+        } else {
+          lying[held] = picked[held].second;
+        }
+      }
+    }
+  } catch (const std::exception& e) {
+    problems.push_back(std::string("world re-check failed: ") + e.what());
+  }
+  return problems;
+}
+
+}  // namespace cellplan::e2e

@@ -1,0 +1,22 @@
+#pragma once
+// Issue #15's independent re-check of a plan.json: every segment against the full world of its
+// moment (the static cell, the workpieces present then, the held piece), densely.
+#include <nlohmann/json.hpp>
+
+#include <string>
+#include <vector>
+
+#include "tests/e2e/plan_checks.h"
+
+namespace cellplan::e2e {
+
+// Rebuilds where each workpiece lies from the plan (all on the tray at their first task grasp
+// pose, picked in plan order, placed at the plan's put-down pose or put back at its grasp pose),
+// then checks each segment's timed points and the straight joint moves between them (<= 0.5 deg
+// per joint) with that segment's world (services/path QueryWorld: present pieces, the fingers at
+// the release width when empty-handed, contact with a support only near the rest poses).
+// `cell_file`: the cell the plan was made for. Returns the problems; empty = valid.
+std::vector<std::string> CheckPlanWorld(const nlohmann::json& plan, const PlanExpectations& expect,
+                                        const std::string& cell_file);
+
+}  // namespace cellplan::e2e
