@@ -28,3 +28,6 @@ foreach(t plan_e2e_test reliability_e2e_test bad_input_e2e_test viewer_e2e_test 
     endif()
   endforeach()
 endforeach()
+# The world re-check of the e2e plans, checked itself (no cluster).
+cellplan_add_test(world_recheck_test LABEL unit SOURCES world_recheck_test.cc
+  LIBS cellplan_e2e_support cellplan_collision cellplan_config cellplan_kinematics)

@@ -1,5 +1,5 @@
 cellplan_add_test(path_contract_test LABEL contract SOURCES path_contract_test.cc
-  LIBS cellplan_rpc cellplan_config cellplan_collision cellplan_kinematics proto
+  LIBS cellplan_rpc cellplan_config cellplan_collision cellplan_kinematics cellplan_path proto
   cellplan_test_support)
 add_dependencies(path_contract_test cellplan-path)
 cellplan_add_test(path_limits_contract_test LABEL contract SOURCES path_limits_contract_test.cc

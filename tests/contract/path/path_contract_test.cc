@@ -16,6 +16,7 @@
 #include "common/rpc/client.h"
 #include "tests/support/mesh_path_request.h"
 #include "tests/support/service_process.h"
+#include "services/path/lib/query_world.h"
 #include "tests/unit/path/demo_util.h"
 
 namespace cellplan::path {
@@ -95,12 +96,14 @@ TEST_F(PathContract, PlanSegmentOnTheDemoCell) {
     EXPECT_EQ(seg.points(0).q(j), grasp_[j]);
     EXPECT_EQ(seg.points(seg.points_size() - 1).q(j), put_[j]);
   }
-  // Every timed point is collision-free with the held box.
+  // Every timed point is collision-free with the held box, in the segment's world (issue #15:
+  // the piece touches the tray and the fixture only near the grasp and the put-down).
+  const QueryWorld world(*model_, req.segment(), grasp_, put_, "segment");
   for (const auto& p : seg.points()) {
     Joints q;
     for (int j = 0; j < 6; ++j) q[j] = p.q(j);
-    const auto r = model_->Check(q, "box");
-    EXPECT_FALSE(r.in_collision) << "t=" << p.t() << " of " << seg.duration_s() << " " << r.body_a
+    const StateCheck r = world.Check(q);
+    EXPECT_TRUE(r.valid) << "t=" << p.t() << " of " << seg.duration_s() << " " << r.body_a
                                  << "/" << r.body_b << " planner " << seg.planner() << " tried "
                                  << seg.stats().tried();
   }
@@ -136,8 +139,11 @@ TEST_F(PathContract, GoalInCollisionIsATypedOutcomeAndTheServiceStaysUp) {
 TEST_F(PathContract, BudgetSpentIsATypedOutcomeNotADeadlineAndTheServiceStaysUp) {
   // The carry move from the tray to the fixture: its straight swing hits the post.
   bool blocked = false;
+  v1::SegmentSpec carry;
+  carry.set_holding("box");
+  const QueryWorld world(*model_, carry, grasp_, put_, "segment");
   for (int k = 0; k <= 200 && !blocked; ++k) {
-    blocked = model_->Check(grasp_ + (put_ - grasp_) * (k / 200.0), "box").in_collision;
+    blocked = !world.Check(grasp_ + (put_ - grasp_) * (k / 200.0)).valid;
   }
   ASSERT_TRUE(blocked) << "the demo move grasp -> put is expected to be blocked by the post";
   v1::PlanSegmentRequest req;

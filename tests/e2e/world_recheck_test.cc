@@ -1,0 +1,80 @@
+// The e2e world re-check itself (no cluster): it must see a present workpiece a plan runs into,
+// and leave alone the one being grasped.
+#include "tests/e2e/world_recheck.h"
+
+#include <gtest/gtest.h>
+
+#include "common/collision/collision_model.h"
+#include "common/config/cell_file.h"
+#include "common/kinematics/inverse_kinematics.h"
+
+namespace cellplan::e2e {
+namespace {
+
+using nlohmann::json;
+
+const std::string kCell = std::string(CELLPLAN_SOURCE_DIR) + "/deploy/demo/cell.yaml";
+
+Eigen::Isometry3d Down(double x, double y, double z, double yaw) {
+  Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
+  t.linear() = (Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()) *
+                Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX()))
+                   .toRotationMatrix();
+  t.translation() = Eigen::Vector3d(x, y, z);
+  return t;
+}
+
+std::vector<double> Row(const Eigen::Isometry3d& p) {
+  std::vector<double> m;
+  for (int r = 0; r < 4; ++r)
+    for (int c = 0; c < 4; ++c) m.push_back(p.matrix()(r, c));
+  return m;
+}
+
+class WorldRecheck : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    const config::CellFile f = config::LoadCellFile(kCell);
+    model_ = collision::CollisionModelFromProto(f.robot, f.cell);
+    expect_.workpiece_ids = {"wp0", "wp1"};
+    expect_.grasp_poses["wp0"] = {Row(Down(0.40, -0.30, 0.04, 0))};
+    expect_.grasp_poses["wp1"] = {Row(Down(0.30, -0.30, 0.04, 0))};
+  }
+  // The first IK solution free in the static cell, empty-handed.
+  std::vector<double> Config(const Eigen::Isometry3d& tcp) {
+    for (const auto& s : kinematics::SolveIk(model_->robot(), tcp).solutions) {
+      if (model_->IsFree(s.q)) return {s.q.data(), s.q.data() + 6};
+    }
+    ADD_FAILURE() << "no free IK solution";
+    return std::vector<double>(6, 0.0);
+  }
+  static json Plan(const std::vector<double>& a, const std::vector<double>& b) {
+    json plan;
+    plan["picks"] = json::array();
+    json seg;
+    seg["from"] = "start";
+    seg["to"] = "grasp:wp0";
+    seg["holding"] = nullptr;
+    seg["planner"] = "direct";
+    seg["points"] = json::array({json{{"q", a}}, json{{"q", b}}});
+    plan["segments"] = json::array({seg});
+    return plan;
+  }
+  std::unique_ptr<collision::CollisionModel> model_;
+  PlanExpectations expect_;
+};
+
+TEST_F(WorldRecheck, TheGraspedPieceIsNoObstacleItsNeighbourIs) {
+  // Straight down onto wp0: wp0 is the one being grasped, wp1 is 10 cm away.
+  const json clean = Plan(Config(Down(0.40, -0.30, 0.12, 0)), Config(Down(0.40, -0.30, 0.04, 0)));
+  EXPECT_TRUE(CheckPlanWorld(clean, expect_, kCell).empty());
+  // Down onto wp1 turned by 90 degrees: the fingers land in it.
+  const json bad = Plan(Config(Down(0.30, -0.30, 0.12, M_PI / 2)),
+                        Config(Down(0.30, -0.30, 0.04, M_PI / 2)));
+  const auto problems = CheckPlanWorld(bad, expect_, kCell);
+  ASSERT_EQ(problems.size(), 1u);
+  EXPECT_NE(problems[0].find("workpiece:wp1"), std::string::npos) << problems[0];
+}
+
+}  // namespace
+}  // namespace cellplan::e2e
