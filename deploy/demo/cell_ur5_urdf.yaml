@@ -19,7 +19,7 @@ gripper:
   length: 0.15                # G_h, flange to TCP
   open_width: 0.08            # G_w when empty-handed
   closed_width: 0.03          # G_w when holding: the workpiece's 0.03 m width
-  release_width: 0.045        # lets go opening only this far: the fingers clear placed neighbours
+  release_width: 0.05         # lets go opening only this far: the fingers clear placed neighbours
   # body / finger unset: sized from the length (palm 0.06 x 0.11 x 0.09, fingers 0.0225 x 0.01 x
   # 0.06, fingertips at the TCP, closing along the tool y axis).
 
@@ -30,7 +30,7 @@ obstacles:
   - name: tray                # top at z = 0.03
     box: [0.40, 0.30, 0.03]
     pose: {xyz: [0.40, -0.30, 0.015]}
-  - name: fixture             # top at z = 0.05; 5 x 8 slots, x 0.28..0.52, y 0.1575..0.5425 (solid)
+  - name: fixture             # top at z = 0.05; 5 x 8 slots, x 0.28..0.52, y 0.14..0.56 (solid)
     box: [0.30, 0.45, 0.05]
     pose: {xyz: [0.40, 0.35, 0.025]}
   - name: post                # stands across the straight swing from tray to fixture
@@ -57,7 +57,7 @@ workpiece_types:
 # (TCP z = 0.04) and above the fixture at the put-down (TCP z = 0.06), i.e. clear of the 0.005 m
 # margin. The other workpieces are obstacles: those on the tray (except the one being grasped) and
 # those already put down. Slot pitches leave 10 mm between placed pieces along x and, across, room
-# for the fingers at release_width (7.5 mm to the neighbour beyond the margin).
+# for the fingers at release_width (10 mm to the released piece and the neighbour).
 allowed_collisions:
   - [base_link_inertia, table]
   - {pair: [held, tray], during: [grasp_retreat]}

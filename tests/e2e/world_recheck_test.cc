@@ -4,6 +4,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include "common/collision/collision_model.h"
 #include "common/config/cell_file.h"
 #include "common/kinematics/inverse_kinematics.h"
@@ -40,13 +42,22 @@ class WorldRecheck : public ::testing::Test {
     expect_.grasp_poses["wp0"] = {Row(Down(0.40, -0.30, 0.04, 0))};
     expect_.grasp_poses["wp1"] = {Row(Down(0.30, -0.30, 0.04, 0))};
   }
-  // The first IK solution free in the static cell, empty-handed.
-  std::vector<double> Config(const Eigen::Isometry3d& tcp) {
+  // The IK solution free in the static cell (empty-handed) nearest `near` (the first if empty).
+  std::vector<double> Config(const Eigen::Isometry3d& tcp, const std::vector<double>& near = {}) {
+    std::vector<double> best;
+    double best_d = 1e18;
     for (const auto& s : kinematics::SolveIk(model_->robot(), tcp).solutions) {
-      if (model_->IsFree(s.q)) return {s.q.data(), s.q.data() + 6};
+      if (!model_->IsFree(s.q)) continue;
+      double d = 0;
+      for (size_t k = 0; k < near.size(); ++k) d = std::max(d, std::abs(s.q[k] - near[k]));
+      if (d < best_d) {
+        best_d = d;
+        best.assign(s.q.data(), s.q.data() + 6);
+      }
+      if (near.empty()) break;
     }
-    ADD_FAILURE() << "no free IK solution";
-    return std::vector<double>(6, 0.0);
+    if (best.empty()) ADD_FAILURE() << "no free IK solution";
+    return best.empty() ? std::vector<double>(6, 0.0) : best;
   }
   static json Plan(const std::vector<double>& a, const std::vector<double>& b) {
     json plan;
@@ -66,11 +77,12 @@ class WorldRecheck : public ::testing::Test {
 
 TEST_F(WorldRecheck, TheGraspedPieceIsNoObstacleItsNeighbourIs) {
   // Straight down onto wp0: wp0 is the one being grasped, wp1 is 10 cm away.
-  const json clean = Plan(Config(Down(0.40, -0.30, 0.12, 0)), Config(Down(0.40, -0.30, 0.04, 0)));
+  const std::vector<double> above0 = Config(Down(0.40, -0.30, 0.12, 0));
+  const json clean = Plan(above0, Config(Down(0.40, -0.30, 0.04, 0), above0));
   EXPECT_TRUE(CheckPlanWorld(clean, expect_, kCell).empty());
   // Down onto wp1 turned by 90 degrees: the fingers land in it.
-  const json bad = Plan(Config(Down(0.30, -0.30, 0.12, M_PI / 2)),
-                        Config(Down(0.30, -0.30, 0.04, M_PI / 2)));
+  const std::vector<double> above1 = Config(Down(0.30, -0.30, 0.12, M_PI / 2));
+  const json bad = Plan(above1, Config(Down(0.30, -0.30, 0.04, M_PI / 2), above1));
   const auto problems = CheckPlanWorld(bad, expect_, kCell);
   ASSERT_EQ(problems.size(), 1u);
   EXPECT_NE(problems[0].find("workpiece:wp1"), std::string::npos) << problems[0];

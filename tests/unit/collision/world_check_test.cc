@@ -65,10 +65,10 @@ TEST_F(WorldCheck, APresentPieceIsAnObstacleNamedByItsId) {
 }
 
 TEST_F(WorldCheck, FingersAtTheReleaseWidthClearANeighbourTheOpenFingersHit) {
-  // Put down at (0.40, 0.35): a neighbour one slot pitch (0.055) across, along the closing axis.
+  // Put down at (0.40, 0.35): a neighbour one slot pitch (0.06) across, along the closing axis.
   const Joints q = FreeConfig(testing::ToolDown({0.40, 0.35, 0.06}));
   std::vector<PresentPiece> pieces{Piece("released", {0.40, 0.35, 0.06}),
-                                   Piece("neighbour", {0.40, 0.35 + 0.055, 0.06})};
+                                   Piece("neighbour", {0.40, 0.35 + 0.06, 0.06})};
   CheckOptions o;
   o.pieces = &pieces;
   const CollisionResult open = model_->Check(q, o);
@@ -77,7 +77,7 @@ TEST_F(WorldCheck, FingersAtTheReleaseWidthClearANeighbourTheOpenFingersHit) {
   o.released = true;
   const CollisionResult released = model_->Check(q, o);
   EXPECT_FALSE(released.in_collision) << released.body_a << " / " << released.body_b;
-  EXPECT_DOUBLE_EQ(model_->cell().gripper.release_width, 0.045);
+  EXPECT_DOUBLE_EQ(model_->cell().gripper.release_width, 0.05);
 }
 
 TEST_F(WorldCheck, HeldPieceTouchesItsSupportOnlyInItsPhase) {
