@@ -30,7 +30,7 @@ obstacles:
   - name: tray                # top at z = 0.03
     box: [0.40, 0.30, 0.03]
     pose: {xyz: [0.40, -0.30, 0.015]}
-  - name: fixture             # top at z = 0.05; 5 x 8 slots, x 0.28..0.52, y 0.14..0.56 (solid)
+  - name: fixture             # top at z = 0.05; 5 x 8 slots, x 0.28..0.52, y 0.14875..0.55125 (solid)
     box: [0.30, 0.45, 0.05]
     pose: {xyz: [0.40, 0.35, 0.025]}
   - name: post                # stands across the straight swing from tray to fixture
@@ -57,7 +57,7 @@ workpiece_types:
 # (TCP z = 0.04) and above the fixture at the put-down (TCP z = 0.06), i.e. clear of the 0.005 m
 # margin. The other workpieces are obstacles: those on the tray (except the one being grasped) and
 # those already put down. Slot pitches leave 10 mm between placed pieces along x and, across, room
-# for the fingers at release_width (10 mm to the released piece and the neighbour).
+# for the fingers at release_width (10 mm to the released piece, 7.5 mm to the neighbour).
 allowed_collisions:
   - [base_link_inertia, table]
   - {pair: [held, tray], during: [grasp_retreat]}

@@ -22,7 +22,7 @@ constexpr double kGraspZ = 0.04, kPutawayZ = 0.06;
 constexpr int kSlotsX = 5, kSlotsY = 8;
 // Fixture slots with clearance (issue #15: placed pieces are obstacles): 10 mm between placed
 // pieces along x; across, room for the fingers at the gripper's release width.
-constexpr double kSlotX0 = 0.28, kSlotY0 = 0.14, kSlotStepX = 0.06, kSlotStepY = 0.06;
+constexpr double kSlotX0 = 0.28, kSlotY0 = 0.14875, kSlotStepX = 0.06, kSlotStepY = 0.0575;
 
 // Uniform in [0, 1) from the raw 64-bit engine output: portable, unlike std distributions.
 double Uniform01(std::mt19937_64& rng) { return (rng() >> 11) * 0x1.0p-53; }

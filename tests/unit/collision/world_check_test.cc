@@ -65,10 +65,10 @@ TEST_F(WorldCheck, APresentPieceIsAnObstacleNamedByItsId) {
 }
 
 TEST_F(WorldCheck, FingersAtTheReleaseWidthClearANeighbourTheOpenFingersHit) {
-  // Put down at (0.40, 0.35): a neighbour one slot pitch (0.06) across, along the closing axis.
+  // Put down at (0.40, 0.35): a neighbour one slot pitch (0.0575) across, along the closing axis.
   const Joints q = FreeConfig(testing::ToolDown({0.40, 0.35, 0.06}));
   std::vector<PresentPiece> pieces{Piece("released", {0.40, 0.35, 0.06}),
-                                   Piece("neighbour", {0.40, 0.35 + 0.06, 0.06})};
+                                   Piece("neighbour", {0.40, 0.35 + 0.0575, 0.06})};
   CheckOptions o;
   o.pieces = &pieces;
   const CollisionResult open = model_->Check(q, o);

@@ -47,10 +47,10 @@ TEST(GenTask, WorkpiecesLieOnTheTrayApartAndGoToDistinctSlots) {
         const auto& p = w.putaway_poses(0).m();
         EXPECT_NEAR(p[11], 0.06, 1e-12);
         EXPECT_NEAR(p[10], -1, 1e-12);
-        // Slots with clearance (issue #15): pitch 0.06 both ways.
-        long ix = std::lround((p[3] - 0.28) / 0.06), iy = std::lround((p[7] - 0.14) / 0.06);
+        // Slots with clearance (issue #15): pitch 0.06 along x, 0.0575 across.
+        long ix = std::lround((p[3] - 0.28) / 0.06), iy = std::lround((p[7] - 0.14875) / 0.0575);
         EXPECT_NEAR(p[3], 0.28 + 0.06 * ix, 1e-12);
-        EXPECT_NEAR(p[7], 0.14 + 0.06 * iy, 1e-12);
+        EXPECT_NEAR(p[7], 0.14875 + 0.0575 * iy, 1e-12);
         EXPECT_GE(ix, 0);
         EXPECT_LE(ix, 4);
         EXPECT_GE(iy, 0);
