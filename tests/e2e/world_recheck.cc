@@ -86,7 +86,9 @@ std::vector<std::string> CheckPlanWorld(const json& plan, const PlanExpectations
           const path::StateCheck c = world.Check(p + (q - p) * (static_cast<double>(i) / n));
           if (!c.valid) {
             problems.push_back(tag + " (" + seg.at("from").get<std::string>() + " -> " + to +
-                               ") collides in its world: " + c.body_a + " touches " + c.body_b);
+                               ") collides in its world: " + c.body_a + " touches " + c.body_b +
+                               " (between points " + std::to_string(k) + " and " +
+                               std::to_string(k + 1) + " of " + std::to_string(pts.size()) + ")");
             bad = true;
           }
         }
