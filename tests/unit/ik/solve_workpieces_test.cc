@@ -65,7 +65,12 @@ void CheckCandidates(const cellplan::v1::WorkpieceRequest& wp,
       ASSERT_LE(e.position, 1e-6);
       ASSERT_LE(e.rotation, 1e-6);
       ASSERT_TRUE(((q - robot.lower).array() >= 0).all() && ((robot.upper - q).array() >= 0).all());
-      const collision::CollisionResult r = cm.Check(q, holding);
+      // A put-down is the rest pose of the put approach: the piece rests on the fixture (#15).
+      collision::CheckOptions o;
+      o.holding = holding;
+      o.allow_phases =
+          holding.empty() ? 0u : collision::PhaseBit(cellplan::v1::SEGMENT_KIND_PUT_APPROACH);
+      const collision::CollisionResult r = cm.Check(q, o);
       ASSERT_FALSE(r.in_collision) << r.body_a << " with " << r.body_b;
     }
   };
