@@ -51,7 +51,10 @@ void ExpectParity(const v1::RobotModel& robot, const v1::CellModel& cell, int n)
   ASSERT_EQ(resp.locations_size(), n);
   int colliding = 0, disagree = 0;
   for (int i = 0; i < n; ++i) {
-    const collision::CollisionResult r = ik_model->collision->Check(qs[i]);
+    // Empty-handed path moves carry the fingers at the release width (issue #15).
+    collision::CheckOptions released;
+    released.released = true;
+    const collision::CollisionResult r = ik_model->collision->Check(qs[i], released);
     const v1::ConfigLocation& loc = resp.locations(i);
     ASSERT_NE(loc.status(), v1::LOCATION_UNKNOWN);
     const bool path_collides = loc.status() == v1::LOCATION_INVALID;
