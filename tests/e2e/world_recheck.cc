@@ -34,7 +34,19 @@ std::vector<std::string> CheckPlanWorld(const json& plan, const PlanExpectations
                                         const std::string& cell_file) {
   std::vector<std::string> problems;
   try {
-    const config::CellFile file = config::LoadCellFile(cell_file);
+    config::CellFile file = config::LoadCellFile(cell_file);
+    // The planner's guarantee: every state it samples (path::DenseCheckOptions, TCP steps of at
+    // most 5 mm = the default margin, 0.5 deg) keeps the full safety margin, so a state between
+    // two samples keeps at least half of it. The re-check samples other states (the timed
+    // points), so it holds them to half the margin: still a clearance, never contact.
+    {
+      const double margin =
+          collision::CollisionModelFromProto(file.robot, file.cell)->cell().safety_margin;
+      if (margin > 0) {
+        file.cell.set_no_safety_margin(false);
+        file.cell.set_safety_margin(margin / 2);
+      }
+    }
     const auto model = collision::CollisionModelFromProto(file.robot, file.cell);
     const collision::CellModel& cell = model->cell();
     if (cell.workpiece_types.empty()) return {"the cell has no workpiece type"};

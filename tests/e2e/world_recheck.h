@@ -14,7 +14,8 @@ namespace cellplan::e2e {
 // pose, picked in plan order, placed at the plan's put-down pose or put back at its grasp pose),
 // then checks each segment's timed points and the straight joint moves between them (<= 0.5 deg
 // per joint) with that segment's world (services/path QueryWorld: present pieces, the fingers at
-// the release width when empty-handed, contact with a support only near the rest poses).
+// the release width when empty-handed, contact with a support only near the rest poses), with
+// half the cell's safety margin: what the planner's dense check guarantees between its samples.
 // `cell_file`: the cell the plan was made for. Returns the problems; empty = valid.
 std::vector<std::string> CheckPlanWorld(const nlohmann::json& plan, const PlanExpectations& expect,
                                         const std::string& cell_file);
