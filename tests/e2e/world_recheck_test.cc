@@ -88,5 +88,23 @@ TEST_F(WorldRecheck, TheGraspedPieceIsNoObstacleItsNeighbourIs) {
   EXPECT_NE(problems[0].find("workpiece:wp1"), std::string::npos) << problems[0];
 }
 
+// The planner keeps the full safety margin (5 mm) at its dense samples, so between them only half
+// of it: the re-check holds every state to 2.5 mm. Down onto wp0 with wp1 beside it across the
+// fingers (tool y): the fingers at the release width (0.05) reach 35 mm from the TCP, wp1's near
+// edge is 15 mm from its centre, so the clearance is d - 50 mm.
+TEST_F(WorldRecheck, HalfTheSafetyMarginBetweenSamples) {
+  const std::vector<double> above = Config(Down(0.40, -0.30, 0.12, 0));
+  const json plan = Plan(above, Config(Down(0.40, -0.30, 0.04, 0), above));
+  const auto check = [&](double d) {
+    PlanExpectations e = expect_;
+    e.grasp_poses["wp1"] = {Row(Down(0.40, -0.30 + d, 0.04, 0))};
+    return CheckPlanWorld(plan, e, kCell);
+  };
+  EXPECT_TRUE(check(0.054).empty());  // 4 mm: within the margin, not within half of it
+  const auto problems = check(0.052);  // 2 mm
+  ASSERT_EQ(problems.size(), 1u);
+  EXPECT_NE(problems[0].find("workpiece:wp1"), std::string::npos) << problems[0];
+}
+
 }  // namespace
 }  // namespace cellplan::e2e
