@@ -10,6 +10,8 @@
 #include "gateway/plan/connectivity_advisor.h"
 #include "gateway/plan/first_segment.h"
 #include "gateway/plan/ik_stage.h"
+#include "gateway/plan/linear_moves.h"
+#include "gateway/plan/improve_loop.h"
 #include "gateway/plan/pick_graph.h"
 #include "gateway/plan/plan_context.h"
 #include "gateway/plan/plan_input.h"
@@ -46,7 +48,7 @@ Status PlanPicks(const PlanContext& ctx, const PickGraph& graph, const PlanInput
   uint32_t round = 0;
   const auto put_back = [&](const std::string& why) {
     const int k = stream.holding();
-    stream.PutBack(at, why);
+    stream.PutBack(at, why, dispatcher.Linear(at, pb::SEGMENT_KIND_GRASP_RETREAT));
     dispatcher.StreamedPutBack();
     remaining.erase(std::remove(remaining.begin(), remaining.end(), k), remaining.end());
   };
@@ -69,7 +71,8 @@ Status PlanPicks(const PlanContext& ctx, const PickGraph& graph, const PlanInput
       base.remaining = remaining;
       base.round = round;
       base.held = stream.holding();
-      base.planned = dispatcher.KnownDurations();
+      // Path-aware: planned durations, else the improvement rounds' estimates (improve_loop.h).
+      if (PathAware(ctx)) base.planned = learnt.costs.With(dispatcher.KnownDurations());
       SequenceChoice choice;
       const auto choose = [&] {
         return ChooseSequence(ctx, graph, input,
@@ -125,7 +128,7 @@ Status PlanPicks(const PlanContext& ctx, const PickGraph& graph, const PlanInput
       if (k == 0 && dispatcher.DoneFailed(results[0])) break;
     }
     const size_t segs = results.size();
-    const uint32_t count = static_cast<uint32_t>(stream.emitted() + segs);
+    const uint32_t count = stream.emitted() + SegmentCount(graph, path, segs);
     size_t next = 0;
     Status failure;
     bool failed = false, failure_fatal = false;
@@ -141,7 +144,7 @@ Status PlanPicks(const PlanContext& ctx, const PickGraph& graph, const PlanInput
       size_t until = next + 1;
       while (until < segs && dispatcher.DoneOk(results[until])) ++until;
       for (size_t k = next; k < until; ++k) {
-        stream.Emit(path[k], path[k + 1], results[k]->segment, count);
+        stream.Emit(path[k], path[k + 1], *results[k], count);
         dispatcher.Streamed({path[k], path[k + 1]});
       }
       next = until;
@@ -183,6 +186,8 @@ Status PlanPicks(const PlanContext& ctx, const PickGraph& graph, const PlanInput
   summary->sequencer = learnt.stats;
   summary->resequence_rounds = learnt.resequence_rounds;
   summary->connectivity_rounds = learnt.connectivity_rounds;
+  summary->improve_rounds = std::move(learnt.improve_rounds);
+  summary->improve_stopped = std::move(learnt.improve_stopped);
   return Status::Ok();
 }
 

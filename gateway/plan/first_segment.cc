@@ -5,6 +5,8 @@
 #include <optional>
 #include <thread>
 
+#include "gateway/plan/linear_moves.h"
+
 namespace cellplan::gateway::plan {
 
 Status StreamFirstWhileChoosing(const PlanContext& ctx, const PickGraph& graph,
@@ -19,12 +21,17 @@ Status StreamFirstWhileChoosing(const PlanContext& ctx, const PickGraph& graph,
   std::atomic<bool> stop{false};
   std::optional<ConnectedChoice> settled;  // written by the chooser, read after the join
   std::exception_ptr chooser_error;
+  const std::optional<ImproveSettings> improve =
+      PathAware(ctx) ? ImproveSettingsFor(ctx) : std::nullopt;
+  MoveCosts costs = learnt->costs;  // the chooser's; handed back after the join
+  ImproveResult improved;
   std::thread chooser([&, advisor = learnt->advisor, verdicts = learnt->verdicts.arcs(),
                        stats = learnt->stats, choice = std::move(choice)]() mutable {
     try {
-      settled = ChooseConnected(ctx, graph, input, std::move(advisor), base, verdicts,
-                                std::move(choice), std::move(stats),
-                                [&](const Arc& a) { return dispatcher.Covered(a); }, &stop);
+      settled = ChooseConnectedAndImprove(
+          ctx, graph, input, std::move(advisor), base, verdicts, std::move(choice),
+          std::move(stats), [&](const Arc& a) { return dispatcher.Covered(a); }, &stop,
+          improve ? &*improve : nullptr, &costs, &improved);
     } catch (...) {
       chooser_error = std::current_exception();
     }
@@ -39,9 +46,10 @@ Status StreamFirstWhileChoosing(const PlanContext& ctx, const PickGraph& graph,
     }
   } join{chooser, stop};
   const bool in_time = dispatcher.WaitDone(first);
-  const uint32_t count = static_cast<uint32_t>(path->size() - 1);
-  if (in_time && first->status.ok()) {
-    stream.Emit((*path)[0], pin, first->segment, count);
+  const uint32_t count = SegmentCount(graph, *path, path->size() - 1);
+  const bool streamed = in_time && first->status.ok();
+  if (streamed) {
+    stream.Emit((*path)[0], pin, *first, count);
     dispatcher.Streamed({(*path)[0], pin});
   }
   // A failed segment 0 makes the pinned order moot: no further rounds around it.
@@ -50,6 +58,10 @@ Status StreamFirstWhileChoosing(const PlanContext& ctx, const PickGraph& graph,
   if (chooser_error) std::rethrow_exception(chooser_error);
   if (!in_time) return SegmentDeadlinePassed();
   ConnectedChoice& result = *settled;
+  learnt->costs = std::move(costs);
+  learnt->improve_rounds = std::move(improved.rounds);
+  learnt->improve_stopped = std::move(improved.stopped);
+  learnt->left_out = std::move(improved.left_out);
   const bool changed = result.changed;
   SequenceChoice chosen = std::move(result.choice);
   learnt->Adopt(std::move(result));
@@ -57,7 +69,7 @@ Status StreamFirstWhileChoosing(const PlanContext& ctx, const PickGraph& graph,
     return {StatusCode::kInternal, "sequencing did not keep the committed first pick", ""};
   *path = std::move(chosen.path);
   if (changed) sink(chosen.event);
-  if (stream.emitted() == 1) {
+  if (streamed) {  // the move and its linear moves are out: the rest begins at the pin
     path->erase(path->begin());
     *at = pin;
   }

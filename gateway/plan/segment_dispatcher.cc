@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <tuple>
 
+#include "gateway/plan/linear_moves.h"
 #include "gateway/segment_call.h"
 
 namespace cellplan::gateway::plan {
@@ -46,20 +47,36 @@ SegmentTicket SegmentDispatcher::Dispatch(const Arc& move, const WorldState& wor
   ctx_.scene.Fill(&call);
   auto* spec = call.mutable_segment();
   spec->set_index(dispatched_++);
-  *spec->mutable_start() = graph_.Config(move.from);
-  *spec->mutable_goal() = graph_.Config(move.to);
+  // The move's linear moves get their indices now, in dispatch order, so that the transfers'
+  // indices (their planners' seeds) do not depend on which pool job runs first.
+  const uint32_t linear_index = dispatched_;
+  dispatched_ += static_cast<uint32_t>(LinearKinds(graph_, move.to).size());
+  *spec->mutable_start() = graph_.Exit(move.from);
+  *spec->mutable_goal() = graph_.Entry(move.to);
   if (move.to.kind == pb::SeqNode::PUTAWAY) spec->set_holding(graph_.Type(move.to.workpiece));
   for (auto& w : world.PresentDuring(move)) *spec->add_present() = std::move(w);
   const auto& o = ctx_.request.options();
   call.mutable_options()->set_time_budget_ms(
       o.segment_budget_ms() > 0 ? o.segment_budget_ms() : ctx_.options.default_segment_budget_ms);
   call.mutable_options()->set_seed(o.seed());
-  pool_.Submit([this, result, call = std::move(call)] {
+  pool_.Submit([this, result, linear_index, call = std::move(call)] {
     SegmentAnswer a = PlanSegmentWithRetry(ctx_.backends, call, ctx_.deadline,
                                            ctx_.options.segment_retry_budget_factor);
-    std::lock_guard<std::mutex> lock(mu_);
+    Status linear_status;
+    bool linear_no_path = false;
+    std::vector<LinearPiece> pieces;
     if (a.planned()) {
+      SegmentResult scratch;
+      PlanLinear(result->move.to, linear_index, &scratch, &linear_status, &linear_no_path);
+      pieces = std::move(scratch.linear);
+    }
+    std::lock_guard<std::mutex> lock(mu_);
+    if (a.planned() && !linear_status.ok()) {
+      result->no_path = linear_no_path;
+      result->status = linear_status;
+    } else if (a.planned()) {
       result->segment = std::move(a.segment);
+      result->linear = std::move(pieces);
     } else if (a.no_path()) {
       result->no_path = true;
       result->status = {StatusCode::kNotFound, a.detail, ""};
@@ -70,6 +87,49 @@ SegmentTicket SegmentDispatcher::Dispatch(const Arc& move, const WorldState& wor
     cv_.notify_all();
   });
   return result;
+}
+
+void SegmentDispatcher::PlanLinear(const NodeId& to, uint32_t first_index, SegmentResult* result,
+                                   Status* status, bool* no_path) {
+  const double speed = LinearSpeed(ctx_.request.task());
+  uint32_t index = first_index;
+  for (const pb::SegmentKind kind : LinearKinds(graph_, to)) {
+    const LinearKey key{to.kind, to.workpiece, to.candidate, kind};
+    pb::PlanSegmentRequest call;
+    {
+      std::lock_guard<std::mutex> lock(mu_);
+      const auto it = linear_.find(key);
+      if (it != linear_.end()) {
+        result->linear.push_back({kind, *it->second});
+        continue;
+      }
+    }
+    ctx_.scene.Fill(&call);
+    call.mutable_segment()->set_index(index++);
+    FillLinearSpec(graph_, to, kind, speed, call.mutable_segment());
+    call.mutable_options()->set_seed(ctx_.request.options().seed());
+    // A line has no search: its answer does not depend on the budget, so no retry.
+    SegmentAnswer a = PlanSegmentWithRetry(ctx_.backends, call, ctx_.deadline, 0);
+    const std::string what = pb::SegmentKind_Name(kind) + " of " + graph_.Label(to);
+    if (!a.planned()) {
+      *no_path = a.no_path();
+      *status = a.no_path() ? Status{StatusCode::kNotFound, what + ": " + a.detail, ""} : a.status;
+      if (!a.no_path()) status->message = what + ": " + status->message;
+      return;
+    }
+    auto planned = std::make_shared<const pb::Segment>(std::move(a.segment));
+    {
+      std::lock_guard<std::mutex> lock(mu_);
+      linear_.emplace(key, planned);
+    }
+    result->linear.push_back({kind, *planned});
+  }
+}
+
+const pb::Segment* SegmentDispatcher::Linear(const NodeId& n, pb::SegmentKind kind) const {
+  std::lock_guard<std::mutex> lock(mu_);
+  const auto it = linear_.find(LinearKey{n.kind, n.workpiece, n.candidate, kind});
+  return it == linear_.end() ? nullptr : it->second.get();
 }
 
 bool SegmentDispatcher::WaitDone(const SegmentTicket& t) {

@@ -10,6 +10,7 @@ add_library(cellplan_path STATIC
   lib/time_parameterization.cc
   lib/query_world.cc
   lib/segment_planner.cc
+  lib/linear_move.cc
   lib/cache_dir.cc
   lib/path_service.cc
 )
