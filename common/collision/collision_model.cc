@@ -638,7 +638,7 @@ CollisionResult CollisionModel::Check(const kinematics::Joints& q, const CheckOp
       const Aabb pbox = WorldAabb(g, p.pose);
       for (int i : ctx.bodies) {
         if (!Overlap(box[i], pbox, m.margin)) continue;
-        if (NarrowPhase(m.moving[i].geometry, tf[i], g, p.pose, m.margin)) {
+        if (NarrowPhase(m.moving[i].geometry, tf[i], g, p.pose, m.margin, m.spheres_final)) {
           out.in_collision = true;
           out.body_a = m.moving[i].name;
           out.body_b = "workpiece:" + p.id;
