@@ -48,7 +48,7 @@ Status PlanPicks(const PlanContext& ctx, const PickGraph& graph, const PlanInput
   uint32_t round = 0;
   const auto put_back = [&](const std::string& why) {
     const int k = stream.holding();
-    stream.PutBack(at, why, dispatcher.Linear(at, pb::SEGMENT_KIND_GRASP_RETREAT));
+    stream.PutBack(at, why, dispatcher.StreamedLinear(at, pb::SEGMENT_KIND_GRASP_RETREAT));
     dispatcher.StreamedPutBack();
     remaining.erase(std::remove(remaining.begin(), remaining.end(), k), remaining.end());
   };

@@ -23,6 +23,7 @@ WorldState SegmentDispatcher::StreamedWorld() const {
 
 void SegmentDispatcher::Streamed(const Arc& move) {
   std::lock_guard<std::mutex> lock(mu_);
+  before_streamed_ = streamed_.Key();
   streamed_.Apply(move);
 }
 
@@ -54,12 +55,12 @@ SegmentTicket SegmentDispatcher::Dispatch(const Arc& move, const WorldState& wor
   *spec->mutable_start() = graph_.Exit(move.from);
   *spec->mutable_goal() = graph_.Entry(move.to);
   if (move.to.kind == pb::SeqNode::PUTAWAY) spec->set_holding(graph_.Type(move.to.workpiece));
-  for (auto& w : world.PresentDuring(move)) *spec->add_present() = std::move(w);
+  for (auto& w : world.PresentDuring(move, pb::SEGMENT_KIND_TRANSFER)) *spec->add_present() = std::move(w);
   const auto& o = ctx_.request.options();
   call.mutable_options()->set_time_budget_ms(
       o.segment_budget_ms() > 0 ? o.segment_budget_ms() : ctx_.options.default_segment_budget_ms);
   call.mutable_options()->set_seed(o.seed());
-  pool_.Submit([this, result, linear_index, call = std::move(call)] {
+  pool_.Submit([this, result, linear_index, world, call = std::move(call)] {
     SegmentAnswer a = PlanSegmentWithRetry(ctx_.backends, call, ctx_.deadline,
                                            ctx_.options.segment_retry_budget_factor);
     Status linear_status;
@@ -67,7 +68,7 @@ SegmentTicket SegmentDispatcher::Dispatch(const Arc& move, const WorldState& wor
     std::vector<LinearPiece> pieces;
     if (a.planned()) {
       SegmentResult scratch;
-      PlanLinear(result->move.to, linear_index, &scratch, &linear_status, &linear_no_path);
+      PlanLinear(result->move, world, linear_index, &scratch, &linear_status, &linear_no_path);
       pieces = std::move(scratch.linear);
     }
     std::lock_guard<std::mutex> lock(mu_);
@@ -89,12 +90,13 @@ SegmentTicket SegmentDispatcher::Dispatch(const Arc& move, const WorldState& wor
   return result;
 }
 
-void SegmentDispatcher::PlanLinear(const NodeId& to, uint32_t first_index, SegmentResult* result,
-                                   Status* status, bool* no_path) {
+void SegmentDispatcher::PlanLinear(const Arc& move, const WorldState& world, uint32_t first_index,
+                                   SegmentResult* result, Status* status, bool* no_path) {
+  const NodeId& to = move.to;
   const double speed = LinearSpeed(ctx_.request.task());
   uint32_t index = first_index;
   for (const pb::SegmentKind kind : LinearKinds(graph_, to)) {
-    const LinearKey key{to.kind, to.workpiece, to.candidate, kind};
+    const LinearKey key{to.kind, to.workpiece, to.candidate, kind, world.Key()};
     pb::PlanSegmentRequest call;
     {
       std::lock_guard<std::mutex> lock(mu_);
@@ -107,6 +109,7 @@ void SegmentDispatcher::PlanLinear(const NodeId& to, uint32_t first_index, Segme
     ctx_.scene.Fill(&call);
     call.mutable_segment()->set_index(index++);
     FillLinearSpec(graph_, to, kind, speed, call.mutable_segment());
+    for (auto& w : world.PresentDuring(move, kind)) *call.mutable_segment()->add_present() = std::move(w);
     call.mutable_options()->set_seed(ctx_.request.options().seed());
     // A line has no search: its answer does not depend on the budget, so no retry.
     SegmentAnswer a = PlanSegmentWithRetry(ctx_.backends, call, ctx_.deadline, 0);
@@ -126,9 +129,9 @@ void SegmentDispatcher::PlanLinear(const NodeId& to, uint32_t first_index, Segme
   }
 }
 
-const pb::Segment* SegmentDispatcher::Linear(const NodeId& n, pb::SegmentKind kind) const {
+const pb::Segment* SegmentDispatcher::StreamedLinear(const NodeId& n, pb::SegmentKind kind) const {
   std::lock_guard<std::mutex> lock(mu_);
-  const auto it = linear_.find(LinearKey{n.kind, n.workpiece, n.candidate, kind});
+  const auto it = linear_.find(LinearKey{n.kind, n.workpiece, n.candidate, kind, before_streamed_});
   return it == linear_.end() ? nullptr : it->second.get();
 }
 

@@ -76,8 +76,9 @@ class SegmentDispatcher {
   std::vector<Arc> KnownFailures() const;
   // Every move planned so far with its planned duration (the transfer's), in the same fixed order.
   std::vector<std::pair<Arc, double>> KnownDurations() const;
-  // The planned linear move of `kind` at node n, once some move into n was planned; else null.
-  const cellplan::v1::Segment* Linear(const NodeId& n, cellplan::v1::SegmentKind kind) const;
+  // The linear move of `kind` at node n as streamed with the last streamed move (into n), in the
+  // world that move was planned in; null if there is none (for a put-back: the grasp retreat).
+  const cellplan::v1::Segment* StreamedLinear(const NodeId& n, cellplan::v1::SegmentKind kind) const;
   Clock::time_point deadline() const { return ctx_.deadline; }
 
  private:
@@ -88,15 +89,19 @@ class SegmentDispatcher {
   // Per move, one result per world it was asked in.
   std::unordered_map<Arc, std::vector<std::shared_ptr<SegmentResult>>, ArcHash> cache_;  // mu_
   WorldState streamed_;  // guarded by mu_
+  std::string before_streamed_;  // the world key before the last streamed move; mu_
   uint32_t dispatched_ = 0;                                                 // guarded by mu_
-  // Linear moves are the node's, whatever the move into it: planned once per node and kind.
-  using LinearKey = std::tuple<int, int, uint32_t, int>;  // node kind, workpiece, candidate, kind
+  // Linear moves are the node's, whatever the move into it: planned once per node, kind and world
+  // (WorldState::Key() before the move: a line is valid only among the same pieces).
+  using LinearKey = std::tuple<int, int, uint32_t, int, std::string>;  // node kind, workpiece,
+                                                                      // candidate, kind, world
   std::map<LinearKey, std::shared_ptr<const cellplan::v1::Segment>> linear_;  // guarded by mu_
 
-  // In a pool job: the linear moves of `to` into `result` (from linear_ or planned now).
-  // `first_index`: the segment index of the first (reserved by Dispatch, in dispatch order).
-  void PlanLinear(const NodeId& to, uint32_t first_index, SegmentResult* result, Status* status,
-                  bool* no_path);
+  // In a pool job: the linear moves of move.to into `result` (from linear_ or planned now), the
+  // move starting in `world`. `first_index`: the segment index of the first (reserved by
+  // Dispatch, in dispatch order).
+  void PlanLinear(const Arc& move, const WorldState& world, uint32_t first_index,
+                  SegmentResult* result, Status* status, bool* no_path);
   concurrency::TaskPool pool_;  // last: joined before the rest goes
 };
 

@@ -61,18 +61,31 @@ void WorldState::PutBack() {
   UpdateKey();
 }
 
-std::vector<pb::PresentWorkpiece> WorldState::PresentDuring(const Arc& move) const {
+std::vector<pb::PresentWorkpiece> WorldState::PresentDuring(const Arc& move,
+                                                            pb::SegmentKind kind) const {
   std::vector<pb::PresentWorkpiece> out;
-  const int grasped = move.to.kind == pb::SeqNode::GRASP ? move.to.workpiece : -1;
-  for (int i = 0; i < static_cast<int>(pieces_.size()); ++i) {
-    const Piece& p = pieces_[i];
-    if (p.where == Where::kHeld || i == grasped) continue;
+  const auto add = [&](int i, const Eigen::Matrix4d& pose) {
     pb::PresentWorkpiece w;
     w.set_id(graph_->Id(i));
     w.set_type(graph_->Type(i));
-    posemath::ToProto(p.pose, w.mutable_pose());
+    posemath::ToProto(pose, w.mutable_pose());
     out.push_back(std::move(w));
+  };
+  const NodeId& to = move.to;
+  int leaving = -1;  // the piece being grasped: not an obstacle from its approach on
+  if (to.kind == pb::SeqNode::GRASP) {
+    const std::vector<pb::SegmentKind> kinds = LinearKinds(*graph_, to);
+    const bool approach =
+        std::find(kinds.begin(), kinds.end(), pb::SEGMENT_KIND_GRASP_APPROACH) != kinds.end();
+    if (kind != pb::SEGMENT_KIND_TRANSFER || !approach) leaving = to.workpiece;
   }
+  for (int i = 0; i < static_cast<int>(pieces_.size()); ++i) {
+    const Piece& p = pieces_[i];
+    if (p.where == Where::kHeld || i == leaving) continue;
+    add(i, p.pose);
+  }
+  // Released: the piece just put down lies beside the opening fingers.
+  if (to.kind == pb::SeqNode::PUTAWAY && kind == pb::SEGMENT_KIND_PUT_RETREAT) add(to.workpiece, PieceAt(to));
   return out;
 }
 

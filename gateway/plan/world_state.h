@@ -2,11 +2,11 @@
 // Where every workpiece lies at one moment of a plan (issue #15), and so which of them are
 // obstacles for a move: the path service gets them per segment (SegmentSpec.present).
 //
-// For a move, the present workpieces are
-//   - the pieces still on the tray, except the one the move ends grasping: with no approach move
-//     yet, the transfer into a grasp ends with the open fingers around that piece (once the
-//     approach/retreat segments exist it is left out during grasp_approach only);
+// For a move (a transfer into node `to` and that node's linear moves), the present workpieces are
+//   - the pieces still on the tray, except the one being grasped from its grasp_approach on (the
+//     open fingers close around it; with the approach off, already during the transfer into it);
 //   - the pieces already put down, at their put-down poses, and the ones put back at their grasp;
+//     the piece being put down from its put_retreat on (the fingers open beside it);
 //   - not the held piece: the path service attaches it to the gripper.
 // The simplest correct rule: a placed piece is an obstacle for every later move.
 #include <Eigen/Core>
@@ -15,6 +15,7 @@
 
 #include "cellplan/v1/path.pb.h"
 #include "cellplan/v1/types.pb.h"
+#include "gateway/plan/linear_moves.h"
 #include "gateway/plan/pick_graph.h"
 
 namespace cellplan::gateway::plan {
@@ -31,8 +32,10 @@ class WorldState {
   // The held piece goes back to the pose it was grasped from (TrajectoryStream::PutBack).
   void PutBack();
 
-  // The present workpieces during `move`, starting in this state (see the header comment).
-  std::vector<cellplan::v1::PresentWorkpiece> PresentDuring(const Arc& move) const;
+  // The present workpieces during the segment of `move` of `kind` (the transfer or one of the
+  // linear moves of move.to), the move starting in this state (see the header comment).
+  std::vector<cellplan::v1::PresentWorkpiece> PresentDuring(const Arc& move,
+                                                             cellplan::v1::SegmentKind kind) const;
   // Identifies the state: equal keys, equal worlds (the dispatcher's cache key).
   const std::string& Key() const { return key_; }
   int held() const { return held_; }

@@ -1,6 +1,7 @@
 #include "tests/e2e/world_recheck.h"
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <map>
 
@@ -67,15 +68,37 @@ std::vector<std::string> CheckPlanWorld(const json& plan, const PlanExpectations
                                    Pose(p.at("putaway_pose").get<std::vector<double>>()) * offset};
     }
     const auto& segments = plan.at("segments");
+    const auto kind_at = [&](size_t s) {
+      return s < segments.size() ? segments[s].value("kind", std::string("transfer")) : std::string();
+    };
     for (size_t s = 0; s < segments.size(); ++s) {
       const json& seg = segments[s];
       const std::string tag = "segments[" + std::to_string(s) + "]";
-      const std::string to = seg.at("to");
+      const std::string to = seg.at("to"), from = seg.at("from");
+      const std::string kind_name = kind_at(s);
+      v1::SegmentKind kind = v1::SEGMENT_KIND_TRANSFER;
+      if (!v1::SegmentKind_Parse("SEGMENT_KIND_" + [&] {
+            std::string u = kind_name;
+            for (char& c : u) c = static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
+            return u;
+          }(), &kind)) {
+        problems.push_back(tag + ": unknown kind '" + kind_name + "'");
+        continue;
+      }
       const bool holding = !seg.at("holding").is_null();
-      const bool put_back = seg.value("planner", "") == "put-back";
-      std::string held, grasped;
-      if (holding) held = to.substr(to.find(':') + 1);
-      if (!holding && to.rfind("grasp:", 0) == 0) grasped = to.substr(6);
+      // A put-back runs the grasp retreat backwards (put_approach at a grasp node) and again.
+      const bool at_grasp = to.rfind("grasp:", 0) == 0, at_putaway = to.rfind("putaway:", 0) == 0;
+      const bool put_back = seg.value("planner", "") == "put-back" ||
+                            (kind == v1::SEGMENT_KIND_PUT_APPROACH && at_grasp);
+      const std::string piece = to.substr(to.find(':') + 1);
+      const std::string held = holding ? piece : std::string();
+      // The piece being grasped leaves the world at its grasp_approach, or with the transfer into
+      // its grasp when the approach is off (the next segment is then not its approach).
+      std::string grasped;
+      if (!holding && at_grasp && from != to && kind == v1::SEGMENT_KIND_TRANSFER &&
+          kind_at(s + 1) != "grasp_approach")
+        grasped = piece;
+      if (!holding && at_grasp && kind == v1::SEGMENT_KIND_GRASP_APPROACH) grasped = piece;
       v1::SegmentSpec spec;
       if (holding) spec.set_holding(type);
       for (const auto& [id, pose] : lying) {
@@ -87,7 +110,10 @@ std::vector<std::string> CheckPlanWorld(const json& plan, const PlanExpectations
       }
       const json& pts = seg.at("points");
       if (pts.size() < 2) continue;
-      const kinematics::Joints a = Q(pts.front().at("q")), b = Q(pts.back().at("q"));
+      kinematics::Joints a = Q(pts.front().at("q")), b = Q(pts.back().at("q"));
+      // The way down of a put-back is its grasp retreat reversed: that rest pose and contact.
+      spec.set_kind(put_back && kind == v1::SEGMENT_KIND_PUT_APPROACH ? v1::SEGMENT_KIND_GRASP_RETREAT : kind);
+      if (put_back && kind == v1::SEGMENT_KIND_PUT_APPROACH) std::swap(a, b);
       const path::QueryWorld world(*model, spec, a, b, tag);
       bool bad = false;
       for (size_t k = 0; k + 1 < pts.size() && !bad; ++k) {
@@ -97,7 +123,7 @@ std::vector<std::string> CheckPlanWorld(const json& plan, const PlanExpectations
         for (int i = 0; i <= n && !bad; ++i) {
           const path::StateCheck c = world.Check(p + (q - p) * (static_cast<double>(i) / n));
           if (!c.valid) {
-            problems.push_back(tag + " (" + seg.at("from").get<std::string>() + " -> " + to +
+            problems.push_back(tag + " (" + kind_name + " " + from + " -> " + to +
                                ") collides in its world: " + c.body_a + " touches " + c.body_b +
                                " (between points " + std::to_string(k) + " and " +
                                std::to_string(k + 1) + " of " + std::to_string(pts.size()) + ")");
@@ -105,12 +131,14 @@ std::vector<std::string> CheckPlanWorld(const json& plan, const PlanExpectations
           }
         }
       }
-      // The world after the segment.
-      if (!holding && !grasped.empty()) {
+      // The world after the segment: the grasped piece gone, a landed one lying.
+      if (!grasped.empty()) {
         lying.erase(grasped);
-      } else if (put_back) {
+      } else if (put_back && holding) {
         lying[held] = picked.count(held) ? picked[held].first : Pose(expect.grasp_poses.at(held)[0]) * offset;
-      } else if (holding && to.rfind("putaway:", 0) == 0) {
+      } else if (holding && at_putaway &&
+                 (kind == v1::SEGMENT_KIND_PUT_APPROACH ||
+                  (kind == v1::SEGMENT_KIND_TRANSFER && kind_at(s + 1) != "put_approach"))) {
         if (!picked.count(held)) {
           problems.push_back(tag + " puts down " + held + ", which is not among the picks");
         } else {

@@ -11,10 +11,12 @@
 namespace cellplan::e2e {
 
 // Rebuilds where each workpiece lies from the plan (all on the tray at their first task grasp
-// pose, picked in plan order, placed at the plan's put-down pose or put back at its grasp pose),
-// then checks each segment's timed points and the straight joint moves between them (<= 0.5 deg
-// per joint) with that segment's world (services/path QueryWorld: present pieces, the fingers at
-// the release width when empty-handed, contact with a support only near the rest poses), with
+// pose; a piece leaves at its grasp_approach, lands at the end of its put_approach at the plan's
+// put-down pose, or back at its grasp pose for a put-back; with the linear moves off, at the
+// transfer into the grasp or put-down), then checks each segment, of every kind, its timed points and the straight joint moves between them (<= 0.5 deg
+// per joint) with that segment's world (services/path QueryWorld with the segment's kind: present pieces, the
+// fingers at the release width when empty-handed, contact with a support only within the contact
+// zone of the rest pose of a grasp_retreat or put_approach), with
 // half the cell's safety margin: what the planner's dense check guarantees between its samples.
 // `cell_file`: the cell the plan was made for. Returns the problems; empty = valid.
 std::vector<std::string> CheckPlanWorld(const nlohmann::json& plan, const PlanExpectations& expect,

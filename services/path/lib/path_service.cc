@@ -396,14 +396,6 @@ struct PathService::Impl {
                          const std::string& field, Clock::time_point deadline,
                          const std::atomic<bool>* cancel) {
     CheckHolding(*c, spec.holding(), field + ".holding");
-    // Present workpieces as obstacles (issue #15) are in the contract but not yet in this service's
-    // world: refused rather than planned around as if they were not there.
-    if (spec.present_size() > 0) {
-      throw StatusError(Status{StatusCode::kUnimplemented,
-                               "present workpieces as obstacles are not supported by this path "
-                               "service yet; send the segment without them",
-                               field + ".present"});
-    }
     SegmentRequest req;
     req.start = kinematics::JointsFromProto(spec.start(), field + ".start");
     req.goal = kinematics::JointsFromProto(spec.goal(), field + ".goal");
@@ -421,6 +413,8 @@ struct PathService::Impl {
       }
     }
     req.time_budget_ms = budget;
+    // The segment's own world (present workpieces, contact zone) is checked per query.
+    const QueryWorld world(*c->model, spec, req.start, req.goal, field);
     if (spec.kind() != v1::SEGMENT_KIND_TRANSFER) {
       // A pick's straight-line tool move: no roadmap, no search.
       LinearRequest lin;
@@ -431,11 +425,11 @@ struct PathService::Impl {
       if (!std::isfinite(v) || v < 0 || v > kMaxLinearSpeed)
         ThrowInvalidArgument(field + ".linear_speed", "must be a TCP speed in m/s, 0..2 (0 = default 0.25)");
       lin.speed = v > 0 ? v : kDefaultLinearSpeed;
-      return PlanLinearSegment(c->robot, SpaceFor(*c, spec.holding()), lin);
+      // A line has no roadmap: its dense check is the whole world's (pieces, contact zone).
+      const PlanningSpace base = SpaceFor(*c, spec.holding());
+      return PlanLinearSegment(c->robot, world.Trivial() ? base : world.Space(base), lin);
     }
     RoadmapEntry* e = Roadmap(c, spec.holding());
-    // The segment's own world (present workpieces, contact zone) is checked per query.
-    const QueryWorld world(*c->model, spec, req.start, req.goal, field);
     SegmentResult r;
     if (world.Trivial()) {
       r = PlanOneSegment(e->space, e->ready.load(), req);

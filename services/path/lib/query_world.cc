@@ -59,13 +59,22 @@ QueryWorld::QueryWorld(const collision::CollisionModel& model, const v1::Segment
     case v1::SEGMENT_KIND_PUT_APPROACH:
       zone(spec.kind(), goal, cell.contact_zone);  // lands on its support
       break;
-    default:
-      if (kInterimTransferContact) {  // see the header: a transfer from a grasp to a put-down
-        const double r = std::max(cell.contact_zone, kInterimTransferZone);
-        zone(v1::SEGMENT_KIND_GRASP_RETREAT, start, r);
-        zone(v1::SEGMENT_KIND_PUT_APPROACH, goal, r);
-      }
+    default: {
+      // A transfer's end is a rest pose only if the held piece rests on a support there that
+      // the kinds' pairs allow, and the unconditional pairs do not (see the header).
+      const auto rests = [&](const Joints& q, uint32_t phases) {
+        collision::CheckOptions o;
+        o.holding = holding_;
+        if (!model_.Check(q, o).in_collision) return false;
+        o.allow_phases = phases;
+        return !model_.Check(q, o).in_collision;
+      };
+      for (const int k : {v1::SEGMENT_KIND_GRASP_RETREAT, v1::SEGMENT_KIND_PUT_RETREAT})
+        if (rests(start, collision::PhaseBit(k))) zone(k, start, cell.contact_zone);
+      for (const int k : {v1::SEGMENT_KIND_GRASP_APPROACH, v1::SEGMENT_KIND_PUT_APPROACH})
+        if (rests(goal, collision::PhaseBit(k))) zone(k, goal, cell.contact_zone);
       break;
+    }
   }
 }
 

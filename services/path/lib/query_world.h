@@ -9,14 +9,12 @@
 // segment is checked with the unconditional pairs only, so a carry move never drags the held piece
 // through its support.
 //
-// INTERIM (until the approach/retreat segments of issue #15 exist): a TRANSFER that holds a piece
-// still starts at its grasp and ends at its put-down, in contact. Such a transfer gets the
-// grasp_retreat pairs near its start and the put_approach pairs near its goal, nothing in between.
-// "Near" is kInterimTransferZone, not the contact zone: a free joint-space move does not leave its
-// support straight up as a linear retreat does, and within a 5 mm zone it would still be within
-// the safety margin of the support when it leaves the zone. Once the gateway sends the linear
-// segments, transfers start and end clear of any support and this rule no longer allows
-// anything; delete kInterimTransferContact and kInterimTransferZone then.
+// A transfer allows no contact with anything, with one exception: when a pick's linear move is
+// off (approach or retreat 0), the transfer itself starts or ends at the rest pose. An end where
+// the held piece touches a support it may touch only at that rest pose (a grasp_retreat or
+// put_retreat pair at the start, a grasp_approach or put_approach pair at the goal) is such a rest
+// pose and gets that kind's contact zone. With the linear moves on, a transfer's ends are the
+// approach start and the retreat end, clear of every support, so this allows nothing.
 #include <string>
 #include <vector>
 
@@ -25,9 +23,6 @@
 #include "services/path/lib/planning_space.h"
 
 namespace cellplan::path {
-
-inline constexpr bool kInterimTransferContact = true;
-inline constexpr double kInterimTransferZone = 0.03;  // m
 
 class QueryWorld {
  public:

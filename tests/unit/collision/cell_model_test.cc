@@ -91,17 +91,30 @@ TEST(CellFromProto, RejectsMissingShapeDuplicateNameAndBadPose) {
   ExpectInvalid([&] { CellFromProto(msg); }, "cell.obstacles[0].pose");
 }
 
-TEST(CellFromProto, PhaseLimitedPairsAreRefusedUntilSupported) {
+// A pair limited to phases (issue #15) is kept apart from the unconditional ones, with its kinds;
+// an unknown kind is refused naming the entry.
+TEST(CellFromProto, PhaseLimitedPairsKeepTheirKinds) {
   v1::CellModel msg = OneBoxCell();
   auto* pair = msg.add_allowed_collisions();
   pair->set_a("held");
   pair->set_b("table");
   pair->add_during(v1::SEGMENT_KIND_GRASP_RETREAT);
+  pair->add_during(v1::SEGMENT_KIND_PUT_APPROACH);
+  const CellModel cell = CellFromProto(msg);
+  EXPECT_TRUE(cell.allowed_collisions.empty());
+  ASSERT_EQ(cell.phased_collisions.size(), 1u);
+  EXPECT_EQ(cell.phased_collisions[0].a, "held");
+  EXPECT_EQ(cell.phased_collisions[0].b, "table");
+  EXPECT_EQ(cell.phased_collisions[0].kinds,
+            (1u << v1::SEGMENT_KIND_GRASP_RETREAT) | (1u << v1::SEGMENT_KIND_PUT_APPROACH));
+  EXPECT_EQ(cell.phased_collisions[0].index, 0);
+  pair->add_during(static_cast<v1::SegmentKind>(17));
   const std::string why =
-      ExpectInvalid([&] { CellFromProto(msg); }, "cell.allowed_collisions[0].during");
-  EXPECT_NE(why.find("not supported"), std::string::npos) << why;
+      ExpectInvalid([&] { CellFromProto(msg); }, "cell.allowed_collisions[0].during[2]");
+  EXPECT_NE(why.find("unknown segment kind"), std::string::npos) << why;
   pair->clear_during();
   EXPECT_EQ(CellFromProto(msg).allowed_collisions.size(), 1u);
+  EXPECT_TRUE(CellFromProto(msg).phased_collisions.empty());
 }
 
 TEST(CellFromProto, RejectsBadGripper) {
