@@ -97,13 +97,15 @@ struct WorkpieceInput {
 };
 
 // One linear move of a candidate: which way, how far, and in which collision contexts it is
-// checked (every listed `holding`).
+// checked (every listed `holding`, each as the segment kind `kinds[i]`: that kind's phase-limited
+// pairs, issue #15, apply within the cell's contact zone of the rest pose, as in the path service).
 struct LinearCheck {
   const char* name;  // "grasp approach", ...
   bool along_tool_z = true;  // direction: -tool z (approach back-off) or `direction` (retreat)
   Eigen::Vector3d direction = Eigen::Vector3d::UnitZ();
   double distance = 0;
   std::vector<std::string> holding;
+  std::vector<cellplan::v1::SegmentKind> kinds;  // parallel to `holding`
 };
 
 // The configuration at the far end of the move from q, or a reason. The trace is computed for one
@@ -136,9 +138,18 @@ LinearOutcome CheckLinear(const CellContext& ctx, const kinematics::Joints& q, c
   // two checked ones, as the path service's dense check.
   collision::CollisionResult hit;
   std::string context;
+  // The line keeps the orientation: the held piece is as far from its rest pose as the TCP.
+  const Eigen::Vector3d rest = kinematics::ForwardKinematics(ctx.robot, q).translation();
+  const double zone = ctx.collision->cell().contact_zone;
   const bool free = kinematics::VisitDense(t, 0.5 * M_PI / 180, [&](const kinematics::Joints& x) {
-    for (const std::string& h : m.holding) {
-      hit = ctx.collision->Check(x, h);
+    const bool near =
+        (kinematics::ForwardKinematics(ctx.robot, x).translation() - rest).norm() <= zone;
+    for (size_t c = 0; c < m.holding.size(); ++c) {
+      const std::string& h = m.holding[c];
+      collision::CheckOptions o;
+      o.holding = h;
+      if (near && c < m.kinds.size()) o.allow_phases = collision::PhaseBit(m.kinds[c]);
+      hit = ctx.collision->Check(x, o);
       if (hit.in_collision) {
         context = h.empty() ? "gripper open" : "holding " + h;
         return false;
@@ -453,11 +464,16 @@ void WorkpieceSolver::SolveInto(const cellplan::v1::SolveWorkpiecesRequest& requ
     const WorkpieceInput& in = inputs[w];
     // Grasp approach with the gripper open; the retreat holding the piece, and also open-handed:
     // a put-back (the carry move failed) goes down it holding and up it again empty.
-    const LinearCheck grasp_in{"grasp approach", true, {}, in.approach, {""}};
+    namespace pb = cellplan::v1;
+    const LinearCheck grasp_in{"grasp approach", true, {}, in.approach, {""},
+                               {pb::SEGMENT_KIND_GRASP_APPROACH}};
     const LinearCheck grasp_out{"grasp retreat", false, in.retreat_direction, in.retreat,
-                                {in.holding, ""}};
-    const LinearCheck put_in{"put-down approach", true, {}, in.approach, {in.holding}};
-    const LinearCheck put_out{"put-down retreat", false, in.retreat_direction, in.retreat, {""}};
+                                {in.holding, ""},
+                                {pb::SEGMENT_KIND_GRASP_RETREAT, pb::SEGMENT_KIND_PUT_RETREAT}};
+    const LinearCheck put_in{"put-down approach", true, {}, in.approach, {in.holding},
+                             {pb::SEGMENT_KIND_PUT_APPROACH}};
+    const LinearCheck put_out{"put-down retreat", false, in.retreat_direction, in.retreat, {""},
+                              {pb::SEGMENT_KIND_PUT_RETREAT}};
     SolveCandidates(*ctx, in.grasp, in.symmetry, "", opt, grasp_in, grasp_out,
                     sol->mutable_grasp(), sol->mutable_grasp_rejected(), meter, w, n);
     SolveCandidates(*ctx, in.putaway, in.symmetry, in.holding, opt, put_in, put_out,
