@@ -19,12 +19,12 @@ obstacles:
   - name: table               # 1.6 x 1.2 slab, top face at z = 0
     box: [1.6, 1.2, 0.05]
     pose: {xyz: [0.2, 0.0, -0.025]}
-  - name: tray                # top at z = 0.03
-    box: [0.40, 0.30, 0.03]
-    pose: {xyz: [0.40, -0.30, 0.015]}
-  - name: fixture             # top at z = 0.05; 5 x 8 slots, x 0.28..0.52, y 0.14875..0.55125 (solid)
+  - name: tray                # top at z = 0.03; x 0.14..0.62, y -0.505..-0.095: 40 pieces with
+    box: [0.48, 0.41, 0.03]   # room for the fingers at release_width (gen-task), all reachable
+    pose: {xyz: [0.38, -0.30, 0.015]}
+  - name: fixture             # top at z = 0.05; 5 x 8 slots, x 0.22..0.46, y 0.19875..0.60125 (solid)
     box: [0.30, 0.45, 0.05]
-    pose: {xyz: [0.40, 0.35, 0.025]}
+    pose: {xyz: [0.34, 0.40, 0.025]}  # off the post: a slot right behind it was unplannable
   - name: post                # stands across the straight swing from tray to fixture
     box: [0.06, 0.06, 0.35]
     pose: {xyz: [0.45, 0.02, 0.175]}
@@ -41,14 +41,15 @@ workpiece_types:
 # - base / table: the robot is bolted onto the table top (z = 0).
 # - held / tray, only during grasp_retreat: the piece leaves the tray (bottom z = 0.03 = tray top).
 # - held / fixture, only during put_approach: it lands in its slot (bottom z = 0.05 = fixture top).
-# A phase-limited pair applies only within contact_zone (default 5 mm) of the rest pose: a carry
-# move may not drag the piece over the tray or through the fixture. Until the gateway sends the
-# approach/retreat segments, the transfer from a grasp to a put-down gets those two pairs within the
-# zone of its two ends only (services/path/lib/query_world.h).
+# A phase-limited pair applies only within contact_zone (default 5 mm) of the rest pose of those
+# linear moves: a transfer (carry move) may not drag the piece over the tray or through the
+# fixture (services/path/lib/query_world.h; with a linear move off, the transfer's end at the rest
+# pose takes its place).
 # The fingers need no pair: their tips end at the TCP, 0.01 m above the tray at the grasp
 # (TCP z = 0.04) and above the fixture at the put-down (TCP z = 0.06), i.e. clear of the 0.005 m
-# margin. The other workpieces are obstacles: those on the tray (except the one being grasped) and
-# those already put down. Slot pitches leave 10 mm between placed pieces along x and, across, room
+# margin. The other workpieces are obstacles: those on the tray (except the one being grasped,
+# from its grasp_approach on) and those already put down. gen-task spaces the pieces on the tray
+# so that the fingers at release_width keep 6 mm from every neighbour. Slot pitches leave 10 mm between placed pieces along x and, across, room
 # for the fingers at release_width (10 mm to the released piece, 7.5 mm to the neighbour).
 allowed_collisions:
   - [base, table]

@@ -36,11 +36,11 @@ obstacles:
     box: [1.6, 1.2, 0.05]
     pose: {xyz: [0.2, 0.0, -0.025]}
   - name: tray                # top at z = 0.03
-    box: [0.40, 0.30, 0.03]
-    pose: {xyz: [0.40, -0.30, 0.015]}
-  - name: fixture             # top at z = 0.05; 5 x 8 slots, x 0.28..0.52, y 0.14875..0.55125 (solid)
+    box: [0.48, 0.41, 0.03]   # as deploy/demo/cell.yaml (gen-task's 40-piece tray)
+    pose: {xyz: [0.38, -0.30, 0.015]}
+  - name: fixture             # top at z = 0.05; 5 x 8 slots, x 0.22..0.46, y 0.19875..0.60125 (solid)
     box: [0.30, 0.45, 0.05]
-    pose: {xyz: [0.40, 0.35, 0.025]}
+    pose: {xyz: [0.34, 0.40, 0.025]}  # off the post: a slot right behind it was unplannable
   - name: post                # stands across the straight swing from tray to fixture
     box: [0.06, 0.06, 0.35]
     pose: {xyz: [0.45, 0.02, 0.175]}

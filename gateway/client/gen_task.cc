@@ -15,15 +15,20 @@ namespace cellplan::client {
 namespace {
 
 // Demo-cell geometry (issue 3), metres.
-constexpr double kTrayCx = 0.40, kTrayCy = -0.30, kTrayW = 0.40, kTrayH = 0.30;
+constexpr double kTrayCx = 0.38, kTrayCy = -0.30, kTrayW = 0.48, kTrayH = 0.41;
 constexpr double kTrayMargin = 0.01;  // keep clear of the tray rim
-constexpr double kGap = 0.006;        // between neighbouring workpieces
 constexpr double kBoxW = 0.05, kBoxH = 0.03;
+// Finger clearance (issue #15: the other pieces are obstacles). A piece's footprint is its box
+// and the fingers around it at gripper.release_width (0.05, fingers 0.01 thick and 0.0225 wide,
+// along the tool y axis), grown by kClear on every side: footprints apart keep 2 kClear between a
+// finger and a neighbour, above the cell's 0.005 m safety margin.
+constexpr double kFingerHalfX = 0.01125, kFingerOuterY = 0.035;
+constexpr double kClear = 0.003;
 constexpr double kGraspZ = 0.04, kPutawayZ = 0.06;
 constexpr int kSlotsX = 5, kSlotsY = 8;
 // Fixture slots with clearance (issue #15: placed pieces are obstacles): 10 mm between placed
 // pieces along x; across, room for the fingers at the gripper's release width.
-constexpr double kSlotX0 = 0.28, kSlotY0 = 0.14875, kSlotStepX = 0.06, kSlotStepY = 0.0575;
+constexpr double kSlotX0 = 0.22, kSlotY0 = 0.19875, kSlotStepX = 0.06, kSlotStepY = 0.0575;
 
 // Uniform in [0, 1) from the raw 64-bit engine output: portable, unlike std distributions.
 double Uniform01(std::mt19937_64& rng) { return (rng() >> 11) * 0x1.0p-53; }
@@ -35,11 +40,11 @@ void Shuffle(std::vector<T>& v, std::mt19937_64& rng) {  // Fisher-Yates, portab
   for (size_t i = v.size(); i > 1; --i) std::swap(v[i - 1], v[Below(rng, i)]);
 }
 
-// Axis-aligned extent of the box footprint rotated by yaw.
+// Axis-aligned extent of the footprint (box and released fingers, grown by kClear) at yaw.
 void Extent(double yaw, double* w, double* h) {
   double c = std::abs(std::cos(yaw)), s = std::abs(std::sin(yaw));
-  *w = kBoxW * c + kBoxH * s;
-  *h = kBoxW * s + kBoxH * c;
+  *w = std::max(kBoxW * c + kBoxH * s, 2 * (kFingerHalfX * c + kFingerOuterY * s)) + 2 * kClear;
+  *h = std::max(kBoxW * s + kBoxH * c, 2 * (kFingerHalfX * s + kFingerOuterY * c)) + 2 * kClear;
 }
 
 // TCP pointing down (tool z = -cell z), rotated by yaw about the vertical.
@@ -82,10 +87,12 @@ cellplan::v1::Task GenerateDemoTask(const GenTaskOptions& options) {
   const double uw = kTrayW - 2 * kTrayMargin, uh = kTrayH - 2 * kTrayMargin;
   int best_cols = 1;
   double best_slack = -1e9;
+  double fw0 = 0, fh0 = 0;  // the footprint at yaw 0 (at yaw pi/2: swapped)
+  Extent(0, &fw0, &fh0);
   for (int cols = 1; cols <= n; ++cols) {
     int rows = (n + cols - 1) / cols;
-    double cw = uw / cols - kGap, ch = uh / rows - kGap;
-    double slack = std::max(std::min(cw - kBoxW, ch - kBoxH), std::min(cw - kBoxH, ch - kBoxW));
+    double cw = uw / cols, ch = uh / rows;
+    double slack = std::max(std::min(cw - fw0, ch - fh0), std::min(cw - fh0, ch - fw0));
     if (slack > best_slack + 1e-12) {
       best_slack = slack;
       best_cols = cols;
@@ -104,7 +111,7 @@ cellplan::v1::Task GenerateDemoTask(const GenTaskOptions& options) {
     const int cell = cells[i];
     const double x0 = kTrayCx - uw / 2 + (cell % cols + 0.5) * cw;
     const double y0 = kTrayCy - uh / 2 + (cell / cols + 0.5) * ch;
-    const double room_w = cw - kGap, room_h = ch - kGap;
+    const double room_w = cw, room_h = ch;
     double yaw = 0, w = 0, h = 0;
     bool fits = false;
     for (int attempt = 0; attempt < 64 && !fits; ++attempt) {
@@ -113,7 +120,7 @@ cellplan::v1::Task GenerateDemoTask(const GenTaskOptions& options) {
       fits = w <= room_w && h <= room_h;
     }
     if (!fits) {  // a tight cell: lie along whichever side fits, flipped at random
-      yaw = (kBoxW <= room_w && kBoxH <= room_h) ? 0.0 : M_PI / 2;
+      yaw = (fw0 <= room_w && fh0 <= room_h) ? 0.0 : M_PI / 2;
       if (Uniform01(rng) < 0.5) yaw -= M_PI;
       Extent(yaw, &w, &h);
     }

@@ -80,7 +80,7 @@ TEST_F(DemoCell, GraspsOverTheTrayAreFree) {
 TEST_F(DemoCell, PutDownsOverEverySlotAreFree) {
   for (int i = 0; i < 5; ++i) {
     for (int j = 0; j < 8; ++j) {
-      const double x = 0.28 + 0.06 * i, y = 0.14875 + 0.0575 * j;  // gen-task's slots
+      const double x = 0.22 + 0.06 * i, y = 0.19875 + 0.0575 * j;  // gen-task's slots
       for (double yaw : {0.0, M_PI / 2}) {
         std::string why;
         EXPECT_FALSE(FreeSolutions(testing::ToolDown({x, y, 0.06}, yaw), "box", &why,

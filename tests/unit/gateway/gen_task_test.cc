@@ -35,22 +35,22 @@ TEST(GenTask, WorkpiecesLieOnTheTrayApartAndGoToDistinctSlots) {
         const auto& g = w.grasp_poses(0).m();
         EXPECT_NEAR(g[10], -1, 1e-12);  // tool z down
         EXPECT_NEAR(g[11], 0.04, 1e-12);
-        // Footprint corners inside the tray (0.40 x 0.30 centred (0.40, -0.30)).
+        // Footprint corners inside the tray (0.48 x 0.41 centred (0.38, -0.30)).
         for (double sx : {-0.025, 0.025})
           for (double sy : {-0.015, 0.015}) {
             double x = g[3] + g[0] * sx + g[1] * sy, y = g[7] + g[4] * sx + g[5] * sy;
-            EXPECT_GT(x, 0.20);
-            EXPECT_LT(x, 0.60);
-            EXPECT_GT(y, -0.45);
-            EXPECT_LT(y, -0.15);
+            EXPECT_GT(x, 0.14);
+            EXPECT_LT(x, 0.62);
+            EXPECT_GT(y, -0.505);
+            EXPECT_LT(y, -0.095);
           }
         const auto& p = w.putaway_poses(0).m();
         EXPECT_NEAR(p[11], 0.06, 1e-12);
         EXPECT_NEAR(p[10], -1, 1e-12);
         // Slots with clearance (issue #15): pitch 0.06 along x, 0.0575 across.
-        long ix = std::lround((p[3] - 0.28) / 0.06), iy = std::lround((p[7] - 0.14875) / 0.0575);
-        EXPECT_NEAR(p[3], 0.28 + 0.06 * ix, 1e-12);
-        EXPECT_NEAR(p[7], 0.14875 + 0.0575 * iy, 1e-12);
+        long ix = std::lround((p[3] - 0.22) / 0.06), iy = std::lround((p[7] - 0.19875) / 0.0575);
+        EXPECT_NEAR(p[3], 0.22 + 0.06 * ix, 1e-12);
+        EXPECT_NEAR(p[7], 0.19875 + 0.0575 * iy, 1e-12);
         EXPECT_GE(ix, 0);
         EXPECT_LE(ix, 4);
         EXPECT_GE(iy, 0);
@@ -74,6 +74,42 @@ TEST(GenTask, WorkpiecesLieOnTheTrayApartAndGoToDistinctSlots) {
         }
       }
     }
+  }
+}
+
+// Issue #15: the other pieces are obstacles, so the fingers at the demo gripper's release width
+// (0.05: fingers 0.01 thick, 0.0225 wide, centred 0.03 either side along the tool y axis) must
+// clear every neighbouring box by more than the cell's 0.005 m safety margin. A gap along one
+// separating axis is a lower bound on the distance.
+TEST(GenTask, ReleasedFingersClearEveryNeighbour) {
+  struct Rect {
+    Eigen::Vector2d c, u, v;  // centre, unit axes
+    double a, b;              // half sizes along u, v
+  };
+  const auto gap = [](const Rect& p, const Rect& q) {
+    double best = -1;
+    for (const Eigen::Vector2d& ax : {p.u, p.v, q.u, q.v}) {
+      const double rp = p.a * std::abs(ax.dot(p.u)) + p.b * std::abs(ax.dot(p.v));
+      const double rq = q.a * std::abs(ax.dot(q.u)) + q.b * std::abs(ax.dot(q.v));
+      best = std::max(best, std::abs(ax.dot(p.c - q.c)) - rp - rq);
+    }
+    return best;
+  };
+  for (uint64_t seed : {1, 2, 3, 4}) {
+    const auto t = GenerateDemoTask({40, seed});
+    std::vector<Rect> boxes, fingers;
+    for (const auto& w : t.workpieces()) {
+      const auto& m = w.grasp_poses(0).m();
+      const Eigen::Vector2d c(m[3], m[7]), u(m[0], m[4]), v(m[1], m[5]);
+      boxes.push_back({c, u, v, 0.025, 0.015});
+      for (double side : {-0.03, 0.03}) fingers.push_back({c + side * v, u, v, 0.01125, 0.005});
+    }
+    for (size_t i = 0; i < boxes.size(); ++i)
+      for (size_t f = 0; f < fingers.size(); ++f) {
+        if (f / 2 == i) continue;
+        EXPECT_GT(gap(fingers[f], boxes[i]), 0.005)
+            << "seed " << seed << ": a finger of wp" << f / 2 << " near wp" << i;
+      }
   }
 }
 
