@@ -39,6 +39,9 @@ int main(int argc, char** argv) {
     app.add_option("--max-candidates", options.max_candidates,
                    "IK candidates per workpiece and stage given to the sequencer (0 = all)")
         ->envname("CELLPLAN_GATEWAY_MAX_CANDIDATES")->check(CLI::Range(0, 100000));
+    app.add_flag("!--no-workpiece-obstacles", options.workpiece_obstacles,
+                 "MEASUREMENT ONLY: plan as if the workpieces were not obstacles (what issue #15's "
+                 "fidelity costs); such plans may pass through pieces");
     app.add_option("--segment-budget-ms", options.default_segment_budget_ms,
                    "path planning budget per segment when the request gives none (0 = the path "
                    "service's default)")

@@ -95,6 +95,10 @@ struct OrchestratorOptions {
   // Dispatch the plan's segment 0 alone and the rest once it is planned, so that it does not
   // share the path service's cores with them (time to first segment).
   bool first_segment_alone = true;
+  // Issue #15: every segment carries the workpieces lying in the cell (obstacles). false is for
+  // measuring what that fidelity costs only (--no-workpiece-obstacles): plans may then pass
+  // through pieces.
+  bool workpiece_obstacles = true;
   int max_workpieces = 200;         // larger tasks are RESOURCE_EXHAUSTED (request_limits.h)
   // Candidates per workpiece and stage handed to the sequencer (0 = all). IK returns every 2pi
   // variant of every branch, often hundreds, and the sequencer's cost matrix grows with the

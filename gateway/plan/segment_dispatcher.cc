@@ -55,7 +55,8 @@ SegmentTicket SegmentDispatcher::Dispatch(const Arc& move, const WorldState& wor
   *spec->mutable_start() = graph_.Exit(move.from);
   *spec->mutable_goal() = graph_.Entry(move.to);
   if (move.to.kind == pb::SeqNode::PUTAWAY) spec->set_holding(graph_.Type(move.to.workpiece));
-  for (auto& w : world.PresentDuring(move, pb::SEGMENT_KIND_TRANSFER)) *spec->add_present() = std::move(w);
+  if (ctx_.options.workpiece_obstacles)
+    for (auto& w : world.PresentDuring(move, pb::SEGMENT_KIND_TRANSFER)) *spec->add_present() = std::move(w);
   const auto& o = ctx_.request.options();
   call.mutable_options()->set_time_budget_ms(
       o.segment_budget_ms() > 0 ? o.segment_budget_ms() : ctx_.options.default_segment_budget_ms);
@@ -109,7 +110,8 @@ void SegmentDispatcher::PlanLinear(const Arc& move, const WorldState& world, uin
     ctx_.scene.Fill(&call);
     call.mutable_segment()->set_index(index++);
     FillLinearSpec(graph_, to, kind, speed, call.mutable_segment());
-    for (auto& w : world.PresentDuring(move, kind)) *call.mutable_segment()->add_present() = std::move(w);
+    if (ctx_.options.workpiece_obstacles)
+      for (auto& w : world.PresentDuring(move, kind)) *call.mutable_segment()->add_present() = std::move(w);
     call.mutable_options()->set_seed(ctx_.request.options().seed());
     // A line has no search: its answer does not depend on the budget, so no retry.
     SegmentAnswer a = PlanSegmentWithRetry(ctx_.backends, call, ctx_.deadline, 0);

@@ -548,15 +548,14 @@ TEST_F(QueryWorldDemo, BadPresentPiecesNameTheirField) {
 }
 
 TEST_F(QueryWorldDemo, TheHeldPieceTouchesItsSupportOnlyInTheContactZone) {
-  // A transfer from the grasp to the put-down (no approach moves yet): contact within the zone of
-  // its two ends only.
+  // A transfer from the grasp to the put-down, the linear moves off: its ends are rest poses (the
+  // piece touches the tray, the fixture), so contact within the contact zone of its two ends only.
   v1::SegmentSpec spec;
   spec.set_holding("box");
   const QueryWorld world(*model_, spec, grasp_, put_, "segment");
   EXPECT_TRUE(world.Check(grasp_).valid);
   EXPECT_TRUE(world.Check(put_).valid);
-  // The piece on the fixture at another slot, 12 cm away: no contact allowed there (the interim
-  // transfer zone is 3 cm, query_world.h).
+  // The piece on the fixture at another slot, 12 cm away: no contact allowed there.
   const auto other_slot =
       testing::TopDownConfig(robot_, *model_, 0.33, 0.325, 0.06, 0.0, "box", put_);
   ASSERT_TRUE(other_slot.has_value());
@@ -567,6 +566,17 @@ TEST_F(QueryWorldDemo, TheHeldPieceTouchesItsSupportOnlyInTheContactZone) {
   const auto above = testing::TopDownConfig(robot_, *model_, 0.45, 0.325, 0.063, 0.0, "box", put_);
   ASSERT_TRUE(above.has_value());
   EXPECT_TRUE(world.Check(*above).valid);
+  // A transfer between clear ends (the linear moves on: retreat end to approach start) allows no
+  // contact at all, not even at the put-down or the grasp.
+  const auto high = testing::TopDownConfig(robot_, *model_, 0.45, 0.325, 0.11, 0.0, "box", put_);
+  const auto lifted_grasp = testing::TopDownConfig(robot_, *model_, 0.40, -0.30, 0.09, 0.0, "box", grasp_);
+  ASSERT_TRUE(high.has_value());
+  ASSERT_TRUE(lifted_grasp.has_value());
+  const QueryWorld carry(*model_, spec, *lifted_grasp, *high, "segment");
+  EXPECT_TRUE(carry.Check(*high).valid);
+  EXPECT_FALSE(carry.Check(put_).valid);
+  EXPECT_FALSE(carry.Check(*above).valid);
+  EXPECT_FALSE(carry.Check(grasp_).valid);
   // A grasp retreat has the tray pair at its start only; a put approach the fixture pair within
   // the 5 mm contact zone of its goal only.
   spec.set_kind(v1::SEGMENT_KIND_GRASP_RETREAT);
