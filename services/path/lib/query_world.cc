@@ -69,10 +69,11 @@ QueryWorld::QueryWorld(const collision::CollisionModel& model, const v1::Segment
         o.allow_phases = phases;
         return !model_.Check(q, o).in_collision;
       };
+      const double r = std::max(cell.contact_zone, kTransferRestZone);
       for (const int k : {v1::SEGMENT_KIND_GRASP_RETREAT, v1::SEGMENT_KIND_PUT_RETREAT})
-        if (rests(start, collision::PhaseBit(k))) zone(k, start, cell.contact_zone);
+        if (rests(start, collision::PhaseBit(k))) zone(k, start, r);
       for (const int k : {v1::SEGMENT_KIND_GRASP_APPROACH, v1::SEGMENT_KIND_PUT_APPROACH})
-        if (rests(goal, collision::PhaseBit(k))) zone(k, goal, cell.contact_zone);
+        if (rests(goal, collision::PhaseBit(k))) zone(k, goal, r);
       break;
     }
   }

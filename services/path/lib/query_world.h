@@ -13,8 +13,11 @@
 // off (approach or retreat 0), the transfer itself starts or ends at the rest pose. An end where
 // the held piece touches a support it may touch only at that rest pose (a grasp_retreat or
 // put_retreat pair at the start, a grasp_approach or put_approach pair at the goal) is such a rest
-// pose and gets that kind's contact zone. With the linear moves on, a transfer's ends are the
-// approach start and the retreat end, clear of every support, so this allows nothing.
+// pose and gets that kind's pairs within kTransferRestZone of it (at least the contact zone): a
+// free joint-space move does not leave its support straight up as a linear retreat does, and
+// within a 5 mm zone it would still be within the safety margin of the support when it leaves the
+// zone. With the linear moves on, a transfer's ends are the approach start and the retreat end,
+// clear of every support, so this allows nothing.
 #include <string>
 #include <vector>
 
@@ -23,6 +26,8 @@
 #include "services/path/lib/planning_space.h"
 
 namespace cellplan::path {
+
+inline constexpr double kTransferRestZone = 0.03;  // m; see the header comment
 
 class QueryWorld {
  public:

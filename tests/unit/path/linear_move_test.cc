@@ -12,6 +12,7 @@
 #include "common/kinematics/robot_proto.h"
 #include "common/status/status.h"
 #include "services/path/lib/path_service.h"
+#include "services/path/lib/query_world.h"
 #include "tests/unit/path/demo_util.h"
 
 namespace cellplan::path {
@@ -67,7 +68,10 @@ Joints Q(const google::protobuf::RepeatedField<double>& q) {
 TEST_F(LinearSegment, RetreatIsStraightWithinAMillimetreTimedAndCollisionFree) {
   PathService service(options_);
   for (const double speed : {0.0, 0.1}) {
-    const auto resp = service.PlanSegment(Request(grasp_, up_, v1::SEGMENT_KIND_GRASP_RETREAT, "box", speed));
+    const auto req = Request(grasp_, up_, v1::SEGMENT_KIND_GRASP_RETREAT, "box", speed);
+    const auto resp = service.PlanSegment(req);
+    // The segment's world: the held piece leaves the tray, touching it within the contact zone.
+    const QueryWorld world(*model_, req.segment(), grasp_, up_, "segment");
     ASSERT_EQ(resp.outcome(), v1::SEGMENT_PLANNED) << resp.detail();
     const v1::Segment& s = resp.segment();
     EXPECT_EQ(s.planner(), "linear");
@@ -86,7 +90,7 @@ TEST_F(LinearSegment, RetreatIsStraightWithinAMillimetreTimedAndCollisionFree) {
       EXPECT_LE(FromSegment(tcp, a, b), 0.001);
       const Eigen::Isometry3d reported = kinematics::PoseFromProto(s.tcp_path(i), "tcp");
       EXPECT_LT((reported.translation() - tcp).norm(), 1e-9);
-      EXPECT_FALSE(model_->Check(q, "box").in_collision);
+      EXPECT_TRUE(world.Check(q).valid) << "point " << i;
       for (int j = 0; j < 6; ++j) {
         EXPECT_LE(std::abs(p.qd(j)), robot_.v_max[j]);
         EXPECT_LE(std::abs(p.qdd(j)), robot_.a_max[j] * 1.05);

@@ -108,10 +108,15 @@ TEST_F(DemoCell, PlansTaskSegmentsThatAreValid) {
   PathService svc(options_);
   ASSERT_TRUE(svc.WaitUntilBuilt(file_.robot, file_.cell, "holding:box", std::chrono::seconds(60)));
   ASSERT_TRUE(svc.WaitUntilBuilt(file_.robot, file_.cell, "empty", std::chrono::seconds(60)));
-  const auto a = svc.PlanSegment(Request(testing::Home(), grasp_, ""));
-  ExpectValid(a.segment(), testing::Home(), grasp_, "");
-  const auto b = svc.PlanSegment(Request(grasp_, put_, "box"));
-  ExpectValid(b.segment(), grasp_, put_, "box");
+  // A task's transfers (issue #15): to the approach start 5 cm above the grasp, and from the
+  // retreat end 5 cm above it to the approach start 5 cm above the put-down, clear of any support.
+  const Joints over_grasp =
+      *testing::TopDownConfig(robot_, *model_, 0.40, -0.30, 0.09, 0.3, "", grasp_);
+  const Joints over_put = *testing::TopDownConfig(robot_, *model_, 0.45, 0.325, 0.11, 0.0, "box", put_);
+  const auto a = svc.PlanSegment(Request(testing::Home(), over_grasp, ""));
+  ExpectValid(a.segment(), testing::Home(), over_grasp, "");
+  const auto b = svc.PlanSegment(Request(over_grasp, over_put, "box"));
+  ExpectValid(b.segment(), over_grasp, over_put, "box");
   EXPECT_FALSE(b.segment().stats().tried().empty());
 }
 
@@ -184,7 +189,7 @@ TEST_F(DemoCell, BadInputIsReportedAndStreamingTagsEachSegment) {
     EXPECT_EQ(e.status().code, StatusCode::kInvalidArgument);
     EXPECT_EQ(e.status().field.rfind("segment.goal", 0), 0u) << e.status().field;
   }
-  // Present workpieces are refused, never planned around as if absent.
+  // A present workpiece without a pose is bad input naming it, never planned as if absent.
   req = Request(testing::Home(), grasp_, "");
   auto* piece = req.mutable_segment()->add_present();
   piece->set_id("wp1");
@@ -193,8 +198,8 @@ TEST_F(DemoCell, BadInputIsReportedAndStreamingTagsEachSegment) {
     svc.PlanSegment(req);
     FAIL();
   } catch (const StatusError& e) {
-    EXPECT_EQ(e.status().code, StatusCode::kUnimplemented);
-    EXPECT_EQ(e.status().field, "segment.present");
+    EXPECT_EQ(e.status().code, StatusCode::kInvalidArgument);
+    EXPECT_EQ(e.status().field, "segment.present[0].pose");
   }
   v1::PlanSegmentsRequest batch;
   *batch.mutable_robot() = file_.robot;
@@ -555,7 +560,8 @@ TEST_F(QueryWorldDemo, TheHeldPieceTouchesItsSupportOnlyInTheContactZone) {
   const QueryWorld world(*model_, spec, grasp_, put_, "segment");
   EXPECT_TRUE(world.Check(grasp_).valid);
   EXPECT_TRUE(world.Check(put_).valid);
-  // The piece on the fixture at another slot, 12 cm away: no contact allowed there.
+  // The piece on the fixture at another slot, 12 cm away: no contact allowed there (the zone of
+  // a transfer's rest end is kTransferRestZone, 3 cm, query_world.h).
   const auto other_slot =
       testing::TopDownConfig(robot_, *model_, 0.33, 0.325, 0.06, 0.0, "box", put_);
   ASSERT_TRUE(other_slot.has_value());
@@ -606,8 +612,9 @@ TEST_F(QueryWorldDemo, ACarryMoveDraggingThePieceThroughTheFixtureIsRejected) {
   EXPECT_EQ(r.outcome(), v1::SEGMENT_START_OR_GOAL_INVALID);
   EXPECT_EQ(r.field(), "segment.start");
   EXPECT_NE(r.detail().find("held:box touches fixture"), std::string::npos) << r.detail();
-  // From 4 cm above slot A it plans, and no configuration of the path but the last 5 mm touches.
-  const auto lifted = testing::TopDownConfig(robot_, *model_, 0.33, 0.325, 0.10, 0.0, "box", put_);
+  // Straight down from 4 cm above slot B it plans, and no configuration of the path but the last
+  // 5 mm touches.
+  const auto lifted = testing::TopDownConfig(robot_, *model_, 0.45, 0.325, 0.10, 0.0, "box", put_);
   ASSERT_TRUE(lifted.has_value());
   req = Request(*lifted, put_, "box");
   req.mutable_segment()->set_kind(v1::SEGMENT_KIND_PUT_APPROACH);
