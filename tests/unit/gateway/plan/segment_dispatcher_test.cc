@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <map>
+
 #include "stage_fixture.h"
 
 namespace cellplan::gateway::plan {
@@ -140,6 +142,45 @@ TEST(SegmentDispatcher, MovesCarryTheirWorldAndArePlannedOncePerWorld) {
   EXPECT_EQ(d.StreamedWorld().held(), 0);
   d.StreamedPutBack();
   EXPECT_EQ(d.StreamedWorld().held(), -1);
+}
+
+// Issue #15: a node's linear moves carry the pieces of their phase, and a planned line is reused
+// only in the same world.
+TEST(SegmentDispatcher, LinearMovesArePlannedInTheirWorldAndCachedPerWorld) {
+  StagePlan p({"a", "b"});
+  p.Solve(/*linear=*/true);
+  const PlanContext ctx = p.ctx();
+  SegmentDispatcher d(ctx, *p.graph);
+  const Arc to_b{NodeId::Start(), NodeId::Grasp(1, 0)};
+  const SegmentTicket first = d.Dispatch(to_b);
+  ASSERT_TRUE(d.WaitDone(first));
+  ASSERT_TRUE(d.DoneOk(first));
+  ASSERT_EQ(first->linear.size(), 2u);
+  ASSERT_EQ(p.backends.path_requests.size(), 3u);  // transfer, grasp_approach, grasp_retreat
+  std::map<int, pb::SegmentSpec> by_kind;
+  for (const auto& s : p.backends.path_requests) by_kind[s.kind()] = s;
+  // The transfer to the pre-grasp pose has b as an obstacle; its approach and retreat do not.
+  ASSERT_EQ(by_kind[pb::SEGMENT_KIND_TRANSFER].present_size(), 2);
+  for (const int k : {pb::SEGMENT_KIND_GRASP_APPROACH, pb::SEGMENT_KIND_GRASP_RETREAT}) {
+    ASSERT_EQ(by_kind[k].present_size(), 1) << k;
+    EXPECT_EQ(by_kind[k].present(0).id(), "a") << k;
+  }
+  EXPECT_EQ(by_kind[pb::SEGMENT_KIND_GRASP_RETREAT].holding(), "box");
+  // Another move into the same grasp in the same world: the lines are reused.
+  const SegmentTicket again = d.Dispatch({NodeId::Grasp(0, 0), NodeId::Grasp(1, 0)});
+  ASSERT_TRUE(d.WaitDone(again));
+  EXPECT_EQ(p.backends.path_requests.size(), 4u);  // its transfer only
+  // After a has been put down, the same grasp's lines are planned again, with a at its slot.
+  WorldState after_a = d.StreamedWorld();
+  after_a.Apply({NodeId::Start(), NodeId::Grasp(0, 0)});
+  after_a.Apply({NodeId::Grasp(0, 0), NodeId::Putaway(0, 1)});
+  const SegmentTicket later = d.Dispatch({NodeId::Putaway(0, 1), NodeId::Grasp(1, 0)}, after_a);
+  ASSERT_TRUE(d.WaitDone(later));
+  ASSERT_EQ(p.backends.path_requests.size(), 7u);
+  const pb::SegmentSpec& line = p.backends.path_requests[5];
+  EXPECT_EQ(line.kind(), pb::SEGMENT_KIND_GRASP_APPROACH);
+  ASSERT_EQ(line.present_size(), 1);
+  EXPECT_NE(line.present(0).pose().m(3), by_kind[pb::SEGMENT_KIND_GRASP_APPROACH].present(0).pose().m(3));
 }
 
 }  // namespace

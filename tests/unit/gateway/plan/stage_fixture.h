@@ -18,11 +18,21 @@ struct StagePlan {
   explicit StagePlan(const std::vector<std::string>& ids, OrchestratorOptions opts = {})
       : request(fake::Request(ids)), options(opts) {}
 
-  // Checks the input and solves IK with the fake; the graph is then ready.
-  void Solve() {
+  // Checks the input and solves IK with the fake; the graph is then ready. `linear`: every
+  // candidate gets an approach start and a retreat end (its own configuration: the fake's lines
+  // have length 0), so each move is a transfer plus the node's linear moves.
+  void Solve(bool linear = false) {
     ASSERT_TRUE(CheckInput(request, options, &input).ok());
     IkResult ik;
     ASSERT_TRUE(SolveIk(ctx(), input, [](const cellplan::v1::WorkpieceSolution&) {}, &ik).ok());
+    if (linear) {
+      for (auto& sol : ik.solutions)
+        for (auto* list : {sol.mutable_grasp(), sol.mutable_putaway()})
+          for (auto& c : *list) {
+            *c.mutable_approach_config() = c.config();
+            *c.mutable_retreat_config() = c.config();
+          }
+    }
     graph.emplace(request.task(), input.types, std::move(ik.solutions));
   }
   PlanContext ctx() { return PlanContext{request, options, backends, deadline, scene}; }
