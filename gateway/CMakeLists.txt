@@ -30,6 +30,7 @@ add_library(cellplan_gateway STATIC
   plan/segment_dispatcher.cc
   plan/trajectory_stream.cc
   plan/recovery.cc
+  plan/world_state.cc
   plan/move_costs.cc
   plan/improve_loop.cc
 )

@@ -25,6 +25,7 @@
 #include <vector>
 
 #include "common/collision/cell_model.h"
+#include "common/collision/present_piece.h"
 #include "common/kinematics/robot_model.h"
 
 namespace cellplan::collision {
@@ -45,6 +46,22 @@ struct RobotBody {
   Eigen::Isometry3d local_closed = Eigen::Isometry3d::Identity();  // gripper closed (holding)
 };
 
+// v1::SegmentKind values (transfer .. put_retreat), and the sets of them (bit k = kind k).
+inline constexpr int kSegmentKinds = 5;
+inline constexpr uint32_t kPhaseMasks = 1u << kSegmentKinds;
+inline constexpr uint32_t PhaseBit(int kind) { return 1u << kind; }
+
+// What one check adds to the static cell (services/path QueryWorld builds it per segment).
+struct CheckOptions {
+  std::string holding;    // as in Check(q, holding)
+  bool released = false;  // empty-handed with the fingers at gripper.release_width, not open_width
+  // The v1::SegmentKinds (PhaseBit) whose phase-limited pairs (CellModel.phased_collisions) may
+  // touch now; 0: none, only the unconditional pairs. The caller decides when (the contact zone).
+  uint32_t allow_phases = 0;
+  const std::vector<PresentPiece>* pieces = nullptr;  // obstacles besides the cell; not owned
+  bool skip_cell = false;  // the pieces only: the cell and self pairs were checked already
+};
+
 class CollisionModel {
  public:
   // Throws StatusError(INVALID_ARGUMENT) on bad geometry.
@@ -63,6 +80,9 @@ class CollisionModel {
   // TCP with the gripper closed. Throws StatusError(INVALID_ARGUMENT, "holding") for an unknown type.
   // Safe to call concurrently from several threads.
   CollisionResult Check(const kinematics::Joints& q, const std::string& holding = "") const;
+  // The general form (issue #15): present workpieces, released fingers, phase-limited pairs.
+  // Safe to call concurrently. A piece's type must index cell().workpiece_types.
+  CollisionResult Check(const kinematics::Joints& q, const CheckOptions& options) const;
   bool IsFree(const kinematics::Joints& q, const std::string& holding = "") const {
     return !Check(q, holding).in_collision;
   }

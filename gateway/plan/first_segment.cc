@@ -48,7 +48,10 @@ Status StreamFirstWhileChoosing(const PlanContext& ctx, const PickGraph& graph,
   const bool in_time = dispatcher.WaitDone(first);
   const uint32_t count = SegmentCount(graph, *path, path->size() - 1);
   const bool streamed = in_time && first->status.ok();
-  if (streamed) stream.Emit((*path)[0], pin, *first, count);
+  if (streamed) {
+    stream.Emit((*path)[0], pin, *first, count);
+    dispatcher.Streamed({(*path)[0], pin});
+  }
   // A failed segment 0 makes the pinned order moot: no further rounds around it.
   if (!in_time || !first->status.ok()) stop = true;
   chooser.join();

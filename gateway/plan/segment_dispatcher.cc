@@ -11,17 +11,39 @@ namespace cellplan::gateway::plan {
 namespace pb = cellplan::v1;
 
 SegmentDispatcher::SegmentDispatcher(const PlanContext& ctx, const PickGraph& graph)
-    : ctx_(ctx), graph_(graph), pool_(ctx.options.max_parallel_calls) {}
+    : ctx_(ctx), graph_(graph), streamed_(graph, ctx.request.cell()),
+      pool_(ctx.options.max_parallel_calls) {}
 
 SegmentDispatcher::~SegmentDispatcher() = default;
 
-SegmentTicket SegmentDispatcher::Dispatch(const Arc& move) {
+WorldState SegmentDispatcher::StreamedWorld() const {
   std::lock_guard<std::mutex> lock(mu_);
-  auto& slot = cache_[move];
-  if (slot) return slot;
-  slot = std::make_shared<SegmentResult>();
-  slot->move = move;
-  std::shared_ptr<SegmentResult> result = slot;
+  return streamed_;
+}
+
+void SegmentDispatcher::Streamed(const Arc& move) {
+  std::lock_guard<std::mutex> lock(mu_);
+  before_streamed_ = streamed_.Key();
+  streamed_.Apply(move);
+}
+
+void SegmentDispatcher::StreamedPutBack() {
+  std::lock_guard<std::mutex> lock(mu_);
+  streamed_.PutBack();
+}
+
+SegmentTicket SegmentDispatcher::Dispatch(const Arc& move) { return Dispatch(move, StreamedWorld()); }
+
+SegmentTicket SegmentDispatcher::Dispatch(const Arc& move, const WorldState& world) {
+  std::lock_guard<std::mutex> lock(mu_);
+  auto& slots = cache_[move];
+  for (const auto& r : slots) {
+    if (r->world == world.Key()) return r;
+  }
+  std::shared_ptr<SegmentResult> result = std::make_shared<SegmentResult>();
+  result->move = move;
+  result->world = world.Key();
+  slots.push_back(result);
   pb::PlanSegmentRequest call;
   ctx_.scene.Fill(&call);
   auto* spec = call.mutable_segment();
@@ -33,11 +55,13 @@ SegmentTicket SegmentDispatcher::Dispatch(const Arc& move) {
   *spec->mutable_start() = graph_.Exit(move.from);
   *spec->mutable_goal() = graph_.Entry(move.to);
   if (move.to.kind == pb::SeqNode::PUTAWAY) spec->set_holding(graph_.Type(move.to.workpiece));
+  if (ctx_.options.workpiece_obstacles)
+    for (auto& w : world.PresentDuring(move, pb::SEGMENT_KIND_TRANSFER)) *spec->add_present() = std::move(w);
   const auto& o = ctx_.request.options();
   call.mutable_options()->set_time_budget_ms(
       o.segment_budget_ms() > 0 ? o.segment_budget_ms() : ctx_.options.default_segment_budget_ms);
   call.mutable_options()->set_seed(o.seed());
-  pool_.Submit([this, result, linear_index, call = std::move(call)] {
+  pool_.Submit([this, result, linear_index, world, call = std::move(call)] {
     SegmentAnswer a = PlanSegmentWithRetry(ctx_.backends, call, ctx_.deadline,
                                            ctx_.options.segment_retry_budget_factor);
     Status linear_status;
@@ -45,7 +69,7 @@ SegmentTicket SegmentDispatcher::Dispatch(const Arc& move) {
     std::vector<LinearPiece> pieces;
     if (a.planned()) {
       SegmentResult scratch;
-      PlanLinear(result->move.to, linear_index, &scratch, &linear_status, &linear_no_path);
+      PlanLinear(result->move, world, linear_index, &scratch, &linear_status, &linear_no_path);
       pieces = std::move(scratch.linear);
     }
     std::lock_guard<std::mutex> lock(mu_);
@@ -67,12 +91,13 @@ SegmentTicket SegmentDispatcher::Dispatch(const Arc& move) {
   return result;
 }
 
-void SegmentDispatcher::PlanLinear(const NodeId& to, uint32_t first_index, SegmentResult* result,
-                                   Status* status, bool* no_path) {
+void SegmentDispatcher::PlanLinear(const Arc& move, const WorldState& world, uint32_t first_index,
+                                   SegmentResult* result, Status* status, bool* no_path) {
+  const NodeId& to = move.to;
   const double speed = LinearSpeed(ctx_.request.task());
   uint32_t index = first_index;
   for (const pb::SegmentKind kind : LinearKinds(graph_, to)) {
-    const LinearKey key{to.kind, to.workpiece, to.candidate, kind};
+    const LinearKey key{to.kind, to.workpiece, to.candidate, kind, world.Key()};
     pb::PlanSegmentRequest call;
     {
       std::lock_guard<std::mutex> lock(mu_);
@@ -85,6 +110,8 @@ void SegmentDispatcher::PlanLinear(const NodeId& to, uint32_t first_index, Segme
     ctx_.scene.Fill(&call);
     call.mutable_segment()->set_index(index++);
     FillLinearSpec(graph_, to, kind, speed, call.mutable_segment());
+    if (ctx_.options.workpiece_obstacles)
+      for (auto& w : world.PresentDuring(move, kind)) *call.mutable_segment()->add_present() = std::move(w);
     call.mutable_options()->set_seed(ctx_.request.options().seed());
     // A line has no search: its answer does not depend on the budget, so no retry.
     SegmentAnswer a = PlanSegmentWithRetry(ctx_.backends, call, ctx_.deadline, 0);
@@ -104,9 +131,9 @@ void SegmentDispatcher::PlanLinear(const NodeId& to, uint32_t first_index, Segme
   }
 }
 
-const pb::Segment* SegmentDispatcher::Linear(const NodeId& n, pb::SegmentKind kind) const {
+const pb::Segment* SegmentDispatcher::StreamedLinear(const NodeId& n, pb::SegmentKind kind) const {
   std::lock_guard<std::mutex> lock(mu_);
-  const auto it = linear_.find(LinearKey{n.kind, n.workpiece, n.candidate, kind});
+  const auto it = linear_.find(LinearKey{n.kind, n.workpiece, n.candidate, kind, before_streamed_});
   return it == linear_.end() ? nullptr : it->second.get();
 }
 
@@ -145,15 +172,22 @@ bool SegmentDispatcher::DoneFailed(const SegmentTicket& t) const {
 bool SegmentDispatcher::Covered(const Arc& move) const {
   std::lock_guard<std::mutex> lock(mu_);
   const auto it = cache_.find(move);
-  return it != cache_.end() && !(it->second->done && !it->second->status.ok());
+  if (it == cache_.end()) return false;
+  for (const auto& r : it->second) {
+    if (!(r->done && !r->status.ok())) return true;
+  }
+  return false;
 }
 
 std::vector<Arc> SegmentDispatcher::KnownFailures() const {
   std::lock_guard<std::mutex> lock(mu_);
   std::vector<Arc> out;
-  for (const auto& [move, r] : cache_) {
-    if (!r->done || r->status.ok() || IsFatal(*r, ctx_.deadline)) continue;
-    out.push_back(move);
+  for (const auto& [move, results] : cache_) {
+    for (const auto& r : results) {
+      if (!r->done || r->status.ok() || IsFatal(*r, ctx_.deadline)) continue;
+      out.push_back(move);
+      break;
+    }
   }
   // In a fixed order, so that the sequencer's requests do not depend on the hash.
   const auto key = [](const Arc& a) {
@@ -167,9 +201,10 @@ std::vector<Arc> SegmentDispatcher::KnownFailures() const {
 std::vector<std::pair<Arc, double>> SegmentDispatcher::KnownDurations() const {
   std::lock_guard<std::mutex> lock(mu_);
   std::vector<std::pair<Arc, double>> out;
-  for (const auto& [move, r] : cache_) {
-    if (!r->done || !r->status.ok()) continue;
-    out.emplace_back(move, r->segment.duration_s());
+  for (const auto& [move, results] : cache_) {
+    // The first world's duration stands for the move's (deterministic: the first asked).
+    const auto& r = results.front();
+    if (r->done && r->status.ok()) out.emplace_back(move, r->segment.duration_s());
   }
   const auto key = [](const std::pair<Arc, double>& p) {
     const Arc& a = p.first;

@@ -13,6 +13,7 @@
 #include "common/concurrency/task_pool.h"
 #include "gateway/plan/pick_graph.h"
 #include "gateway/plan/plan_context.h"
+#include "gateway/plan/world_state.h"
 
 namespace cellplan::gateway::plan {
 
@@ -30,6 +31,7 @@ struct LinearPiece {
 // planned in the same job. A linear move without a path fails the move like its transfer would.
 struct SegmentResult {
   Arc move;
+  std::string world;      // WorldState::Key() of the world it was planned in
   bool done = false;
   Status status;          // not OK: failed, for the reason in `message`
   bool no_path = false;   // the failure is the path service's typed verdict on this move
@@ -52,7 +54,14 @@ class SegmentDispatcher {
   SegmentDispatcher(const PlanContext& ctx, const PickGraph& graph);
   ~SegmentDispatcher();
 
+  // The move planned in `world` (its present workpieces go with the request, issue #15); once per
+  // (move, world). Without `world`: the world where the streamed prefix ends (Streamed).
+  SegmentTicket Dispatch(const Arc& move, const WorldState& world);
   SegmentTicket Dispatch(const Arc& move);
+  // The world where the streamed prefix ends; the plan's thread advances it as it streams.
+  WorldState StreamedWorld() const;
+  void Streamed(const Arc& move);
+  void StreamedPutBack();
   // Until `t` is done (true) or the plan's deadline has passed (false).
   bool WaitDone(const SegmentTicket& t);
   // Until one of `tickets` has a path or all are done (true), or the deadline (false).
@@ -62,12 +71,14 @@ class SegmentDispatcher {
   bool DoneFailed(const SegmentTicket& t) const;
   // Dispatched and not known to have failed: a roadmap check would tell nothing new.
   bool Covered(const Arc& move) const;
-  // Every move known to have no path (failed, not fatally), in no particular order.
+  // Every move known to have no path (failed, not fatally) in some world, in a fixed order: the
+  // simplest correct rule forbids it in every order.
   std::vector<Arc> KnownFailures() const;
   // Every move planned so far with its planned duration (the transfer's), in the same fixed order.
   std::vector<std::pair<Arc, double>> KnownDurations() const;
-  // The planned linear move of `kind` at node n, once some move into n was planned; else null.
-  const cellplan::v1::Segment* Linear(const NodeId& n, cellplan::v1::SegmentKind kind) const;
+  // The linear move of `kind` at node n as streamed with the last streamed move (into n), in the
+  // world that move was planned in; null if there is none (for a put-back: the grasp retreat).
+  const cellplan::v1::Segment* StreamedLinear(const NodeId& n, cellplan::v1::SegmentKind kind) const;
   Clock::time_point deadline() const { return ctx_.deadline; }
 
  private:
@@ -75,16 +86,22 @@ class SegmentDispatcher {
   const PickGraph& graph_;
   mutable std::mutex mu_;
   std::condition_variable cv_;
-  std::unordered_map<Arc, std::shared_ptr<SegmentResult>, ArcHash> cache_;  // guarded by mu_
+  // Per move, one result per world it was asked in.
+  std::unordered_map<Arc, std::vector<std::shared_ptr<SegmentResult>>, ArcHash> cache_;  // mu_
+  WorldState streamed_;  // guarded by mu_
+  std::string before_streamed_;  // the world key before the last streamed move; mu_
   uint32_t dispatched_ = 0;                                                 // guarded by mu_
-  // Linear moves are the node's, whatever the move into it: planned once per node and kind.
-  using LinearKey = std::tuple<int, int, uint32_t, int>;  // node kind, workpiece, candidate, kind
+  // Linear moves are the node's, whatever the move into it: planned once per node, kind and world
+  // (WorldState::Key() before the move: a line is valid only among the same pieces).
+  using LinearKey = std::tuple<int, int, uint32_t, int, std::string>;  // node kind, workpiece,
+                                                                      // candidate, kind, world
   std::map<LinearKey, std::shared_ptr<const cellplan::v1::Segment>> linear_;  // guarded by mu_
 
-  // In a pool job: the linear moves of `to` into `result` (from linear_ or planned now).
-  // `first_index`: the segment index of the first (reserved by Dispatch, in dispatch order).
-  void PlanLinear(const NodeId& to, uint32_t first_index, SegmentResult* result, Status* status,
-                  bool* no_path);
+  // In a pool job: the linear moves of move.to into `result` (from linear_ or planned now), the
+  // move starting in `world`. `first_index`: the segment index of the first (reserved by
+  // Dispatch, in dispatch order).
+  void PlanLinear(const Arc& move, const WorldState& world, uint32_t first_index,
+                  SegmentResult* result, Status* status, bool* no_path);
   concurrency::TaskPool pool_;  // last: joined before the rest goes
 };
 

@@ -26,6 +26,7 @@
 #include "common/kinematics/inverse_kinematics.h"
 #include "common/kinematics/robot_proto.h"
 #include "common/limits/budget_check.h"
+#include "services/path/lib/query_world.h"
 #include "services/path/lib/segment_planner.h"
 
 namespace cellplan::path {
@@ -175,7 +176,12 @@ PlanningSpace SpaceFor(const CellEntry& c, const std::string& holding) {
   s.a_max = c.robot.a_max;
   const collision::CollisionModel* model = c.model.get();
   s.check = [model, holding](const Joints& q) {
-    const collision::CollisionResult r = model->Check(q, holding);
+    // Empty-handed moves carry the fingers at the release width (issue #15): the gripper opens
+    // fully only for a grasp, which IK checks.
+    collision::CheckOptions o;
+    o.holding = holding;
+    o.released = holding.empty();
+    const collision::CollisionResult r = model->Check(q, o);
     return r.in_collision ? StateCheck{false, r.body_a, r.body_b} : StateCheck{};
   };
   const kinematics::RobotModel* robot = &c.robot;
@@ -390,14 +396,6 @@ struct PathService::Impl {
                          const std::string& field, Clock::time_point deadline,
                          const std::atomic<bool>* cancel) {
     CheckHolding(*c, spec.holding(), field + ".holding");
-    // Present workpieces as obstacles (issue #15) are in the contract but not yet in this service's
-    // world: refused rather than planned around as if they were not there.
-    if (spec.present_size() > 0) {
-      throw StatusError(Status{StatusCode::kUnimplemented,
-                               "present workpieces as obstacles are not supported by this path "
-                               "service yet; send the segment without them",
-                               field + ".present"});
-    }
     SegmentRequest req;
     req.start = kinematics::JointsFromProto(spec.start(), field + ".start");
     req.goal = kinematics::JointsFromProto(spec.goal(), field + ".goal");
@@ -415,6 +413,8 @@ struct PathService::Impl {
       }
     }
     req.time_budget_ms = budget;
+    // The segment's own world (present workpieces, contact zone) is checked per query.
+    const QueryWorld world(*c->model, spec, req.start, req.goal, field);
     if (spec.kind() != v1::SEGMENT_KIND_TRANSFER) {
       // A pick's straight-line tool move: no roadmap, no search.
       LinearRequest lin;
@@ -425,10 +425,19 @@ struct PathService::Impl {
       if (!std::isfinite(v) || v < 0 || v > kMaxLinearSpeed)
         ThrowInvalidArgument(field + ".linear_speed", "must be a TCP speed in m/s, 0..2 (0 = default 0.25)");
       lin.speed = v > 0 ? v : kDefaultLinearSpeed;
-      return PlanLinearSegment(c->robot, SpaceFor(*c, spec.holding()), lin);
+      // A line has no roadmap: its dense check is the whole world's (pieces, contact zone).
+      const PlanningSpace base = SpaceFor(*c, spec.holding());
+      return PlanLinearSegment(c->robot, world.Trivial() ? base : world.Space(base), lin);
     }
     RoadmapEntry* e = Roadmap(c, spec.holding());
-    SegmentResult r = PlanOneSegment(e->space, e->ready.load(), req);
+    SegmentResult r;
+    if (world.Trivial()) {
+      r = PlanOneSegment(e->space, e->ready.load(), req);
+    } else {
+      const PlanningSpace full = world.Space(e->space), pieces = world.PiecesSpace(e->space);
+      const QuerySpaces spaces{&e->space, {&full, &pieces}};
+      r = PlanOneSegment(full, e->ready.load(), req, &spaces);
+    }
     spdlog::debug("segment {} {}: plan {:.1f} ms, smooth {:.1f} ms, validate {:.1f} ms, {} -> {} waypoints; {}",
                   spec.index(), r.planner, r.plan_ms, r.smooth_ms, r.validate_ms, r.raw_path.size(),
                   r.waypoints.size(), r.tried);
@@ -545,6 +554,8 @@ v1::LocateConfigsResponse PathService::LocateConfigs(const v1::LocateConfigsRequ
     resp.set_roadmap_nodes(static_cast<uint32_t>(rm->nodes().size()));
     resp.set_roadmap_components(rm->ComponentCount());
   }
+  // Grasps and put-downs holding a piece rest on their supports (issue #15).
+  const PlanningSpace advice = RestPoseAdviceSpace(*c->model, e->space, request.holding());
   for (const Joints& q : qs) {
     if (Clock::now() >= deadline) {
       throw StatusError(Status{StatusCode::kDeadlineExceeded,
@@ -560,13 +571,13 @@ v1::LocateConfigsResponse PathService::LocateConfigs(const v1::LocateConfigsRequ
       out->set_reason("outside the joint limits");
       continue;
     }
-    const StateCheck sc = e->space.check(q);
+    const StateCheck sc = advice.check(q);
     if (!sc.valid) {
       out->set_status(v1::LOCATION_INVALID);
       out->set_reason("in collision: " + sc.body_a + " touches " + sc.body_b);
       continue;
     }
-    const RoadmapLocation loc = rm->Locate(e->space, q);
+    const RoadmapLocation loc = rm->Locate(advice, q);
     if (loc.status == LocateStatus::kLocated) {
       out->set_status(v1::LOCATION_LOCATED);
       out->set_component(loc.component);
@@ -617,14 +628,15 @@ v1::EstimateMovesResponse PathService::EstimateMoves(const v1::EstimateMovesRequ
     for (int m = 0; m < request.moves_size(); ++m) resp.add_estimates();  // ESTIMATE_UNKNOWN
     return resp;
   }
+  const PlanningSpace advice = RestPoseAdviceSpace(*c->model, e->space, request.holding());
   for (size_t i = 0; i < qs.size(); ++i) {
-    const StateCheck sc = e->space.check(qs[i]);
+    const StateCheck sc = advice.check(qs[i]);
     if (!sc.valid) {
       ThrowInvalidArgument("configs[" + std::to_string(i) + "]",
                            "in collision: " + sc.body_a + " touches " + sc.body_b);
     }
   }
-  MoveEstimator est(e->space, *rm, std::move(qs));
+  MoveEstimator est(advice, *rm, std::move(qs));
   for (int m = 0; m < request.moves_size(); ++m) {
     if (Clock::now() >= deadline) {
       throw StatusError(Status{StatusCode::kDeadlineExceeded,

@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <map>
+
 #include "stage_fixture.h"
 
 namespace cellplan::gateway::plan {
@@ -99,6 +101,87 @@ TEST(SegmentDispatcher, WaitingEndsAtThePlansDeadline) {
   EXPECT_FALSE(d.WaitDone(t));
   EXPECT_FALSE(d.Done(t));
 }  // the running call is joined here
+
+}  // namespace
+}  // namespace cellplan::gateway::plan
+
+namespace cellplan::gateway::plan {
+namespace {
+
+// Issue #15: a move carries the workpieces present in its world, and the same move in another
+// world (another order placed other pieces first) is planned again, not answered from the cache.
+TEST(SegmentDispatcher, MovesCarryTheirWorldAndArePlannedOncePerWorld) {
+  StagePlan p({"a", "b"});
+  p.Solve();
+  const PlanContext ctx = p.ctx();
+  SegmentDispatcher d(ctx, *p.graph);
+  const Arc to_b{NodeId::Start(), NodeId::Grasp(1, 0)};
+  const SegmentTicket first = d.Dispatch(to_b);  // the streamed world: everything on the tray
+  ASSERT_TRUE(d.WaitDone(first));
+  ASSERT_EQ(p.backends.path_requests.size(), 1u);
+  const pb::SegmentSpec spec0 = p.backends.path_requests[0];
+  ASSERT_EQ(spec0.present_size(), 1);  // b is about to be grasped: only a is an obstacle
+  EXPECT_EQ(spec0.present(0).id(), "a");
+  EXPECT_EQ(spec0.present(0).type(), "box");
+
+  WorldState after_a = d.StreamedWorld();
+  after_a.Apply({NodeId::Start(), NodeId::Grasp(0, 0)});
+  after_a.Apply({NodeId::Grasp(0, 0), NodeId::Putaway(0, 1)});
+  const SegmentTicket second = d.Dispatch(to_b, after_a);
+  EXPECT_NE(second, first);
+  EXPECT_EQ(d.Dispatch(to_b, after_a), second);  // once per world
+  ASSERT_TRUE(d.WaitDone(second));
+  ASSERT_EQ(p.backends.path_requests.size(), 2u);
+  const pb::SegmentSpec& spec1 = p.backends.path_requests[1];
+  ASSERT_EQ(spec1.present_size(), 1);
+  EXPECT_EQ(spec1.present(0).id(), "a");  // now at its put-down, not on the tray
+  EXPECT_NE(spec1.present(0).pose().m(3), spec0.present(0).pose().m(3));
+
+  // The streamed world advances with what is streamed.
+  d.Streamed({NodeId::Start(), NodeId::Grasp(0, 0)});
+  EXPECT_EQ(d.StreamedWorld().held(), 0);
+  d.StreamedPutBack();
+  EXPECT_EQ(d.StreamedWorld().held(), -1);
+}
+
+// Issue #15: a node's linear moves carry the pieces of their phase, and a planned line is reused
+// only in the same world.
+TEST(SegmentDispatcher, LinearMovesArePlannedInTheirWorldAndCachedPerWorld) {
+  StagePlan p({"a", "b"});
+  p.Solve(/*linear=*/true);
+  const PlanContext ctx = p.ctx();
+  SegmentDispatcher d(ctx, *p.graph);
+  const Arc to_b{NodeId::Start(), NodeId::Grasp(1, 0)};
+  const SegmentTicket first = d.Dispatch(to_b);
+  ASSERT_TRUE(d.WaitDone(first));
+  ASSERT_TRUE(d.DoneOk(first));
+  ASSERT_EQ(first->linear.size(), 2u);
+  ASSERT_EQ(p.backends.path_requests.size(), 3u);  // transfer, grasp_approach, grasp_retreat
+  std::map<int, pb::SegmentSpec> by_kind;
+  for (const auto& s : p.backends.path_requests) by_kind[s.kind()] = s;
+  // The transfer to the pre-grasp pose has b as an obstacle; its approach and retreat do not.
+  ASSERT_EQ(by_kind[pb::SEGMENT_KIND_TRANSFER].present_size(), 2);
+  for (const int k : {pb::SEGMENT_KIND_GRASP_APPROACH, pb::SEGMENT_KIND_GRASP_RETREAT}) {
+    ASSERT_EQ(by_kind[k].present_size(), 1) << k;
+    EXPECT_EQ(by_kind[k].present(0).id(), "a") << k;
+  }
+  EXPECT_EQ(by_kind[pb::SEGMENT_KIND_GRASP_RETREAT].holding(), "box");
+  // Another move into the same grasp in the same world: the lines are reused.
+  const SegmentTicket again = d.Dispatch({NodeId::Grasp(0, 0), NodeId::Grasp(1, 0)});
+  ASSERT_TRUE(d.WaitDone(again));
+  EXPECT_EQ(p.backends.path_requests.size(), 4u);  // its transfer only
+  // After a has been put down, the same grasp's lines are planned again, with a at its slot.
+  WorldState after_a = d.StreamedWorld();
+  after_a.Apply({NodeId::Start(), NodeId::Grasp(0, 0)});
+  after_a.Apply({NodeId::Grasp(0, 0), NodeId::Putaway(0, 1)});
+  const SegmentTicket later = d.Dispatch({NodeId::Putaway(0, 1), NodeId::Grasp(1, 0)}, after_a);
+  ASSERT_TRUE(d.WaitDone(later));
+  ASSERT_EQ(p.backends.path_requests.size(), 7u);
+  const pb::SegmentSpec& line = p.backends.path_requests[5];
+  EXPECT_EQ(line.kind(), pb::SEGMENT_KIND_GRASP_APPROACH);
+  ASSERT_EQ(line.present_size(), 1);
+  EXPECT_NE(line.present(0).pose().m(3), by_kind[pb::SEGMENT_KIND_GRASP_APPROACH].present(0).pose().m(3));
+}
 
 }  // namespace
 }  // namespace cellplan::gateway::plan
