@@ -1,7 +1,9 @@
 #include "services/ik/lib/solve_workpieces.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <string_view>
 #include <map>
 #include <mutex>
 #include <set>
@@ -13,6 +15,7 @@
 #include "common/kinematics/forward_kinematics.h"
 #include "common/kinematics/inverse_kinematics.h"
 #include "common/kinematics/robot_proto.h"
+#include "common/collision/present_piece.h"
 #include "common/status/status.h"
 
 namespace cellplan::ik {
@@ -106,6 +109,37 @@ struct LinearCheck {
   std::vector<std::string> holding;
 };
 
+// Tray pieces (SolveWorkpiecesRequest.tray) that the robot touches at x in the context `holding`:
+// added to *blockers and removed from *rest (so each costs one check per configuration while it
+// is not yet a blocker). The static cell is not checked here (the caller did).
+void CollectBlockers(const CellContext& ctx, const kinematics::Joints& x, const std::string& holding,
+                     std::vector<collision::PresentPiece>* rest, std::vector<std::string>* blockers) {
+  collision::CheckOptions check;
+  check.holding = holding;
+  check.pieces = rest;
+  check.skip_cell = true;
+  static constexpr std::string_view kPrefix = "workpiece:";
+  while (!rest->empty()) {
+    const collision::CollisionResult hit = ctx.collision->Check(x, check);
+    if (!hit.in_collision) return;
+    const std::string id = hit.body_b.substr(kPrefix.size());
+    blockers->push_back(id);
+    std::erase_if(*rest, [&](const collision::PresentPiece& p) { return p.id == id; });
+  }
+}
+
+// The tray pieces a grasp candidate touches (the open gripper at the grasp, anything along its
+// linear moves): it stays a candidate, usable once they are picked (IkCandidate.blocked_by).
+struct TrayCheck {
+  const std::vector<collision::PresentPiece>* others = nullptr;  // the tray without this piece
+  mutable std::vector<collision::PresentPiece> rest;             // not yet found blocking
+  mutable std::vector<std::string> blockers;
+  void Reset() const {
+    rest = others ? *others : std::vector<collision::PresentPiece>{};
+    blockers.clear();
+  }
+};
+
 // The configuration at the far end of the move from q, or a reason. The trace is computed for one
 // 2pi variant of a branch (the geometry is the same); each variant's limits are checked by the
 // caller.
@@ -116,7 +150,8 @@ struct LinearOutcome {
   kinematics::Joints lo = kinematics::Joints::Zero(), hi = kinematics::Joints::Zero();  // offsets
 };
 
-LinearOutcome CheckLinear(const CellContext& ctx, const kinematics::Joints& q, const LinearCheck& m) {
+LinearOutcome CheckLinear(const CellContext& ctx, const kinematics::Joints& q, const LinearCheck& m,
+                          const TrayCheck& tray) {
   LinearOutcome out;
   out.end = q;
   if (m.distance <= 0) return out;
@@ -143,6 +178,7 @@ LinearOutcome CheckLinear(const CellContext& ctx, const kinematics::Joints& q, c
         context = h.empty() ? "gripper open" : "holding " + h;
         return false;
       }
+      if (!tray.rest.empty()) CollectBlockers(ctx, x, h, &tray.rest, &tray.blockers);
     }
     return true;
   });
@@ -178,7 +214,7 @@ RejectReason ToProto(kinematics::IkRejectReason r) {
 
 void SolveCandidates(const CellContext& ctx, const std::vector<Eigen::Isometry3d>& poses,
                      int symmetry, const std::string& holding, const kinematics::IkOptions& opt,
-                     const LinearCheck& approach, const LinearCheck& retreat,
+                     const LinearCheck& approach, const LinearCheck& retreat, const TrayCheck& tray,
                      RepeatedPtrField<IkCandidate>* out, RepeatedPtrField<IkRejection>* rejected,
                      ReplyMeter& meter, int workpiece, int n) {
   // Serialised bytes added since the last check: a config is dof doubles plus tags; a candidate
@@ -235,8 +271,11 @@ void SolveCandidates(const CellContext& ctx, const std::vector<Eigen::Isometry3d
           added += 12 + rej->detail().size() + config_bytes;
         } else {
           const kinematics::Joints& q0 = ik.solutions[i].q;
-          const LinearOutcome in = CheckLinear(ctx, q0, approach);
-          const LinearOutcome away = in.ok ? CheckLinear(ctx, q0, retreat) : LinearOutcome{};
+          tray.Reset();
+          if (!tray.rest.empty()) CollectBlockers(ctx, q0, holding, &tray.rest, &tray.blockers);
+          const LinearOutcome in = CheckLinear(ctx, q0, approach, tray);
+          const LinearOutcome away = in.ok ? CheckLinear(ctx, q0, retreat, tray) : LinearOutcome{};
+          std::sort(tray.blockers.begin(), tray.blockers.end());
           const auto reject_linear = [&](const kinematics::Joints& q, const std::string& why) {
             IkRejection* rej = rejected->Add();
             rej->set_pose_index(static_cast<uint32_t>(p));
@@ -272,6 +311,10 @@ void SolveCandidates(const CellContext& ctx, const std::vector<Eigen::Isometry3d
             if (retreat.distance > 0)
               kinematics::JointsToProto(q + (away.end - q0), cand->mutable_retreat_config());
             added += 3 * config_bytes + 10;
+            for (const std::string& b : tray.blockers) {
+              cand->add_blocked_by(b);
+              added += b.size() + 2;
+            }
           }
         }
         i = j;
@@ -441,6 +484,17 @@ void WorkpieceSolver::SolveInto(const cellplan::v1::SolveWorkpiecesRequest& requ
     ReadLinear(wp.linear(), f + ".linear", &in);
   }
 
+  // The tray: every piece lying there at the start; each workpiece's grasps are checked against
+  // the others (by id; a tray piece that is not a workpiece of the request never leaves).
+  const std::vector<collision::PresentPiece> tray =
+      collision::PresentPiecesFromProto(request.tray(), ctx->cell, "tray");
+  std::vector<std::vector<collision::PresentPiece>> tray_others(n);
+  if (!tray.empty()) {
+    for (int w = 0; w < n; ++w)
+      for (const auto& p : tray)
+        if (p.id != request.workpieces(w).id()) tray_others[w].push_back(p);
+  }
+
   // Built in a local and swapped in, so that `out` is untouched when this throws.
   cellplan::v1::SolveWorkpiecesResponse response;
   response.set_cell_hash(ctx->hash);
@@ -458,9 +512,11 @@ void WorkpieceSolver::SolveInto(const cellplan::v1::SolveWorkpiecesRequest& requ
                                 {in.holding, ""}};
     const LinearCheck put_in{"put-down approach", true, {}, in.approach, {in.holding}};
     const LinearCheck put_out{"put-down retreat", false, in.retreat_direction, in.retreat, {""}};
-    SolveCandidates(*ctx, in.grasp, in.symmetry, "", opt, grasp_in, grasp_out,
+    TrayCheck grasp_tray, no_tray;
+    grasp_tray.others = &tray_others[w];
+    SolveCandidates(*ctx, in.grasp, in.symmetry, "", opt, grasp_in, grasp_out, grasp_tray,
                     sol->mutable_grasp(), sol->mutable_grasp_rejected(), meter, w, n);
-    SolveCandidates(*ctx, in.putaway, in.symmetry, in.holding, opt, put_in, put_out,
+    SolveCandidates(*ctx, in.putaway, in.symmetry, in.holding, opt, put_in, put_out, no_tray,
                     sol->mutable_putaway(), sol->mutable_putaway_rejected(), meter, w, n);
     const bool has_grasp = sol->grasp_size() > 0, has_putaway = sol->putaway_size() > 0;
     sol->set_feasible(has_grasp && has_putaway);

@@ -13,6 +13,10 @@
 // (grasp approach open-handed; grasp retreat holding the type and open-handed, for a put-back;
 // put-down approach holding; put-down retreat open-handed); an infeasible line rejects the branch
 // with LINEAR_MOVE and the reason, a 2pi variant whose line leaves the joint limits likewise.
+// With SolveWorkpiecesRequest.tray (issue #15) a grasp candidate whose robot touches another tray
+// piece (open-handed at the grasp, or anywhere along its linear approach and retreat, in the same
+// contexts as the cell check) is kept with blocked_by = those pieces' ids (sorted): usable once
+// they have been picked. Put-down candidates are not checked against the tray.
 #include <atomic>
 #include <chrono>
 #include <memory>

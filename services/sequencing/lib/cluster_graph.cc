@@ -70,6 +70,14 @@ ClusterGraph BuildClusterGraph(const GtspProblem& p) {
   } else {
     g.before.assign(g.m, std::vector<uint8_t>(g.m, 0));
   }
+  g.after.assign(g.n, {});
+  if (p.kind == TourKind::kPath && !p.node_after.empty()) {
+    for (int v = 0; v < g.n; ++v) {
+      if (g.to_problem_node[v] < 0) continue;
+      for (int c : p.node_after[g.to_problem_node[v]]) g.after[v].push_back(c + 1);  // depot is 0
+      g.has_node_after |= !g.after[v].empty();
+    }
+  }
   return g;
 }
 
@@ -88,10 +96,19 @@ std::vector<int> ToProblemTour(const ClusterGraph& g, const std::vector<int>& no
 }
 
 bool HonoursPrecedence(const ClusterGraph& g, const std::vector<int>& nodes) {
-  if (!g.has_precedence) return true;
-  for (size_t i = 0; i < nodes.size(); ++i)
-    for (size_t j = i + 1; j < nodes.size(); ++j)
-      if (g.before[g.cluster_of[nodes[j]]][g.cluster_of[nodes[i]]]) return false;
+  if (g.has_precedence) {
+    for (size_t i = 0; i < nodes.size(); ++i)
+      for (size_t j = i + 1; j < nodes.size(); ++j)
+        if (g.before[g.cluster_of[nodes[j]]][g.cluster_of[nodes[i]]]) return false;
+  }
+  if (g.has_node_after) {
+    std::vector<uint8_t> seen(g.m, 0);
+    for (int v : nodes) {
+      for (int c : g.after[v])
+        if (!seen[c]) return false;
+      seen[g.cluster_of[v]] = 1;
+    }
+  }
   return true;
 }
 

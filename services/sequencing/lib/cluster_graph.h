@@ -25,6 +25,10 @@ struct ClusterGraph {
   bool has_depot = false;
   bool has_precedence = false;
   std::vector<std::vector<uint8_t>> before;  // m x m closure: before[a][b] = a precedes b
+  // Node precedence (GtspProblem::node_after in these cluster ids): after[v] must all be
+  // visited before node v. Empty lists when has_node_after is false.
+  bool has_node_after = false;
+  std::vector<std::vector<int>> after;  // n
 
   double Arc(int u, int v) const { return cost[static_cast<size_t>(u) * n + v]; }
   // Row of costs into v: In(v)[u] = cost(u -> v).
@@ -41,7 +45,7 @@ double CycleCost(const ClusterGraph& g, const std::vector<int>& nodes);
 // Maps a tour back to problem node ids in visiting order (path problems: depot dropped).
 std::vector<int> ToProblemTour(const ClusterGraph& g, const std::vector<int>& nodes);
 
-// True when the cluster order of `nodes` honours every precedence pair.
+// True when the cluster order of `nodes` honours every precedence pair and every node's `after`.
 bool HonoursPrecedence(const ClusterGraph& g, const std::vector<int>& nodes);
 
 }  // namespace cellplan::sequencing

@@ -42,6 +42,10 @@ ExactResult SolveExactDp(const ClusterGraph& g, std::chrono::steady_clock::time_
   for (int a = 1; a < g.m; ++a)
     for (int b = 1; b < g.m; ++b)
       if (g.before[a][b]) pred[b] |= 1u << (a - 1);
+  // Node precedence: node v needs every cluster of wait[v] in the set before it.
+  std::vector<uint32_t> wait(g.n, 0);
+  for (int v = 0; v < g.n; ++v)
+    for (int c : g.after[v]) wait[v] |= 1u << (c - 1);
   // Transposed costs: the inner loop reads cost(u -> v) for one v and many u contiguously.
   std::vector<double> cost_t(static_cast<size_t>(g.n) * g.n);
   for (int u = 0; u < g.n; ++u)
@@ -59,6 +63,7 @@ ExactResult SolveExactDp(const ClusterGraph& g, std::chrono::steady_clock::time_
       if (pred[j] != 0) continue;
       const uint32_t s = 1u << (j - 1);
       for (int v = g.begin[j]; v < g.begin[j + 1]; ++v) {
+        if (wait[v] != 0) continue;
         const double c = g.Arc(r, v);
         if (c < kPenaltyThreshold) {
           dp[s * rest + (v - n0)] = c;
@@ -105,6 +110,7 @@ ExactResult SolveExactDp(const ClusterGraph& g, std::chrono::steady_clock::time_
         const uint32_t t = s | (1u << bit);
         double* trow = &dp[static_cast<size_t>(t) * rest];
         for (int v = g.begin[j]; v < g.begin[j + 1]; ++v) {
+          if ((wait[v] & ~s) != 0) continue;
           const double* ct = &cost_t[static_cast<size_t>(v) * g.n];
           double best = kInf;
           for (const auto& [lo, hi] : ranges) {

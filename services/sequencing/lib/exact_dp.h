@@ -1,7 +1,7 @@
 #pragma once
 // Exact solver: dynamic programming over subsets of clusters with the node choice folded into the
 // state (visited clusters, last node), run once per node of the root cluster (the depot for path
-// problems, so once). Precedence prunes the states; missing arcs are skipped.
+// problems, so once). Precedence and node precedence (`after`) prune the states; missing arcs are skipped.
 #include <chrono>
 #include <cstdint>
 #include <vector>

@@ -59,6 +59,17 @@ void ValidateGtspProblem(const GtspProblem& p) {
     ThrowInvalidArgument("precedence", "only a path tour can have precedence");
   }
   const int m = static_cast<int>(p.clusters.size());
+  if (!p.node_after.empty()) {
+    if (p.kind != TourKind::kPath) ThrowInvalidArgument("node_after", "only a path tour can have node precedence");
+    if (p.node_after.size() != static_cast<size_t>(n)) ThrowInvalidArgument("node_after", "needs one entry per node or none");
+    for (int v = 0; v < n; ++v) {
+      for (int c : p.node_after[v]) {
+        const std::string field = "node_after[" + std::to_string(v) + "]";
+        if (c < 0 || c >= m) ThrowInvalidArgument(field, "cluster " + std::to_string(c) + " out of range");
+        if (c == owner[v]) ThrowInvalidArgument(field, "names the node's own cluster " + std::to_string(c));
+      }
+    }
+  }
   for (size_t i = 0; i < p.precedence.size(); ++i) {
     const auto [a, b] = p.precedence[i];
     if (a < 0 || a >= m || b < 0 || b >= m) {
@@ -71,6 +82,34 @@ void ValidateGtspProblem(const GtspProblem& p) {
     for (int c : cycle) text += std::to_string(c) + " -> ";
     ThrowInvalidArgument("precedence", "cycle " + text + std::to_string(cycle.front()));
   }
+}
+
+std::vector<int> UnreachableClusters(const GtspProblem& p) {
+  // Fixpoint: a cluster joins once its predecessors have and one of its nodes waits only for
+  // clusters that have. Joining only adds options, so the fixpoint is every cluster some order
+  // reaches.
+  const int m = static_cast<int>(p.clusters.size());
+  std::vector<std::vector<int>> preds(m);
+  for (const auto& [a, b] : p.precedence) preds[b].push_back(a);
+  std::vector<uint8_t> in(m, 0);
+  const auto all_in = [&](const std::vector<int>& list) {
+    for (int c : list)
+      if (!in[c]) return false;
+    return true;
+  };
+  for (bool grew = true; grew;) {
+    grew = false;
+    for (int c = 0; c < m; ++c) {
+      if (in[c] || !all_in(preds[c])) continue;
+      bool ready = p.node_after.empty();
+      for (size_t k = 0; k < p.clusters[c].size() && !ready; ++k) ready = all_in(p.node_after[p.clusters[c][k]]);
+      if (ready) in[c] = 1, grew = true;
+    }
+  }
+  std::vector<int> out;
+  for (int c = 0; c < m; ++c)
+    if (!in[c]) out.push_back(c);
+  return out;
 }
 
 double TourCost(const GtspProblem& p, const std::vector<int>& nodes) {

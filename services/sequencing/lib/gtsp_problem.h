@@ -24,13 +24,22 @@ struct GtspProblem {
   std::vector<double> start_cost, end_cost;
   // kPath only: cluster `first` is visited before cluster `second`.
   std::vector<std::pair<int, int>> precedence;
+  // kPath only, empty or one list per node: clusters that must all be visited before the node
+  // (node-level precedence: a grasp usable once its blocking neighbours are picked, issue #15).
+  std::vector<std::vector<int>> node_after;
 
   double Cost(int from, int to) const { return cost[static_cast<size_t>(from) * num_nodes + to]; }
 };
 
 // Throws StatusError(INVALID_ARGUMENT) naming the field: sizes, node ids, empty clusters, nodes in
-// two clusters, NaN or negative costs, precedence out of range or cyclic.
+// two clusters, NaN or negative costs, precedence out of range or cyclic,
+// node_after of the wrong size, out of range or naming the node's own cluster.
 void ValidateGtspProblem(const GtspProblem& problem);
+
+// Clusters that no visiting order reaches under precedence and node_after (a cluster whose every
+// node waits for a cluster that cannot come first, or a cycle), ascending; empty = some order
+// visits them all. Requires a valid problem.
+std::vector<int> UnreachableClusters(const GtspProblem& problem);
 
 // Cost of visiting `nodes` (one per cluster) in this order; kNoArc if an arc is missing.
 double TourCost(const GtspProblem& problem, const std::vector<int>& nodes);

@@ -23,6 +23,19 @@ double MsSince(Clock::time_point t0) {
                            how + ": every tour uses a forbidden (missing) arc", "forbidden"});
 }
 
+// Node precedence can leave clusters that no order reaches: FAILED_PRECONDITION naming them.
+void CheckReachable(const GtspProblem& problem) {
+  if (problem.node_after.empty()) return;
+  const std::vector<int> missing = UnreachableClusters(problem);
+  if (missing.empty()) return;
+  std::string text;
+  for (int c : missing) text += (text.empty() ? "" : ", ") + std::to_string(c);
+  throw StatusError(Status{StatusCode::kFailedPrecondition,
+                           "no visiting order reaches clusters " + text +
+                               " (every node waits for a cluster that cannot come first)",
+                           "node_after"});
+}
+
 }  // namespace
 
 uint64_t DefaultStallIterations(int num_clusters) { return 100 + 8ull * num_clusters; }
@@ -30,6 +43,7 @@ uint64_t DefaultStallIterations(int num_clusters) { return 100 + 8ull * num_clus
 GtspSolution SolveGtsp(const GtspProblem& problem, const SolveOptions& options) {
   const Clock::time_point t0 = Clock::now();
   ValidateGtspProblem(problem);
+  CheckReachable(problem);
   if (!(options.time_budget_ms > 0)) ThrowInvalidArgument("time_budget_ms", "must be positive");
   const auto budget = std::chrono::duration_cast<Clock::duration>(
       std::chrono::duration<double, std::milli>(options.time_budget_ms));
@@ -111,6 +125,7 @@ GtspSolution SolveGtsp(const GtspProblem& problem, const SolveOptions& options) 
 GtspSolution SolveGtspNearestNeighbour(const GtspProblem& problem) {
   const Clock::time_point t0 = Clock::now();
   ValidateGtspProblem(problem);
+  CheckReachable(problem);
   const ClusterGraph g = BuildClusterGraph(problem);
   GtspSolution out;
   out.tour = ToProblemTour(g, NearestNeighbourTour(g));

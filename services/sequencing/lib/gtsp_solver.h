@@ -16,7 +16,8 @@ struct GtspSolution {
 };
 
 // Validates, then solves. Throws StatusError: INVALID_ARGUMENT (bad problem), FAILED_PRECONDITION
-// (no tour avoids the missing arcs; field "forbidden"), RESOURCE_EXHAUSTED (kExact too large),
+// (no tour avoids the missing arcs; field "forbidden"; or node precedence leaves clusters that no
+// order reaches; field "node_after"), RESOURCE_EXHAUSTED (kExact too large),
 // DEADLINE_EXCEEDED (kExact did not finish within the time budget).
 GtspSolution SolveGtsp(const GtspProblem& problem, const SolveOptions& options);
 

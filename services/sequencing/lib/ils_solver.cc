@@ -100,6 +100,8 @@ class Ils {
 
   // Commits `next` if it is really cheaper (guards against rounding in the deltas).
   bool Commit(std::vector<int>& t, double& cost, std::vector<int>& next) {
+    // Node precedence is not kept by the moves' construction (2-opt, segment moves): check it.
+    if (g_.has_node_after && !HonoursPrecedence(g_, next)) return false;
     const double c = CycleCost(g_, next);
     if (c < cost - Eps(cost)) {
       t.swap(next);
@@ -125,6 +127,26 @@ class Ils {
     }
   }
 
+  // Node precedence for inserting one node into `r`: pos_[c] = position of cluster c in r (-1:
+  // absent), need_[c] = first position of a node of r that waits for c (r.size(): none).
+  void IndexSlots(const std::vector<int>& r) {
+    if (!g_.has_node_after) return;
+    const int rs = static_cast<int>(r.size());
+    pos_.assign(g_.m, -1);
+    need_.assign(g_.m, rs);
+    for (int q = 0; q < rs; ++q) {
+      pos_[C(r[q])] = q;
+      for (int c : g_.after[r[q]]) need_[c] = std::min(need_[c], q);
+    }
+  }
+  // Node w may be inserted after r[q] (IndexSlots(r) first).
+  bool SlotFits(int w, int q) const {
+    if (!g_.has_node_after) return true;
+    for (int c : g_.after[w])
+      if (pos_[c] < 0 || pos_[c] > q) return false;
+    return need_[C(w)] > q;
+  }
+
   bool OrOpt(std::vector<int>& t, double& cost, int len) {
     const int m = static_cast<int>(t.size());
     bool improved = false;
@@ -143,6 +165,7 @@ class Ils {
       for (int x = 0; x < len; ++x) members[x] = C(t[i + x]);
       int lo, hi;
       InsertionRange(r, members, len, &lo, &hi);
+      if (len == 1) IndexSlots(r);
       double best = -Eps(cost);
       int best_q = -1, best_w = -1;
       for (int q = lo; q <= hi; ++q) {
@@ -154,6 +177,7 @@ class Ils {
           const double* out_x = g_.Out(x);
           const double* in_y = g_.In(y);
           for (int w = g_.begin[members[0]]; w < g_.begin[members[0] + 1]; ++w) {
+            if (!SlotFits(w, q)) continue;
             const double d = out_x[w] + in_y[w] - base;
             if (d < best) best = d, best_q = q, best_w = w;
           }
@@ -225,7 +249,7 @@ class Ils {
 
   void Perturb(std::vector<int>& t) {
     const int m = static_cast<int>(t.size());
-    if (!g_.has_precedence && m - 1 >= 8 && Rand(2) == 0) {
+    if (!g_.has_precedence && !g_.has_node_after && m - 1 >= 8 && Rand(2) == 0) {
       // Double bridge on positions 1..m-1: A B C D -> A C B D.
       int cut[3];
       for (int& c : cut) c = 1 + static_cast<int>(Rand(m - 1));
@@ -247,6 +271,7 @@ class Ils {
     const int max_k = std::max(2, std::min(m - 1, 3 + (m - 1) / 8));
     const int k = 1 + static_cast<int>(Rand(max_k));
     dirty_.assign(g_.m, 0);
+    const std::vector<int> before = g_.has_node_after ? t : std::vector<int>{};
     std::vector<int> removed;
     for (int x = 0; x < k && t.size() > 1; ++x) {
       const size_t pos = 1 + Rand(t.size() - 1);
@@ -258,17 +283,27 @@ class Ils {
     for (int c : removed) {
       int lo, hi;
       InsertionRange(t, &c, 1, &lo, &hi);
+      IndexSlots(t);
       const int rs = static_cast<int>(t.size());
       double best = std::numeric_limits<double>::infinity();
-      int best_q = lo, best_w = g_.begin[c];
+      int best_q = -1, best_w = g_.begin[c];
       for (int q = lo; q <= hi; ++q) {
         const int x = t[q], y = t[(q + 1) % rs];
         const double* out_x = g_.Out(x);
         const double* in_y = g_.In(y);
         for (int w = g_.begin[c]; w < g_.begin[c + 1]; ++w) {
+          if (!SlotFits(w, q)) continue;
           const double d = out_x[w] + in_y[w] - out_x[y];
           if (d < best) best = d, best_q = q, best_w = w;
         }
+      }
+      if (best_q < 0 && !g_.has_node_after) best_q = lo;
+      if (best_q < 0) {
+        // Node precedence left no place (a removed cluster waits for one not yet put back):
+        // give up this perturbation.
+        t = before;
+        MarkAll();
+        return;
       }
       t.insert(t.begin() + best_q + 1, best_w);
       MarkAround(t, best_q + 1);
@@ -280,6 +315,7 @@ class Ils {
   std::mt19937_64 rng_;
   std::vector<double> fwd_, rev_;
   std::vector<uint8_t> dirty_, active_;  // per cluster
+  std::vector<int> pos_, need_;          // per cluster, see IndexSlots
 };
 
 }  // namespace

@@ -4,7 +4,8 @@
 // (segment reversal), and, when no move helps, the exact best nodes for the order (layered
 // shortest path). Perturbation: ruin-and-recreate (remove a few clusters, reinsert each at its best
 // place) or a double bridge when there is no precedence; acceptance of slightly worse tours. Deterministic for a seed when it stops on
-// iterations rather than the deadline; always honours precedence.
+// iterations rather than the deadline; always honours precedence
+// and node precedence.
 #include <chrono>
 #include <cstdint>
 #include <vector>

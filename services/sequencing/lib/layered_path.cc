@@ -16,6 +16,17 @@ double BestNodesForOrder(const ClusterGraph& g, const std::vector<int>& order,
   // dist[v] for the nodes of the current layer; parent pointers per layer for the walk back.
   std::vector<double> dist(g.n, kInf);
   std::vector<int> parent(g.n, -1);
+  // Node precedence: node v at position k only when its `after` clusters come earlier.
+  std::vector<int> pos;
+  if (g.has_node_after) {
+    pos.assign(g.m, m);
+    for (int k = 0; k < m; ++k) pos[order[k]] = k;
+  }
+  const auto usable = [&](int v, int k) {
+    for (int c : g.after[v])
+      if (pos[c] >= k) return false;
+    return true;
+  };
   double best = kInf;
   for (int r = g.begin[order[0]]; r < g.begin[order[0] + 1]; ++r) {
     int prev_lo = r, prev_hi = r + 1;
@@ -25,6 +36,11 @@ double BestNodesForOrder(const ClusterGraph& g, const std::vector<int>& order,
       for (int v = g.begin[c]; v < g.begin[c + 1]; ++v) {
         double dv = kInf;
         int pv = -1;
+        if (g.has_node_after && !usable(v, k)) {
+          dist[v] = kInf;
+          parent[v] = -1;
+          continue;
+        }
         for (int u = prev_lo; u < prev_hi; ++u) {
           const double d = dist[u] + g.Arc(u, v);
           if (d < dv) {

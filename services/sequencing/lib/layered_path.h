@@ -8,6 +8,8 @@
 namespace cellplan::sequencing {
 
 // `order` lists clusters, order[0] == 0. Writes one node per position to *nodes; returns the cost.
+// Honours node precedence (a node only where its `after` clusters come earlier); infinity when
+// no choice of nodes does.
 double BestNodesForOrder(const ClusterGraph& g, const std::vector<int>& order,
                          std::vector<int>* nodes);
 

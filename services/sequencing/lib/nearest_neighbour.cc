@@ -22,12 +22,16 @@ std::vector<int> NearestNeighbourTour(const ClusterGraph& g) {
           for (int p = 1; p < g.m && ready; ++p) ready = !(g.before[p][c] && !visited[p]);
         if (!ready) continue;
         for (int v = g.begin[c]; v < g.begin[c + 1]; ++v) {
+          bool waits = false;
+          for (int a : g.after[v]) waits |= !visited[a];
+          if (waits) continue;
           if (g.Arc(u, v) < bc) {
             bc = g.Arc(u, v);
             bv = v;
           }
         }
       }
+      if (bv < 0) return {};  // no order visits every cluster (callers check beforehand)
       tour.push_back(bv);
       visited[g.cluster_of[bv]] = 1;
       u = bv;

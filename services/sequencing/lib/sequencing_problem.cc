@@ -1,5 +1,6 @@
 #include "services/sequencing/lib/sequencing_problem.h"
 
+#include <algorithm>
 #include <cmath>
 #include <unordered_map>
 
@@ -63,9 +64,23 @@ void CheckCaps(const SequencingProblem& p) {
     ThrowOverCap("precedence", p.precedence.size(), "precedence pairs", kMaxSeqPrecedence);
   if (p.forbidden.size() > kMaxSeqForbidden)
     ThrowOverCap("forbidden", p.forbidden.size(), "forbidden arcs", kMaxSeqForbidden);
-  size_t puts = 0, grasps = 0;
+  size_t puts = 0, grasps = 0, nodes = 0;
   for (size_t i = 0; i < p.workpieces.size(); ++i) {
     const SeqWorkpiece& w = p.workpieces[i];
+    std::vector<std::vector<std::string>> sets;
+    for (size_t a = 0; a < w.grasp_after.size(); ++a) {
+      if (w.grasp_after[a].size() > kMaxSeqAfterPerGrasp)
+        ThrowOverCap(Idx(Idx("workpieces", i) + ".grasp_after", a), w.grasp_after[a].size(), "ids",
+                     kMaxSeqAfterPerGrasp);
+      std::vector<std::string> set = w.grasp_after[a];
+      std::sort(set.begin(), set.end());
+      set.erase(std::unique(set.begin(), set.end()), set.end());
+      if (std::find(sets.begin(), sets.end(), set) == sets.end()) sets.push_back(std::move(set));
+    }
+    if (sets.size() > kMaxSeqAfterSetsPerWorkpiece)
+      ThrowOverCap(Idx("workpieces", i) + ".grasp_after", sets.size(), "distinct lists",
+                   kMaxSeqAfterSetsPerWorkpiece);
+    nodes += w.putaway.size() * std::max<size_t>(1, sets.size());
     if (w.grasp.size() > kMaxSeqCandidatesPerSide)
       ThrowOverCap(Idx("workpieces", i) + ".grasp", w.grasp.size(), "grasp candidates", kMaxSeqCandidatesPerSide);
     if (w.putaway.size() > kMaxSeqCandidatesPerSide)
@@ -76,6 +91,9 @@ void CheckCaps(const SequencingProblem& p) {
   }
   if (puts > kMaxSeqPutawayNodes)
     ThrowOverCap("workpieces", puts, "put-down candidates in all (the cost matrix's side)", kMaxSeqPutawayNodes);
+  if (nodes > kMaxSeqPutawayNodes)
+    ThrowOverCap("workpieces", nodes,
+                 "solver nodes in all (put-down candidates x distinct grasp_after lists)", kMaxSeqPutawayNodes);
   if (grasps > kMaxSeqGraspNodes) ThrowOverCap("workpieces", grasps, "grasp candidates in all", kMaxSeqGraspNodes);
 }
 
@@ -122,6 +140,20 @@ void ValidateSequencingProblem(const SequencingProblem& p) {
     check_list(w.putaway_exit, w.putaway.size(), field + ".putaway_exit");
     check_fixed(w.grasp_fixed_s, w.grasp.size(), field + ".grasp_fixed_s");
     check_fixed(w.putaway_fixed_s, w.putaway.size(), field + ".putaway_fixed_s");
+  }
+  for (size_t i = 0; i < p.workpieces.size(); ++i) {
+    const SeqWorkpiece& w = p.workpieces[i];
+    const std::string field = Idx("workpieces", i) + ".grasp_after";
+    if (!w.grasp_after.empty() && w.grasp_after.size() != w.grasp.size())
+      ThrowInvalidArgument(field, "needs one entry per grasp candidate (" + std::to_string(w.grasp.size()) + ") or none");
+    for (size_t a = 0; a < w.grasp_after.size(); ++a) {
+      for (size_t k = 0; k < w.grasp_after[a].size(); ++k) {
+        const std::string& id = w.grasp_after[a][k];
+        const std::string f = Idx(Idx(field, a), k);
+        if (index.find(id) == index.end()) ThrowInvalidArgument(f, "unknown workpiece id \"" + id + "\"");
+        if (id == w.id) ThrowInvalidArgument(f, "names the workpiece itself");
+      }
+    }
   }
   std::vector<std::pair<int, int>> pairs;
   for (size_t i = 0; i < p.precedence.size(); ++i) {

@@ -20,6 +20,8 @@ inline constexpr size_t kMaxSeqGraspNodes = 40000;        // grasp candidates in
 inline constexpr size_t kMaxSeqJoints = 32;
 inline constexpr size_t kMaxSeqPrecedence = 100000;
 inline constexpr size_t kMaxSeqForbidden = 100000;
+inline constexpr size_t kMaxSeqAfterPerGrasp = 64;     // grasp_after ids per grasp candidate
+inline constexpr size_t kMaxSeqAfterSetsPerWorkpiece = 16;  // distinct grasp_after lists per workpiece
 
 using Config = std::vector<double>;  // joint angles, rad
 
@@ -32,6 +34,10 @@ struct SeqWorkpiece {
   // candidate costs its fixed time (the linear moves between them; empty: 0) besides its moves.
   std::vector<Config> grasp_entry, grasp_exit, putaway_entry, putaway_exit;
   std::vector<double> grasp_fixed_s, putaway_fixed_s;
+  // Node precedence (issue #15), one list per grasp candidate or empty: grasp a is usable only
+  // once every workpiece in grasp_after[a] has been picked (its neighbours that block the open
+  // fingers or the approach line).
+  std::vector<std::vector<std::string>> grasp_after;
 
   const Config& GraspEntry(size_t a) const { return grasp_entry.empty() ? grasp[a] : grasp_entry[a]; }
   const Config& GraspExit(size_t a) const { return grasp_exit.empty() ? grasp[a] : grasp_exit[a]; }
@@ -78,7 +84,9 @@ struct SequencingProblem {
 // infinite values, non-positive limits, negative dwell, empty or duplicate ids, a workpiece with
 // no candidates ("workpieces[2].grasp: no candidate configuration"), unknown precedence ids,
 // precedence cycles (named by id), forbidden arcs or arc costs that name unknown nodes or are not
-// moves, arc costs that are negative or not finite.
+// moves, arc costs that are negative or not finite, grasp_after of the wrong size or naming an
+// unknown id or the workpiece itself. The solver's graph has (put-down candidates) x (distinct
+// grasp_after lists) nodes per workpiece; their sum is capped like the put-down candidates.
 void ValidateSequencingProblem(const SequencingProblem& problem);
 
 }  // namespace cellplan::sequencing

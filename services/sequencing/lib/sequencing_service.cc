@@ -54,6 +54,7 @@ SequencingProblem ProblemFromProto(const cellplan::v1::SequenceRequest& r, Solve
     for (const auto& q : w.putaway_exit()) wp.putaway_exit.push_back(ToConfig(q));
     wp.grasp_fixed_s.assign(w.grasp_fixed_s().begin(), w.grasp_fixed_s().end());
     wp.putaway_fixed_s.assign(w.putaway_fixed_s().begin(), w.putaway_fixed_s().end());
+    for (const auto& after : w.grasp_after()) wp.grasp_after.emplace_back(after.workpieces().begin(), after.workpieces().end());
     p.workpieces.push_back(std::move(wp));
   }
   for (const auto& pr : r.precedence()) p.precedence.emplace_back(pr.before(), pr.after());

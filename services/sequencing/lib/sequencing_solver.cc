@@ -135,14 +135,52 @@ ForbiddenSets BuildForbidden(const SequencingProblem& p, const std::vector<int>&
   return f;
 }
 
+// The distinct grasp_after lists of one workpiece as sorted workpiece indices, and per list the
+// grasps usable once it is done (a grasp whose own list is a subset). No lists: one empty list
+// that allows every grasp.
+struct AfterSets {
+  std::vector<std::vector<int>> lists;
+  std::vector<std::vector<uint8_t>> allows;  // [list][grasp]
+};
+
+std::vector<AfterSets> BuildAfterSets(const SequencingProblem& p) {
+  std::unordered_map<std::string, int> index;
+  for (size_t i = 0; i < p.workpieces.size(); ++i) index[p.workpieces[i].id] = static_cast<int>(i);
+  std::vector<AfterSets> out(p.workpieces.size());
+  for (size_t i = 0; i < p.workpieces.size(); ++i) {
+    const SeqWorkpiece& w = p.workpieces[i];
+    AfterSets& a = out[i];
+    if (w.grasp_after.empty()) {
+      a.lists.emplace_back();
+      a.allows.emplace_back(w.grasp.size(), 1);
+      continue;
+    }
+    std::vector<std::vector<int>> own(w.grasp.size());
+    for (size_t g = 0; g < w.grasp.size(); ++g) {
+      for (const std::string& id : w.grasp_after[g]) own[g].push_back(index.at(id));
+      std::sort(own[g].begin(), own[g].end());
+      own[g].erase(std::unique(own[g].begin(), own[g].end()), own[g].end());
+      if (std::find(a.lists.begin(), a.lists.end(), own[g]) == a.lists.end()) a.lists.push_back(own[g]);
+    }
+    for (const auto& list : a.lists) {
+      a.allows.emplace_back(w.grasp.size(), 0);
+      for (size_t g = 0; g < w.grasp.size(); ++g)
+        a.allows.back()[g] = std::includes(list.begin(), list.end(), own[g].begin(), own[g].end());
+    }
+  }
+  return out;
+}
+
 // Bytes Reduce allocates: the n x n cost and best-grasp matrices, the carry tables, the dense
 // forbidden put-down -> grasp table when any such arc is forbidden, and the per-node vectors.
-uint64_t EstimateReduceBytes(const SequencingProblem& p) {
+uint64_t EstimateReduceBytes(const SequencingProblem& p, const std::vector<AfterSets>& sets) {
   using limits::SatAdd;
   using limits::SatMul;
-  uint64_t n = 0, ng = 0, carry = 0;
-  for (const auto& w : p.workpieces) {
-    n += w.putaway.size();
+  uint64_t n = 0, puts = 0, ng = 0, carry = 0;
+  for (size_t i = 0; i < p.workpieces.size(); ++i) {
+    const auto& w = p.workpieces[i];
+    n += w.putaway.size() * sets[i].lists.size();
+    puts += w.putaway.size();
     ng += w.grasp.size();
     carry = SatAdd(carry, SatMul(w.grasp.size(), w.putaway.size()));
   }
@@ -151,23 +189,31 @@ uint64_t EstimateReduceBytes(const SequencingProblem& p) {
   bytes = SatAdd(bytes, SatMul(n, 4 * sizeof(double)));
   for (const auto& arc : p.forbidden) {
     if (arc.from.kind == K::kPutaway && arc.to.kind == K::kGrasp) {
-      bytes = SatAdd(bytes, SatMul(n, ng));
+      bytes = SatAdd(bytes, SatMul(puts, ng));
       break;
     }
   }
   return bytes;
 }
 
-Reduction Reduce(const SequencingProblem& p, Clock::time_point deadline) {
+// GTSP nodes: per workpiece i, one per (grasp_after list s, put-down b), at
+// node_offset[i] + s * P_i + b. A node waits for its list's workpieces (node_after) and reaches
+// its put-down through the best grasp that list allows.
+Reduction Reduce(const SequencingProblem& p, const std::vector<AfterSets>& sets,
+                 Clock::time_point deadline) {
   Reduction r;
   const int nw = static_cast<int>(p.workpieces.size());
-  std::vector<int> put_offset(nw + 1, 0), grasp_offset(nw + 1, 0);
+  std::vector<int> put_offset(nw + 1, 0), grasp_offset(nw + 1, 0), node_offset(nw + 1, 0);
+  bool any_after = false;
   for (int i = 0; i < nw; ++i) {
-    put_offset[i + 1] = put_offset[i] + static_cast<int>(p.workpieces[i].putaway.size());
+    const int np = static_cast<int>(p.workpieces[i].putaway.size());
+    put_offset[i + 1] = put_offset[i] + np;
     grasp_offset[i + 1] = grasp_offset[i] + static_cast<int>(p.workpieces[i].grasp.size());
+    node_offset[i + 1] = node_offset[i] + np * static_cast<int>(sets[i].lists.size());
+    any_after |= !p.workpieces[i].grasp_after.empty();
   }
-  const int n = put_offset[nw], ng = grasp_offset[nw];
-  const ForbiddenSets forb = BuildForbidden(p, put_offset, grasp_offset, n, ng);
+  const int n = node_offset[nw], n_put = put_offset[nw], ng = grasp_offset[nw];
+  const ForbiddenSets forb = BuildForbidden(p, put_offset, grasp_offset, n_put, ng);
   const MoveTimer move(p);
   const ArcCosts given(p);
   GtspProblem& g = r.gtsp;
@@ -176,11 +222,14 @@ Reduction Reduce(const SequencingProblem& p, Clock::time_point deadline) {
   g.clusters.resize(nw);
   r.node_wp.resize(n);
   r.node_put.resize(n);
+  if (any_after) g.node_after.resize(n);
   for (int i = 0; i < nw; ++i) {
-    for (int k = put_offset[i]; k < put_offset[i + 1]; ++k) {
+    const int np = put_offset[i + 1] - put_offset[i];
+    for (int k = node_offset[i]; k < node_offset[i + 1]; ++k) {
       g.clusters[i].push_back(k);
       r.node_wp[k] = i;
-      r.node_put[k] = k - put_offset[i];
+      r.node_put[k] = (k - node_offset[i]) % np;
+      if (any_after) g.node_after[k] = sets[i].lists[(k - node_offset[i]) / np];
     }
   }
   // grasp(j,g) -> put(j,p'): the move while carrying j.
@@ -198,20 +247,24 @@ Reduction Reduce(const SequencingProblem& p, Clock::time_point deadline) {
                            K::kPutaway, j, static_cast<int>(b)) +
                       w.PutFixed(b);
   }
-  // Best grasp between a source configuration and each put-down of j.
+  // Best allowed grasp between a source configuration and each node of j (all lists).
   auto best_via_grasp = [&](int j, const std::vector<double>& to_grasp, double* cost_out,
                             uint16_t* grasp_out) {
     const auto& w = p.workpieces[j];
     const size_t np = w.putaway.size();
-    for (size_t b = 0; b < np; ++b) {
-      double best = kNoArc;
-      uint16_t arg = 0;
-      for (size_t a = 0; a < w.grasp.size(); ++a) {
-        const double c = to_grasp[a] + carry[j][a * np + b];
-        if (c < best) best = c, arg = static_cast<uint16_t>(a);
+    for (size_t s = 0; s < sets[j].lists.size(); ++s) {
+      const std::vector<uint8_t>& allows = sets[j].allows[s];
+      for (size_t b = 0; b < np; ++b) {
+        double best = kNoArc;
+        uint16_t arg = 0;
+        for (size_t a = 0; a < w.grasp.size(); ++a) {
+          if (!allows[a]) continue;
+          const double c = to_grasp[a] + carry[j][a * np + b];
+          if (c < best) best = c, arg = static_cast<uint16_t>(a);
+        }
+        cost_out[s * np + b] = best;
+        grasp_out[s * np + b] = arg;
       }
-      cost_out[b] = best;
-      grasp_out[b] = arg;
     }
   };
   g.start_cost.assign(n, kNoArc);
@@ -229,35 +282,43 @@ Reduction Reduce(const SequencingProblem& p, Clock::time_point deadline) {
                         : given.Or(move(p.start, w.GraspEntry(a)), K::kStart, -1, 0, K::kGrasp, j,
                                    static_cast<int>(a)) +
                               w.GraspFixed(a);
-    best_via_grasp(j, to_grasp, &g.start_cost[put_offset[j]], &r.start_grasp[put_offset[j]]);
+    best_via_grasp(j, to_grasp, &g.start_cost[node_offset[j]], &r.start_grasp[node_offset[j]]);
   }
   for (int i = 0; i < nw; ++i) {
     const auto& wi = p.workpieces[i];
-    for (size_t b = 0; b < wi.putaway.size(); ++b) {
-      const int u = put_offset[i] + static_cast<int>(b);
+    const int np_i = static_cast<int>(wi.putaway.size());
+    for (int b = 0; b < np_i; ++b) {
+      const int pu = put_offset[i] + b;  // the put-down, for forbidden moves
+      const int u = node_offset[i] + b;  // its first node; the other lists' rows are copies
       // One row of the matrix per check: the caller's deadline holds while the matrix is filled.
       if (Clock::now() >= deadline) {
         throw StatusError(Status{StatusCode::kDeadlineExceeded,
-                                 "the call's deadline passed after " + std::to_string(u) + " of " +
-                                     std::to_string(n) + " rows of the cost matrix",
+                                 "the call's deadline passed after " + std::to_string(pu) + " of " +
+                                     std::to_string(n_put) + " rows of the cost matrix",
                                  ""});
       }
       g.end_cost[u] = forb.put_end[i][b] ? kNoArc
                                          : given.Or(move(wi.PutExit(b), p.end), K::kPutaway, i,
-                                                    static_cast<int>(b), K::kEnd, -1, 0);
+                                                    b, K::kEnd, -1, 0);
       for (int j = 0; j < nw; ++j) {
         if (j == i) continue;
         const auto& wj = p.workpieces[j];
         to_grasp.resize(wj.grasp.size());
         for (size_t a = 0; a < wj.grasp.size(); ++a) {
-          const bool no = !forb.put_grasp.empty() && forb.put_grasp[u][grasp_offset[j] + a];
+          const bool no = !forb.put_grasp.empty() && forb.put_grasp[pu][grasp_offset[j] + a];
           to_grasp[a] = no ? kNoArc
                            : given.Or(move(wi.PutExit(b), wj.GraspEntry(a)), K::kPutaway, i,
-                                      static_cast<int>(b), K::kGrasp, j, static_cast<int>(a)) +
+                                      b, K::kGrasp, j, static_cast<int>(a)) +
                                  wj.GraspFixed(a);
         }
-        const size_t row = static_cast<size_t>(u) * n + put_offset[j];
+        const size_t row = static_cast<size_t>(u) * n + node_offset[j];
         best_via_grasp(j, to_grasp, &g.cost[row], &r.arc_grasp[row]);
+      }
+      for (size_t s = 1; s < sets[i].lists.size(); ++s) {
+        const int us = u + static_cast<int>(s) * np_i;
+        g.end_cost[us] = g.end_cost[u];
+        std::copy_n(&g.cost[static_cast<size_t>(u) * n], n, &g.cost[static_cast<size_t>(us) * n]);
+        std::copy_n(&r.arc_grasp[static_cast<size_t>(u) * n], n, &r.arc_grasp[static_cast<size_t>(us) * n]);
       }
     }
   }
@@ -266,6 +327,29 @@ Reduction Reduce(const SequencingProblem& p, Clock::time_point deadline) {
   for (const auto& [a, b] : p.precedence) g.precedence.emplace_back(index.at(a), index.at(b));
   r.dwell_total = nw * (p.grasp_dwell_s + p.putaway_dwell_s);
   return r;
+}
+
+// Workpieces that no order picks because every grasp waits for one that cannot come first:
+// FAILED_PRECONDITION naming them and what their grasps wait for.
+void CheckReachable(const SequencingProblem& p, const Reduction& r) {
+  if (r.gtsp.node_after.empty()) return;
+  const std::vector<int> missing = UnreachableClusters(r.gtsp);
+  if (missing.empty()) return;
+  std::string text;
+  for (int i : missing) {
+    const SeqWorkpiece& w = p.workpieces[i];
+    std::vector<std::string> waits;
+    for (const auto& list : w.grasp_after)
+      for (const std::string& id : list)
+        if (std::find(waits.begin(), waits.end(), id) == waits.end()) waits.push_back(id);
+    std::string names;
+    for (const std::string& id : waits) names += (names.empty() ? "" : ", ") + id;
+    text += (text.empty() ? "" : "; ") + w.id + " (its grasps wait for " + names + ")";
+  }
+  throw StatusError(Status{StatusCode::kFailedPrecondition,
+                           "no order picks " + text + ": a cycle of blockers or a blocker that "
+                           "cannot be picked first",
+                           "workpieces[" + std::to_string(missing.front()) + "].grasp_after"});
 }
 
 SequencingSolution FromTour(const SequencingProblem& p, const Reduction& r,
@@ -310,14 +394,16 @@ SequencingSolution SolveSequencing(const SequencingProblem& problem, const Solve
   const Clock::time_point t0 = Clock::now();
   ValidateSequencingProblem(problem);
   if (problem.workpieces.empty()) return SolveEmpty(problem);
+  const std::vector<AfterSets> sets = BuildAfterSets(problem);
   limits::Reservation matrix_memory;
   if (options.memory) {
     size_t n = 0;
     for (const auto& w : problem.workpieces) n += w.putaway.size();
     matrix_memory = options.memory->Reserve(
-        EstimateReduceBytes(problem), "the cost matrix of " + std::to_string(n) + " put-down candidates");
+        EstimateReduceBytes(problem, sets), "the cost matrix of " + std::to_string(n) + " put-down candidates");
   }
-  const Reduction r = Reduce(problem, options.deadline);
+  const Reduction r = Reduce(problem, sets, options.deadline);
+  CheckReachable(problem, r);
   const double matrix_ms = MsSince(t0);
   SolveOptions rest = options;
   rest.time_budget_ms = std::max(1.0, options.time_budget_ms - matrix_ms);
@@ -335,7 +421,8 @@ SequencingSolution SolveSequencingNearestNeighbour(const SequencingProblem& prob
   const Clock::time_point t0 = Clock::now();
   ValidateSequencingProblem(problem);
   if (problem.workpieces.empty()) return SolveEmpty(problem);
-  const Reduction r = Reduce(problem, Clock::time_point::max());
+  const Reduction r = Reduce(problem, BuildAfterSets(problem), Clock::time_point::max());
+  CheckReachable(problem, r);
   const GtspSolution g = SolveGtspNearestNeighbour(r.gtsp);
   SequencingSolution s = FromTour(problem, r, g.tour);
   s.stats.solver = "nearest-neighbour";
@@ -370,6 +457,15 @@ double EvaluateSequence(const SequencingProblem& p, const std::vector<int>& orde
     }
     return false;
   };
+  // A grasp used before a workpiece it waits for (grasp_after) is not available then.
+  std::unordered_map<std::string, size_t> position;
+  for (size_t k = 0; k < nw; ++k) position[p.workpieces[order[k]].id] = k;
+  for (size_t k = 0; k < nw; ++k) {
+    const auto& w = p.workpieces[order[k]];
+    if (w.grasp_after.empty()) continue;
+    for (const std::string& id : w.grasp_after[grasp_index[k]])
+      if (position.at(id) > k) return kNoArc;
+  }
   const ArcCosts given(p);
   double total = 0;
   const Config* at = &p.start;

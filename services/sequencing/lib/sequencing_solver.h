@@ -28,7 +28,7 @@ SequencingSolution SolveSequencing(const SequencingProblem& problem, const Solve
 SequencingSolution SolveSequencingNearestNeighbour(const SequencingProblem& problem);
 
 // Motion time of a given plan, independent of the solvers (used by tests). Returns kNoArc if it
-// uses a forbidden move; throws INVALID_ARGUMENT if it is not a plan for this problem.
+// uses a forbidden move or a grasp before a workpiece in its grasp_after; throws INVALID_ARGUMENT if it is not a plan for this problem.
 double EvaluateSequence(const SequencingProblem& problem, const std::vector<int>& order,
                         const std::vector<int>& grasp_index, const std::vector<int>& putaway_index);
 

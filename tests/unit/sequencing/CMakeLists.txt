@@ -4,3 +4,4 @@ cellplan_add_test(sequencing_gtsp_file_test LABEL unit SOURCES gtsp_file_test.cc
 cellplan_add_test(sequencing_validation_test LABEL unit SOURCES validation_test.cc LIBS cellplan_sequencing)
 cellplan_add_test(sequencing_entry_exit_test LABEL unit SOURCES entry_exit_test.cc LIBS cellplan_sequencing cellplan_motion)
 cellplan_add_test(sequencing_lower_bound_test LABEL unit SOURCES lower_bound_test.cc LIBS cellplan_sequencing)
+cellplan_add_test(sequencing_grasp_after_test LABEL unit SOURCES grasp_after_test.cc LIBS cellplan_sequencing)
