@@ -21,6 +21,7 @@ add_library(cellplan_gateway STATIC
   plan/plan_context.cc
   plan/plan_input.cc
   plan/ik_stage.cc
+  plan/tray_blockers.cc
   plan/candidates.cc
   plan/pick_graph.cc
   plan/linear_moves.cc

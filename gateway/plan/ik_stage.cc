@@ -7,6 +7,7 @@
 
 #include "common/concurrency/task_pool.h"
 #include "gateway/plan/candidates.h"
+#include "gateway/plan/tray_blockers.h"
 
 namespace cellplan::gateway::plan {
 namespace {
@@ -23,10 +24,13 @@ struct Batch {
 };
 
 pb::SolveWorkpiecesRequest BatchRequest(const PlanContext& ctx, const PlanInput& input,
-                                        const std::vector<int>& wps) {
+                                        const std::vector<int>& wps,
+                                        const std::vector<pb::PresentWorkpiece>& tray) {
   const pb::PlanRequest& req = ctx.request;
   pb::SolveWorkpiecesRequest call;
   ctx.scene.Fill(&call);
+  // Every batch sees the whole tray: its grasps' blockers may be in other batches.
+  for (const auto& p : tray) *call.add_tray() = p;
   for (int i : wps) {
     const auto& w = req.task().workpieces(i);
     auto* out = call.add_workpieces();
@@ -71,13 +75,15 @@ Status SolveIk(const PlanContext& ctx, const PlanInput& input,
     for (int i = b; i < std::min(n, b + per); ++i) r->wps.push_back(i);
     batches.push_back(r);
   }
+  const std::vector<pb::PresentWorkpiece> tray =
+      TrayPieces(ctx.request.task(), input.types, ctx.request.cell());
   std::mutex mu;
   std::condition_variable cv;
   {
     concurrency::TaskPool pool(ctx.options.max_parallel_calls);
     for (auto& r : batches) {
       pool.Submit([&, r] {
-        const pb::SolveWorkpiecesRequest call = BatchRequest(ctx, input, r->wps);
+        const pb::SolveWorkpiecesRequest call = BatchRequest(ctx, input, r->wps, tray);
         pb::SolveWorkpiecesResponse response;
         Status s = ctx.backends.SolveWorkpieces(call, &response, ctx.deadline);
         std::lock_guard<std::mutex> lock(mu);
@@ -139,6 +145,8 @@ Status SolveIk(const PlanContext& ctx, const PlanInput& input,
                                                    : "no valid put-down configuration";
     out->unreachable.push_back({i, reason});
   }
+  // Grasps blocked by neighbours that never leave; pieces no order can pick (issue #15).
+  ResolveBlockers(ctx.request.task(), out);
   out->ms = MsBetween(t0, Clock::now());
   return Status::Ok();
 }

@@ -45,6 +45,10 @@ SequenceCall BuildSequenceRequest(const PlanContext& ctx, const PickGraph& graph
     auto* w = call.add_workpieces();
     w->set_id(graph.Id(i));
     SequenceCall::Sent& m = out.sent[i];
+    // A grasp blocked by neighbours still to pick waits for them (node precedence); blockers
+    // already picked are gone. The held piece's grasp is done: it waits for nothing.
+    std::vector<pb::SeqAfter> after;
+    bool waits = false;
     for (uint32_t c = 0; c < graph.Candidates(pb::SeqNode::GRASP, i); ++c) {
       const NodeId n = NodeId::Grasp(i, c);
       if ((q.excluded.count(n) || q.left_out.count(n)) && !(n == q.at) &&
@@ -52,7 +56,16 @@ SequenceCall BuildSequenceRequest(const PlanContext& ctx, const PickGraph& graph
         continue;
       m.grasp.push_back(c);
       AddSeqCandidate(graph, n, input.robot, input.linear_speed, w);
+      pb::SeqAfter& a = after.emplace_back();
+      if (i == q.held) continue;
+      for (const std::string& b : graph.Candidate(n).blocked_by()) {
+        const auto it = input.index.find(b);
+        if (it != input.index.end() && in.count(it->second)) *a.add_workpieces() = b;
+      }
+      waits |= a.workpieces_size() > 0;
     }
+    if (waits)
+      for (auto& a : after) *w->add_grasp_after() = std::move(a);
     for (uint32_t c = 0; c < graph.Candidates(pb::SeqNode::PUTAWAY, i); ++c) {
       const NodeId n = NodeId::Putaway(i, c);
       if (q.excluded.count(n) || q.left_out.count(n)) continue;

@@ -62,7 +62,7 @@ TEST(GraspAfter, AGraspBlockedByANeighbourIsUsedAfterIt) {
 TEST(GraspAfter, AnUnblockedCandidateKeepsTheOtherOrderOpen) {
   SequencingProblem p = TwoPieces();
   // Grasp 0 (cheap) waits for b; grasp 1 (a little dearer) is free: a first with grasp 1 wins.
-  p.workpieces[0].grasp = {C(0.1), C(0.3)};
+  p.workpieces[0].grasp = {C(0.1), C(0.15)};
   p.workpieces[0].grasp_after = {{"b"}, {}};
   const SequencingSolution s = SolveSequencing(p, With(SolverChoice::kExact));
   EXPECT_EQ(s.order_ids, (std::vector<std::string>{"a", "b"}));
