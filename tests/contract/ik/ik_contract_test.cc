@@ -167,3 +167,64 @@ TEST_F(IkProcess, SceneNamedByHashIsATypedAnswerUntilSentOnce) {
 
 }  // namespace
 }  // namespace cellplan
+
+namespace cellplan {
+namespace {
+
+// Issue 15: with the tray sent, a grasp whose open fingers touch a neighbour is kept with
+// blocked_by naming it. A (yaw 0, fingers along world y) has B 6 cm away across its grip; B is
+// turned 90 deg, so its fingers close along world x and clear A; C is far from both.
+TEST_F(IkProcess, GraspsBlockedByATrayNeighbourNameIt) {
+  v1::HealthResponse health;
+  ASSERT_TRUE(WaitHealthy(&health).ok()) << Log();
+  v1::SolveWorkpiecesRequest req = DemoBatch(0);
+  const auto put = [](int k) { return ik::testing::ToolDownPose(0.30 + 0.05 * k, 0.175, 0.06, 0); };
+  const Eigen::Isometry3d a = ik::testing::ToolDownPose(0.40, -0.30, 0.04, 0);
+  const Eigen::Isometry3d b = ik::testing::ToolDownPose(0.40, -0.24, 0.04, M_PI / 2);
+  const Eigen::Isometry3d c = ik::testing::ToolDownPose(0.28, -0.40, 0.04, 0);
+  *req.add_workpieces() = ik::testing::MakeWorkpiece("A", a, put(0));
+  *req.add_workpieces() = ik::testing::MakeWorkpiece("B", b, put(1));
+  *req.add_workpieces() = ik::testing::MakeWorkpiece("C", c, put(2));
+  for (auto& w : *req.mutable_workpieces()) {
+    w.mutable_linear()->set_approach(0.05);
+    w.mutable_linear()->set_retreat(0.05);
+    for (double d : {0.0, 0.0, 1.0}) w.mutable_linear()->add_retreat_direction(d);
+  }
+  v1::SolveWorkpiecesResponse without;
+  Status s = client_->Call(kSolve, req, &without, {milliseconds(20000), true});
+  ASSERT_TRUE(s.ok()) << s.ToString() << "\n" << Log();
+  for (const auto& w : without.workpieces()) {
+    ASSERT_TRUE(w.feasible()) << w.id() << ": " << w.reason();
+    for (const auto& g : w.grasp()) EXPECT_EQ(g.blocked_by_size(), 0) << w.id();
+  }
+  for (const auto& [id, pose] : {std::pair{"A", a}, std::pair{"B", b}, std::pair{"C", c}}) {
+    auto* p = req.add_tray();
+    p->set_id(id);
+    p->set_type("box");
+    kinematics::PoseToProto(pose, p->mutable_pose());
+  }
+  v1::SolveWorkpiecesResponse with;
+  s = client_->Call(kSolve, req, &with, {milliseconds(20000), true});
+  ASSERT_TRUE(s.ok()) << s.ToString() << "\n" << Log();
+  ASSERT_EQ(with.workpieces_size(), 3);
+  // The same candidates: a blocked grasp is kept, not dropped.
+  for (int i = 0; i < 3; ++i) EXPECT_EQ(with.workpieces(i).grasp_size(), without.workpieces(i).grasp_size());
+  ASSERT_GT(with.workpieces(0).grasp_size(), 0);
+  for (const auto& g : with.workpieces(0).grasp()) {
+    ASSERT_EQ(g.blocked_by_size(), 1);
+    EXPECT_EQ(g.blocked_by(0), "B");
+  }
+  for (int i = 1; i < 3; ++i)
+    for (const auto& g : with.workpieces(i).grasp()) EXPECT_EQ(g.blocked_by_size(), 0) << with.workpieces(i).id();
+  // Put-downs are not checked against the tray.
+  for (const auto& p : with.workpieces(0).putaway()) EXPECT_EQ(p.blocked_by_size(), 0);
+
+  // A bad tray entry is INVALID_ARGUMENT naming it.
+  req.mutable_tray(1)->set_type("sphere");
+  s = client_->Call(kSolve, req, &with, {milliseconds(20000), false});
+  EXPECT_EQ(s.code, StatusCode::kInvalidArgument) << s.ToString();
+  EXPECT_EQ(s.field, "tray[1].type") << s.ToString();
+}
+
+}  // namespace
+}  // namespace cellplan

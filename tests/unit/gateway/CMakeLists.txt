@@ -20,6 +20,7 @@ cellplan_add_test(gateway_stage_test LABEL unit
     plan/linear_stream_test.cc
     plan/move_costs_test.cc
     plan/improve_loop_test.cc
+    plan/tray_blockers_test.cc
   LIBS cellplan_gateway)
 cellplan_add_test(gateway_request_limits_test LABEL unit
   SOURCES request_limits_test.cc
