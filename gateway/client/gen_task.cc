@@ -1,6 +1,7 @@
 #include "gateway/client/gen_task.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -61,6 +62,44 @@ void FormatNumber(std::string* out, double v) {
   *out += buf;
 }
 
+// Footprints (centre, yaw) at least `gap` apart: a separating axis among the four edge normals.
+bool Apart(double xa, double ya, double yawa, double xb, double yb, double yawb, double gap) {
+  const double axes[4] = {yawa, yawa + M_PI / 2, yawb, yawb + M_PI / 2};
+  for (double a : axes) {
+    const double ux = std::cos(a), uy = std::sin(a);
+    const auto radius = [&](double yaw) {
+      return kBoxW / 2 * std::abs(ux * std::cos(yaw) + uy * std::sin(yaw)) +
+             kBoxH / 2 * std::abs(-ux * std::sin(yaw) + uy * std::cos(yaw));
+    };
+    if (std::abs(ux * (xa - xb) + uy * (ya - yb)) > radius(yawa) + radius(yawb) + gap) return true;
+  }
+  return false;
+}
+
+// kRandom: each piece at a uniform place and yaw on the tray, redrawn while it overlaps one placed
+// before. x, y, yaw per piece.
+std::vector<std::array<double, 3>> RandomLayout(int n, std::mt19937_64& rng) {
+  constexpr int kAttempts = 5000;
+  std::vector<std::array<double, 3>> out;
+  for (int i = 0; i < n; ++i) {
+    bool placed = false;
+    for (int a = 0; a < kAttempts && !placed; ++a) {
+      const double yaw = Uniform(rng, -M_PI, M_PI);
+      double w = 0, h = 0;
+      Extent(yaw, &w, &h);
+      const double x = Uniform(rng, kTrayCx - kTrayW / 2 + kTrayMargin + w / 2, kTrayCx + kTrayW / 2 - kTrayMargin - w / 2);
+      const double y = Uniform(rng, kTrayCy - kTrayH / 2 + kTrayMargin + h / 2, kTrayCy + kTrayH / 2 - kTrayMargin - h / 2);
+      placed = true;
+      for (const auto& p : out) placed &= Apart(x, y, yaw, p[0], p[1], p[2], kGap);
+      if (placed) out.push_back({x, y, yaw});
+    }
+    if (!placed)
+      ThrowInvalidArgument("workpieces", "the random layout found no free place for piece " +
+                                             std::to_string(i + 1) + " of " + std::to_string(n));
+  }
+  return out;
+}
+
 }  // namespace
 
 cellplan::v1::Task GenerateDemoTask(const GenTaskOptions& options) {
@@ -76,6 +115,10 @@ cellplan::v1::Task GenerateDemoTask(const GenTaskOptions& options) {
     task.mutable_end()->add_q(q);
   }
   if (n == 0) return task;
+  if (options.layout == TrayLayout::kRandom && n > kMaxRandomLayout)
+    ThrowInvalidArgument("workpieces", "the random layout packs at most " + std::to_string(kMaxRandomLayout) +
+                                           " pieces on the tray; asked for " + std::to_string(n) +
+                                           " (the grid layout takes up to 40)");
 
   // The usable tray area is cut into a grid of cells, one workpiece per cell, so that no two
   // overlap however dense the tray is; the grid shape that leaves the most slack is chosen.
@@ -99,6 +142,10 @@ cellplan::v1::Task GenerateDemoTask(const GenTaskOptions& options) {
   std::vector<int> slots(kSlotsX * kSlotsY);
   std::iota(slots.begin(), slots.end(), 0);
   Shuffle(slots, rng);
+  // Drawn from its own stream: the grid layout's numbers stay as they were for a seed.
+  std::mt19937_64 random_rng(options.seed ^ 0x5eed5eed5eed5eedull);
+  const std::vector<std::array<double, 3>> random =
+      options.layout == TrayLayout::kRandom ? RandomLayout(n, random_rng) : std::vector<std::array<double, 3>>{};
 
   for (int i = 0; i < n; ++i) {
     const int cell = cells[i];
@@ -118,7 +165,8 @@ cellplan::v1::Task GenerateDemoTask(const GenTaskOptions& options) {
       Extent(yaw, &w, &h);
     }
     const double jx = std::max(0.0, (room_w - w) / 2), jy = std::max(0.0, (room_h - h) / 2);
-    const double x = x0 + Uniform(rng, -jx, jx), y = y0 + Uniform(rng, -jy, jy);
+    double x = x0 + Uniform(rng, -jx, jx), y = y0 + Uniform(rng, -jy, jy);
+    if (options.layout == TrayLayout::kRandom) x = random[i][0], y = random[i][1], yaw = random[i][2];
     const int slot = slots[i];
     const double sx = kSlotX0 + (slot % kSlotsX) * kSlotStepX;
     const double sy = kSlotY0 + (slot / kSlotsX) * kSlotStepY;

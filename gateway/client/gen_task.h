@@ -8,12 +8,20 @@
 
 namespace cellplan::client {
 
+// How the pieces lie on the tray. kGrid: one per cell of a grid over the tray, each at a random
+// yaw and place inside its cell (spread evenly, however many). kRandom (issue #15): anywhere on the
+// tray at a random yaw, only kept from overlapping (6 mm gap), so some lie close enough that a
+// neighbour blocks the open fingers; random packing jams early, so at most kMaxRandomLayout.
+enum class TrayLayout { kGrid, kRandom };
+inline constexpr int kMaxRandomLayout = 24;
+
 struct GenTaskOptions {
-  int workpieces = 10;  // 0..40 (the fixture has 40 slots)
+  int workpieces = 10;  // 0..40 (the fixture has 40 slots); kRandom: 0..kMaxRandomLayout
   uint64_t seed = 1;
+  TrayLayout layout = TrayLayout::kGrid;
 };
 
-// Throws StatusError(INVALID_ARGUMENT, "workpieces") outside 0..40. Workpiece types are left
+// Throws StatusError(INVALID_ARGUMENT, "workpieces") outside 0..40 (kRandom: 0..24). Workpiece types are left
 // empty: the cell's first type. Poses are in the cell frame (= the demo robot's base frame).
 cellplan::v1::Task GenerateDemoTask(const GenTaskOptions& options);
 

@@ -3,7 +3,7 @@
 //                 [--gateway ENDPOINT] [--deadline-ms N]
 //                 [--view plan.html]
 //   cellplan view plan.json --cell CELL.yaml [--task TASK] [-o plan.html]
-//   cellplan gen-task --workpieces N --seed S [--format yaml|txt] [--out FILE]
+//   cellplan gen-task --workpieces N --seed S [--format yaml|txt] [--layout grid|random] [--out FILE]
 //   cellplan health ENDPOINT [--service NAME]
 //   cellplan keygen PREFIX                 (a CurveZMQ key pair: PREFIX.key, PREFIX.pub)
 // plan and health take --curve-secret-key-file / --curve-server-key-file for a CURVE server.
@@ -48,12 +48,16 @@ int main(int argc, char** argv) {
 
   int n = 10;
   uint64_t seed = 1;
-  std::string format = "yaml", gen_out;
+  std::string format = "yaml", gen_out, layout = "grid";
   auto* g = app.add_subcommand("gen-task", "a random task for the demo cell (deploy/demo/cell.yaml)");
   g->add_option("--workpieces", n, "number of workpieces, 0..40")->check(CLI::Range(0, 40));
   g->add_option("--seed", seed, "random seed");
   g->add_option("--format", format, "yaml or txt")->check(CLI::IsMember({"yaml", "txt"}));
   g->add_option("--out", gen_out, "file to write (default: standard output)");
+  g->add_option("--layout", layout,
+                "grid: spread evenly over the tray (default); random: anywhere, only kept from "
+                "overlapping, so neighbours may block grasps (at most 24 pieces)")
+      ->check(CLI::IsMember({"grid", "random"}));
 
   ViewArgs view;
   auto* v = app.add_subcommand("view", "write a self-contained HTML page showing a plan in 3D");
@@ -86,7 +90,7 @@ int main(int argc, char** argv) {
     return rc == 0 ? 0 : kExitBadInput;
   }
   if (*p) return RunPlanCommand(plan);
-  if (*g) return RunGenTask(n, seed, format, gen_out);
+  if (*g) return RunGenTask(n, seed, format, gen_out, layout);
   if (*v) return RunViewCommand(view);
   if (*k) {
     if (key_dir.empty() == key_prefix.empty()) {

@@ -61,8 +61,9 @@ void ResolveBlockers(const pb::Task& task, IkResult* ik) {
     }
   }
   std::map<int, std::string> why(ik->unreachable.begin(), ik->unreachable.end());
+  const std::vector<bool> solved = ik->feasible;  // IK's answer; feasible[] changes below
   for (int i = 0; i < n; ++i) {
-    if (!ik->feasible[i]) continue;
+    if (!solved[i]) continue;
     pb::WorkpieceSolution& sol = ik->solutions[i];
     if (reached[i]) {
       auto* grasps = sol.mutable_grasp();
@@ -80,7 +81,7 @@ void ResolveBlockers(const pb::Task& task, IkResult* ik) {
       std::string because;
       if (it == index.end()) {
         because = "not a workpiece of the task";
-      } else if (!ik->feasible[it->second]) {
+      } else if (!solved[it->second]) {
         because = "never picked: " + ik->solutions[it->second].reason();
       } else if (!reached[it->second]) {
         because = "blocked in turn: a cycle of blockers";

@@ -71,11 +71,16 @@ class BlockedGraspE2E : public ::testing::Test {
   std::string dir_;
 };
 
-// wp0 lies across the grip axis of nothing but wp1: wp1, 6 cm away and turned 90 deg, is in the
-// way of wp0's open fingers (they close along world y), while wp1's fingers close along world x
-// and clear wp0. wp2 is far from both.
+// wp0 (yaw -0.6) has wp1 6 cm away along its grip axis (tool y = (sin yaw, -cos yaw)): wp1 is in
+// the way of wp0's open fingers. wp1 is turned 90 deg more, so its own fingers close across that
+// line and clear wp0. wp2 is far from both.
+constexpr double kYaw = -0.6;
+Piece Along(double d, double yaw) {
+  return {0.40 - d * std::sin(kYaw), -0.30 + d * std::cos(kYaw), yaw};
+}
+
 TEST_F(BlockedGraspE2E, AGraspBlockedByANeighbourIsPickedAfterIt) {
-  const std::string text = TextTask({{0.40, -0.30, 0}, {0.40, -0.24, M_PI / 2}, {0.28, -0.40, 0}});
+  const std::string text = TextTask({Along(0, kYaw), Along(0.06, kYaw + M_PI / 2), {0.28, -0.40, kYaw}});
   json plan;
   const RunResult r = PlanTask(text, &plan);
   ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
@@ -87,10 +92,10 @@ TEST_F(BlockedGraspE2E, AGraspBlockedByANeighbourIsPickedAfterIt) {
   Check(plan, text);
 }
 
-// wp0 and wp1 lie side by side across both grip axes: each one's fingers hit the other, on every
+// wp0 and wp1 lie side by side along both grip axes (same yaw): each one's fingers hit the other, on every
 // grasp, so neither can be picked first. The plan picks wp2 and names the blockers.
 TEST_F(BlockedGraspE2E, TwoPiecesBlockingEachOtherArePartialNamingTheBlocker) {
-  const std::string text = TextTask({{0.40, -0.30, 0}, {0.40, -0.24, 0}, {0.28, -0.40, 0}});
+  const std::string text = TextTask({Along(0, kYaw), Along(0.06, kYaw), {0.28, -0.40, kYaw}});
   json plan;
   const RunResult r = PlanTask(text, &plan);
   EXPECT_EQ(r.exit_code, 3) << r.out << r.err;

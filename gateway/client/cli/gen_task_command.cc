@@ -9,9 +9,11 @@
 
 namespace cellplan::client::cli {
 
-int RunGenTask(int n, uint64_t seed, const std::string& format, const std::string& out) {
+int RunGenTask(int n, uint64_t seed, const std::string& format, const std::string& out,
+               const std::string& layout) {
   try {
-    v1::Task task = GenerateDemoTask({n, seed});
+    v1::Task task = GenerateDemoTask(
+        {n, seed, layout == "random" ? TrayLayout::kRandom : TrayLayout::kGrid});
     std::string text = format == "txt" ? TaskToText(task) : TaskToYaml(task);
     if (out.empty()) {
       std::fwrite(text.data(), 1, text.size(), stdout);

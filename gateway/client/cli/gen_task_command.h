@@ -7,6 +7,8 @@
 namespace cellplan::client::cli {
 
 // `format` "txt" or "yaml"; `out` empty: standard output. Returns the exit code.
-int RunGenTask(int n, uint64_t seed, const std::string& format, const std::string& out);
+// `layout`: "grid" or "random" (GenTaskOptions::layout).
+int RunGenTask(int n, uint64_t seed, const std::string& format, const std::string& out,
+               const std::string& layout = "grid");
 
 }  // namespace cellplan::client::cli

@@ -172,24 +172,25 @@ namespace cellplan {
 namespace {
 
 // Issue 15: with the tray sent, a grasp whose open fingers touch a neighbour is kept with
-// blocked_by naming it. A (yaw 0, fingers along world y) has B 6 cm away across its grip; B is
-// turned 90 deg, so its fingers close along world x and clear A; C is far from both.
+// blocked_by naming it. A (yaw -0.6) has B 6 cm away along its grip axis (tool y); B is turned
+// 90 deg more, so its fingers close across that line and clear A; C is far from both.
 TEST_F(IkProcess, GraspsBlockedByATrayNeighbourNameIt) {
   v1::HealthResponse health;
   ASSERT_TRUE(WaitHealthy(&health).ok()) << Log();
   v1::SolveWorkpiecesRequest req = DemoBatch(0);
   const auto put = [](int k) { return ik::testing::ToolDownPose(0.30 + 0.05 * k, 0.175, 0.06, 0); };
-  const Eigen::Isometry3d a = ik::testing::ToolDownPose(0.40, -0.30, 0.04, 0);
-  const Eigen::Isometry3d b = ik::testing::ToolDownPose(0.40, -0.24, 0.04, M_PI / 2);
-  const Eigen::Isometry3d c = ik::testing::ToolDownPose(0.28, -0.40, 0.04, 0);
+  constexpr double kYaw = -0.6;
+  const Eigen::Vector3d grip = Eigen::Vector3d(std::sin(kYaw), -std::cos(kYaw), 0);  // A's tool y
+  const Eigen::Vector3d pa(0.40, -0.30, 0.04), pb = pa - 0.06 * grip;
+  const Eigen::Isometry3d a = ik::testing::ToolDownPose(pa.x(), pa.y(), 0.04, kYaw);
+  const Eigen::Isometry3d b = ik::testing::ToolDownPose(pb.x(), pb.y(), 0.04, kYaw + M_PI / 2);
+  const Eigen::Isometry3d c = ik::testing::ToolDownPose(0.28, -0.40, 0.04, kYaw);
+  ASSERT_NEAR((a.linear().col(1) - grip).norm(), 0, 1e-12);
   *req.add_workpieces() = ik::testing::MakeWorkpiece("A", a, put(0));
   *req.add_workpieces() = ik::testing::MakeWorkpiece("B", b, put(1));
   *req.add_workpieces() = ik::testing::MakeWorkpiece("C", c, put(2));
-  for (auto& w : *req.mutable_workpieces()) {
-    w.mutable_linear()->set_approach(0.05);
-    w.mutable_linear()->set_retreat(0.05);
-    for (double d : {0.0, 0.0, 1.0}) w.mutable_linear()->add_retreat_direction(d);
-  }
+  // No linear moves here: this checks the open fingers at the grasp (the linear moves use the
+  // same check along their dense configurations).
   v1::SolveWorkpiecesResponse without;
   Status s = client_->Call(kSolve, req, &without, {milliseconds(20000), true});
   ASSERT_TRUE(s.ok()) << s.ToString() << "\n" << Log();

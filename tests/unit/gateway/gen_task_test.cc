@@ -4,6 +4,7 @@
 
 #include <Eigen/Core>
 
+#include <algorithm>
 #include <cmath>
 #include <set>
 
@@ -74,6 +75,54 @@ TEST(GenTask, WorkpiecesLieOnTheTrayApartAndGoToDistinctSlots) {
         }
       }
     }
+  }
+}
+
+// Issue #15: the random layout puts pieces anywhere on the tray, still apart (separating axis
+// with the 6 mm gap) and inside it, and dense enough that neighbours come closer than the open
+// fingers' reach (8 cm opening): some pair nearer than 6.5 cm centre to centre.
+TEST(GenTask, RandomLayoutKeepsPiecesApartOnTheTrayButClose) {
+  for (int n : {10, kMaxRandomLayout}) {
+    for (uint64_t seed : {1, 2, 3}) {
+      const auto t = GenerateDemoTask({n, seed, TrayLayout::kRandom});
+      ASSERT_EQ(t.workpieces_size(), n);
+      EXPECT_NE(t.SerializeAsString(), GenerateDemoTask({n, seed}).SerializeAsString());
+      double nearest = 1;
+      for (int i = 0; i < n; ++i) {
+        const auto& g = t.workpieces(i).grasp_poses(0).m();
+        EXPECT_NEAR(g[10], -1, 1e-12);
+        for (double sx : {-0.025, 0.025})
+          for (double sy : {-0.015, 0.015}) {
+            const double x = g[3] + g[0] * sx + g[1] * sy, y = g[7] + g[4] * sx + g[5] * sy;
+            EXPECT_GT(x, 0.20);
+            EXPECT_LT(x, 0.60);
+            EXPECT_GT(y, -0.45);
+            EXPECT_LT(y, -0.15);
+          }
+        for (int j = 0; j < i; ++j) {
+          const auto& h = t.workpieces(j).grasp_poses(0).m();
+          const Eigen::Vector2d ca(g[3], g[7]), cb(h[3], h[7]);
+          nearest = std::min(nearest, (ca - cb).norm());
+          const Eigen::Vector2d axes[4] = {{g[0], g[4]}, {g[1], g[5]}, {h[0], h[4]}, {h[1], h[5]}};
+          bool separated = false;
+          for (const auto& ax : axes) {
+            const auto radius = [&](const auto& m) {
+              return 0.025 * std::abs(ax.dot(Eigen::Vector2d(m[0], m[4]))) +
+                     0.015 * std::abs(ax.dot(Eigen::Vector2d(m[1], m[5])));
+            };
+            separated |= std::abs(ax.dot(ca - cb)) > radius(g) + radius(h) + 0.005;
+          }
+          EXPECT_TRUE(separated) << "workpieces " << i << " and " << j << " too close, n=" << n;
+        }
+      }
+      if (n == kMaxRandomLayout) EXPECT_LT(nearest, 0.065) << "seed " << seed;
+    }
+  }
+  try {
+    GenerateDemoTask({kMaxRandomLayout + 1, 1, TrayLayout::kRandom});
+    FAIL();
+  } catch (const StatusError& e) {
+    EXPECT_EQ(e.status().field, "workpieces");
   }
 }
 
