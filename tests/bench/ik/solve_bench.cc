@@ -91,6 +91,41 @@ void BM_SolveWorkpieces40_InProcess(benchmark::State& state) {
 }
 BENCHMARK(BM_SolveWorkpieces40_InProcess)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime()->UseRealTime();
 
+// Issue #15: the same 40 demo workpieces with the tray sent (every piece at its grasp pose): the
+// grasps are also checked against the other 39 pieces. Arg 0: without, 1: with. Counters: the
+// candidates, those blocked by a neighbour, and the pieces with no unblocked grasp.
+void BM_SolveWorkpieces40_Tray(benchmark::State& state) {
+  WorkpieceSolver solver(SolverOptions{.cache_capacity = 4, .threads = 1});
+  v1::SolveWorkpiecesRequest req = DemoRequest(40);
+  if (state.range(0)) {
+    for (const auto& w : req.workpieces()) {
+      auto* p = req.add_tray();
+      p->set_id(w.id());
+      p->set_type(w.type());
+      *p->mutable_pose() = w.grasp_poses(0);
+    }
+  }
+  solver.Solve(req);
+  size_t candidates = 0, blocked = 0, all_blocked = 0;
+  for (auto _ : state) {
+    const v1::SolveWorkpiecesResponse r = solver.Solve(req);
+    candidates = blocked = all_blocked = 0;
+    for (const auto& w : r.workpieces()) {
+      size_t b = 0;
+      for (const auto& g : w.grasp()) b += g.blocked_by_size() > 0;
+      candidates += w.grasp_size();
+      blocked += b;
+      all_blocked += w.grasp_size() > 0 && b == static_cast<size_t>(w.grasp_size());
+    }
+    benchmark::DoNotOptimize(r);
+  }
+  state.counters["grasps"] = static_cast<double>(candidates);
+  state.counters["blocked"] = static_cast<double>(blocked);
+  state.counters["pieces_all_blocked"] = static_cast<double>(all_blocked);
+  state.SetLabel(state.range(0) ? "tray sent" : "no tray");
+}
+BENCHMARK(BM_SolveWorkpieces40_Tray)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime()->UseRealTime();
+
 // What the wire adds on top of the solve: serialising and parsing the 40-workpiece answer.
 void BM_SolveWorkpieces40_SerializeParse(benchmark::State& state) {
   WorkpieceSolver solver;
