@@ -12,6 +12,7 @@ add_library(cellplan_path STATIC
   lib/linear_move.cc
   lib/cache_dir.cc
   lib/path_service.cc
+  lib/task_seeds.cc
 )
 target_include_directories(cellplan_path PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(cellplan_path

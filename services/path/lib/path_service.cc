@@ -27,6 +27,7 @@
 #include "common/kinematics/robot_proto.h"
 #include "common/limits/budget_check.h"
 #include "services/path/lib/segment_planner.h"
+#include "services/path/lib/task_seeds.h"
 
 namespace cellplan::path {
 namespace {
@@ -50,44 +51,6 @@ std::string FileSafe(std::string s) {
     if (!std::isalnum(static_cast<unsigned char>(c)) && c != '-' && c != '_') c = '_';
   }
   return s;
-}
-
-// Task-like configurations: the TCP pointing down at a few heights above a grid on the top face of
-// every box obstacle in reach (trays, fixtures, the table), every IK solution. These put roadmap
-// nodes where pick-and-place moves start and end, down in the narrow space above the slots.
-std::vector<Joints> TopDownSeeds(const kinematics::RobotModel& robot,
-                                 const collision::CellModel& cell, int max_seeds, uint64_t seed) {
-  std::vector<Joints> seeds;
-  const Eigen::Vector3d base = robot.base.translation();
-  // No TCP is farther from the base axis than the sum of the arm's offsets past joint 1 (triangle
-  // inequality along the chain): a bound derived from the robot; IK decides the rest.
-  double reach = robot.tcp_offset_z + robot.dh_tool.translation().norm();
-  for (int i = 1; i < kinematics::kDof; ++i) reach += std::abs(robot.dh[i].a) + std::abs(robot.dh[i].d);
-  for (const collision::Obstacle& o : cell.obstacles) {
-    if (o.shape.kind != collision::Shape::Kind::kBox) continue;
-    const Eigen::Vector3d half = o.shape.box_size / 2;
-    for (int ix = 0; ix < 5; ++ix) {
-      for (int iy = 0; iy < 5; ++iy) {
-        const Eigen::Vector3d local(-half.x() + (ix + 0.5) * 2 * half.x() / 5,
-                                    -half.y() + (iy + 0.5) * 2 * half.y() / 5, half.z());
-        const Eigen::Vector3d top = o.pose * local;
-        if ((top - base).head<2>().norm() > reach) continue;
-        for (double h : {0.02, 0.10, 0.25}) {
-          for (double yaw : {0.0, M_PI / 2}) {
-            Eigen::Isometry3d tcp = Eigen::Isometry3d::Identity();
-            tcp.translation() = top + Eigen::Vector3d(0, 0, h);
-            tcp.linear() = (Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()) *
-                            Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX())).toRotationMatrix();
-            for (const auto& s : kinematics::SolveIk(robot, tcp).solutions) seeds.push_back(s.q);
-          }
-        }
-      }
-    }
-  }
-  std::mt19937_64 rng(seed);
-  std::shuffle(seeds.begin(), seeds.end(), rng);
-  if (static_cast<int>(seeds.size()) > max_seeds) seeds.resize(max_seeds);
-  return seeds;
 }
 
 struct RoadmapEntry {

@@ -1,7 +1,7 @@
 // The whole workflow through the real processes (gateway, IK, sequencing, path), as a cell
 // controller sees it: for 5, 10, 20, 40 demo-cell workpieces x N seeds (gen-task), one Plan call
 // each, timed on the client side, with the thesis's figures beside ours. Prints markdown.
-//   workflow_bench [--quick] [--gateway ENDPOINT] [--seeds N]
+//   workflow_bench [--quick] [--gateway ENDPOINT] [--seeds N] [--no-linear]
 // Without --gateway the processes are started via deploy/launch.sh (private port base and run
 // directory, binaries next to this one) and stopped at exit.
 #include <unistd.h>
@@ -66,6 +66,9 @@ struct Ask {
 };
 
 kinematics::RobotModel g_robot;  // the demo cell's, for the straight move times
+// --no-linear: approach 0 and retreat 0 in every task (transfers only), the plans commits before
+// approach/retreat (issue #15) made, so their motion times compare.
+bool g_no_linear = false;
 
 Run PlanOnce(rpc::Client& client, const config::CellFile& cell, int n, uint64_t seed,
              const Ask& ask = {}) {
@@ -73,6 +76,10 @@ Run PlanOnce(rpc::Client& client, const config::CellFile& cell, int n, uint64_t 
   *request.mutable_robot() = cell.robot;
   *request.mutable_cell() = cell.cell;
   *request.mutable_task() = client::GenerateDemoTask({n, seed});
+  if (g_no_linear) {
+    request.mutable_task()->mutable_linear()->set_approach(0);
+    request.mutable_task()->mutable_linear()->set_retreat(0);
+  }
   request.mutable_options()->set_seed(seed);
   request.mutable_options()->set_straight_line_sequencing(ask.straight_line);
   request.mutable_options()->set_improve_budget_ms(ask.improve_budget_ms);
@@ -271,6 +278,8 @@ int main(int argc, char** argv) {
   app.add_option("--ab-sizes", ab_sizes, "A/B: workpiece counts")->check(CLI::Range(1, 40));
   app.add_option("--budgets", budgets, "A/B: improvement budgets (ms) to sweep at the largest size")
       ->check(CLI::Range(1.0, 10000.0));
+  app.add_flag("--no-linear", g_no_linear,
+               "approach 0 and retreat 0 in every task (transfers only, as before issue #15)");
   CLI11_PARSE(app, argc, argv);
   if (seeds == 0) seeds = quick ? 3 : 10;
 
@@ -384,7 +393,7 @@ int main(int argc, char** argv) {
       "the gateway reports them (sequencing = all rounds); whole workflow and time to first segment "
       "measured by the client from sending the request to receiving the summary / segment 0 "
       "(gateway-side first segment in brackets). Mean (max).\n\n",
-      quick ? " --quick" : "", started_here ? "started by deploy/launch.sh" : "already running", sysconf(_SC_NPROCESSORS_ONLN),
+      (std::string(quick ? " --quick" : "") + (g_no_linear ? " --no-linear" : "")).c_str(), started_here ? "started by deploy/launch.sh" : "already running", sysconf(_SC_NPROCESSORS_ONLN),
       seeds, seeds);
   std::printf(
       "| workpieces | IK + filter ms | sequencing ms | path planning ms | whole workflow ms | first segment ms "

@@ -7,3 +7,5 @@ cellplan_add_test(path_time_optimal_test LABEL unit SOURCES time_optimal_test.cc
 cellplan_add_test(path_move_estimator_test LABEL unit SOURCES move_estimator_test.cc LIBS cellplan_path)
 cellplan_add_test(path_linear_move_test LABEL unit SOURCES linear_move_test.cc
   LIBS cellplan_path cellplan_collision cellplan_kinematics cellplan_config)
+cellplan_add_test(path_task_seeds_test LABEL unit SOURCES task_seeds_test.cc
+  LIBS cellplan_path cellplan_collision cellplan_kinematics cellplan_config)
