@@ -26,7 +26,9 @@ TEST(TaskSeeds, DemoCellSeedsStayWithinTheReach) {
   const config::CellFile file = testing::LoadDemoCell();
   const kinematics::RobotModel robot = kinematics::RobotFromProto(file.robot, "robot");
   const collision::CellModel cell = collision::CellFromProto(file.cell, "cell");
-  const double reach = TaskSeedReach(robot);
+  // The demo cell's UR5: upper arm + forearm, written out (not TaskSeedReach, which a looser rule
+  // would change along with the seeds).
+  const double reach = 0.425 + 0.39225;
   const std::vector<Joints> seeds = TopDownSeeds(robot, cell, 1 << 20, 1);
   ASSERT_GT(seeds.size(), 1000u);
   double farthest = 0;
@@ -34,11 +36,10 @@ TEST(TaskSeeds, DemoCellSeedsStayWithinTheReach) {
     const Eigen::Vector3d tcp = kinematics::ForwardKinematics(robot, q).translation();
     farthest = std::max(farthest, (tcp - robot.base.translation()).head<2>().norm());
   }
-  // The tops are seeded, the TCP is up to 0.25 m above them: horizontally it stays on the top.
+  // The TCP is straight above its top. The chain's triangle bound (1.25 m) let in the demo
+  // table's tops at 0.874 m (the arm reaches them top-down, stretched): this fails on them.
   EXPECT_LE(farthest, reach + 1e-6);
-  // The demo table's corners at 0.874 m (inside the arm's top-down reach of about 0.9 m, outside
-  // TaskSeedReach) are what the chain-length bound let in.
-  EXPECT_GT(farthest, 0.5);
+  EXPECT_GT(farthest, 0.5);  // not only the tops next to the base
 }
 
 TEST(TaskSeeds, DeterministicAndCapped) {
