@@ -25,6 +25,9 @@ constexpr double kBoxW = 0.05, kBoxH = 0.03;
 // finger and a neighbour, above the cell's 0.005 m safety margin.
 constexpr double kFingerHalfX = 0.01125, kFingerOuterY = 0.035;
 constexpr double kClear = 0.003;
+// The random layout keeps only the boxes apart, by this gap: open fingers may then reach a
+// neighbour, the dense case where grasps are blocked (issue #15).
+constexpr double kGap = 0.006;
 constexpr double kGraspZ = 0.04, kPutawayZ = 0.06;
 constexpr int kSlotsX = 5, kSlotsY = 8;
 // Fixture slots with clearance (issue #15: placed pieces are obstacles): 10 mm between placed

@@ -118,6 +118,7 @@ void CollectBlockers(const CellContext& ctx, const kinematics::Joints& x, const 
                      std::vector<collision::PresentPiece>* rest, std::vector<std::string>* blockers) {
   collision::CheckOptions check;
   check.holding = holding;
+  check.released = holding.empty();  // the fingers as the path service checks them among the pieces
   check.pieces = rest;
   check.skip_cell = true;
   static constexpr std::string_view kPrefix = "workpiece:";

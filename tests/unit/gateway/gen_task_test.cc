@@ -130,10 +130,11 @@ TEST(GenTask, RandomLayoutKeepsPiecesApartOnTheTrayButClose) {
         for (double sx : {-0.025, 0.025})
           for (double sy : {-0.015, 0.015}) {
             const double x = g[3] + g[0] * sx + g[1] * sy, y = g[7] + g[4] * sx + g[5] * sy;
-            EXPECT_GT(x, 0.20);
-            EXPECT_LT(x, 0.60);
-            EXPECT_GT(y, -0.45);
-            EXPECT_LT(y, -0.15);
+            // The demo tray (0.48 x 0.41 at (0.38, -0.30)) less its 0.01 rim margin.
+            EXPECT_GT(x, 0.15);
+            EXPECT_LT(x, 0.61);
+            EXPECT_GT(y, -0.495);
+            EXPECT_LT(y, -0.105);
           }
         for (int j = 0; j < i; ++j) {
           const auto& h = t.workpieces(j).grasp_poses(0).m();
