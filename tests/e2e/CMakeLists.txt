@@ -1,7 +1,7 @@
 # End-to-end: the real launcher, all four processes, the real client. Each test process has its own
 # port range; the lock keeps clusters from competing for the two cores (timeouts, not correctness).
 add_library(cellplan_e2e_support STATIC process.cc cluster.cc plan_checks.cc mesh_recheck.cc
-  world_recheck.cc)
+  segment_world.cc world_recheck.cc)
 target_include_directories(cellplan_e2e_support PUBLIC ${PROJECT_SOURCE_DIR})
 target_compile_definitions(cellplan_e2e_support PRIVATE
   CELLPLAN_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}"

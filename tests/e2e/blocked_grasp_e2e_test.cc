@@ -38,7 +38,7 @@ std::string TextTask(const std::vector<Piece>& pieces) {
   std::string out = home + home;
   for (size_t i = 0; i < pieces.size(); ++i) {
     out += Pose(pieces[i].x, pieces[i].y, 0.04, pieces[i].yaw);
-    out += Pose(0.28 + 0.06 * static_cast<double>(i), 0.14875, 0.06, 0);  // the demo fixture's slots
+    out += Pose(0.22 + 0.06 * static_cast<double>(i), 0.19875, 0.06, 0);  // the demo fixture's first row
   }
   return out;
 }
@@ -77,8 +77,9 @@ class BlockedGraspE2E : public ::testing::Test {
   std::string dir_;
 };
 
-// wp0 (yaw -0.6) has wp1 6 cm away along its grip axis (tool y = (sin yaw, -cos yaw)): wp1 is in
-// the way of wp0's open fingers. wp1 is turned 90 deg more, so its own fingers close across that
+// wp0 (yaw -0.6) has wp1 4.8 cm away along its grip axis (tool y = (sin yaw, -cos yaw)): wp1 is in
+// the way of wp0's fingers, whose outer faces at the release width (0.05) are 3.5 cm out; the
+// boxes keep 8 mm apart, above the 5 mm safety margin. wp1 is turned 90 deg more, so its own fingers close across that
 // line and clear wp0. wp2 is far from both.
 constexpr double kYaw = -0.6;
 Piece Along(double d, double yaw) {
@@ -86,7 +87,7 @@ Piece Along(double d, double yaw) {
 }
 
 TEST_F(BlockedGraspE2E, AGraspBlockedByANeighbourIsPickedAfterIt) {
-  const std::string text = TextTask({Along(0, kYaw), Along(0.06, kYaw + M_PI / 2), {0.28, -0.40, kYaw}});
+  const std::string text = TextTask({Along(0, kYaw), Along(0.048, kYaw + M_PI / 2), {0.28, -0.40, kYaw}});
   json plan;
   const RunResult r = PlanTask(text, &plan);
   if (PathRefusesPresent(r)) GTEST_SKIP() << "the path service refuses present workpieces";
@@ -102,7 +103,7 @@ TEST_F(BlockedGraspE2E, AGraspBlockedByANeighbourIsPickedAfterIt) {
 // wp0 and wp1 lie side by side along both grip axes (same yaw): each one's fingers hit the other, on every
 // grasp, so neither can be picked first. The plan picks wp2 and names the blockers.
 TEST_F(BlockedGraspE2E, TwoPiecesBlockingEachOtherArePartialNamingTheBlocker) {
-  const std::string text = TextTask({Along(0, kYaw), Along(0.06, kYaw), {0.28, -0.40, kYaw}});
+  const std::string text = TextTask({Along(0, kYaw), Along(0.048, kYaw), {0.28, -0.40, kYaw}});
   json plan;
   const RunResult r = PlanTask(text, &plan);
   if (PathRefusesPresent(r)) GTEST_SKIP() << "the path service refuses present workpieces";

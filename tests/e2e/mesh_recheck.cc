@@ -6,6 +6,8 @@
 #include "common/collision/collision_model.h"
 #include "common/config/cell_file.h"
 #include "common/status/status.h"
+#include "services/path/lib/query_world.h"
+#include "tests/e2e/segment_world.h"
 
 namespace cellplan::e2e {
 
@@ -54,6 +56,19 @@ std::vector<std::string> MeshRecheckWithRobot(const nlohmann::json& plan, const 
           continue;
         }
       }
+      SegmentCheckAs as;
+      std::string why;
+      if (!ReadSegmentCheckAs(seg, &as, &why)) {
+        if (seg.at("points").size() >= 2) problems.push_back(tag + ": " + why);
+        continue;
+      }
+      // The planner's world of this segment without the other pieces: the fingers at the
+      // release width when empty-handed, contact with a support only within the contact zone
+      // of the segment's rest pose (issue #15).
+      v1::SegmentSpec spec;
+      spec.set_kind(as.check_kind);
+      if (!holding.empty()) spec.set_holding(holding);
+      const path::QueryWorld world(*model, spec, as.a, as.b, tag);
       ++st.segments;
       const auto& pts = seg.at("points");
       kinematics::Joints prev;
@@ -66,8 +81,8 @@ std::vector<std::string> MeshRecheckWithRobot(const nlohmann::json& plan, const 
         for (int i = k == 0 ? 0 : 1; i <= steps && !reported; ++i) {
           const kinematics::Joints x = k == 0 ? q : kinematics::Joints(prev + (q - prev) * (double(i) / steps));
           ++st.configurations;
-          const collision::CollisionResult r = model->Check(x, holding);
-          if (r.in_collision) {
+          const path::StateCheck r = world.Check(x);
+          if (!r.valid) {
             problems.push_back(tag + ": the exact meshes collide (" + r.body_a + " / " + r.body_b + ") near point " +
                                std::to_string(k) + " of " + std::to_string(pts.size()));
             reported = true;  // one problem per segment

@@ -9,6 +9,7 @@
 #include "common/config/cell_file.h"
 #include "common/kinematics/robot_proto.h"
 #include "services/path/lib/query_world.h"
+#include "tests/e2e/segment_world.h"
 
 namespace cellplan::e2e {
 namespace {
@@ -76,20 +77,18 @@ std::vector<std::string> CheckPlanWorld(const json& plan, const PlanExpectations
       const std::string tag = "segments[" + std::to_string(s) + "]";
       const std::string to = seg.at("to"), from = seg.at("from");
       const std::string kind_name = kind_at(s);
-      v1::SegmentKind kind = v1::SEGMENT_KIND_TRANSFER;
-      if (!v1::SegmentKind_Parse("SEGMENT_KIND_" + [&] {
-            std::string u = kind_name;
-            for (char& c : u) c = static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
-            return u;
-          }(), &kind)) {
-        problems.push_back(tag + ": unknown kind '" + kind_name + "'");
+      SegmentCheckAs as;
+      std::string why;
+      if (!ReadSegmentCheckAs(seg, &as, &why)) {
+        if (seg.at("points").size() < 2) continue;
+        problems.push_back(tag + ": " + why);
         continue;
       }
+      const v1::SegmentKind kind = as.kind;
       const bool holding = !seg.at("holding").is_null();
       // A put-back runs the grasp retreat backwards (put_approach at a grasp node) and again.
       const bool at_grasp = to.rfind("grasp:", 0) == 0, at_putaway = to.rfind("putaway:", 0) == 0;
-      const bool put_back = seg.value("planner", "") == "put-back" ||
-                            (kind == v1::SEGMENT_KIND_PUT_APPROACH && at_grasp);
+      const bool put_back = as.put_back;
       const std::string piece = to.substr(to.find(':') + 1);
       const std::string held = holding ? piece : std::string();
       // The piece being grasped leaves the world at its grasp_approach, or with the transfer into
@@ -109,12 +108,9 @@ std::vector<std::string> CheckPlanWorld(const json& plan, const PlanExpectations
         kinematics::PoseToProto(pose, w->mutable_pose());
       }
       const json& pts = seg.at("points");
-      if (pts.size() < 2) continue;
-      kinematics::Joints a = Q(pts.front().at("q")), b = Q(pts.back().at("q"));
       // The way down of a put-back is its grasp retreat reversed: that rest pose and contact.
-      spec.set_kind(put_back && kind == v1::SEGMENT_KIND_PUT_APPROACH ? v1::SEGMENT_KIND_GRASP_RETREAT : kind);
-      if (put_back && kind == v1::SEGMENT_KIND_PUT_APPROACH) std::swap(a, b);
-      const path::QueryWorld world(*model, spec, a, b, tag);
+      spec.set_kind(as.check_kind);
+      const path::QueryWorld world(*model, spec, as.a, as.b, tag);
       bool bad = false;
       for (size_t k = 0; k + 1 < pts.size() && !bad; ++k) {
         const kinematics::Joints p = Q(pts[k].at("q")), q = Q(pts[k + 1].at("q"));
