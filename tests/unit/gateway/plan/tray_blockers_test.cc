@@ -107,13 +107,14 @@ TEST(TrayBlockers, BlockersStillOnTheTrayBecomeGraspAfter) {
   q.remaining = {0, 1, 2};
   SequenceCall call = BuildSequenceRequest(p.ctx(), *p.graph, p.input, q);
   const auto& a = call.request.workpieces(0);
-  ASSERT_EQ(a.grasp_after_size(), a.grasp_size());
+  const int a_grasps = a.grasp_size();  // `a` dies with the request replaced below
+  ASSERT_EQ(a.grasp_after_size(), a_grasps);
   EXPECT_EQ(a.grasp_after(0).workpieces_size(), 2);
   EXPECT_EQ(a.grasp_after(1).workpieces_size(), 0);
   EXPECT_EQ(call.request.workpieces(1).grasp_after_size(), 0);
   q.remaining = {0, 2};  // b picked already
   call = BuildSequenceRequest(p.ctx(), *p.graph, p.input, q);
-  ASSERT_EQ(call.request.workpieces(0).grasp_after_size(), a.grasp_size());
+  ASSERT_EQ(call.request.workpieces(0).grasp_after_size(), a_grasps);
   ASSERT_EQ(call.request.workpieces(0).grasp_after(0).workpieces_size(), 1);
   EXPECT_EQ(call.request.workpieces(0).grasp_after(0).workpieces(0), "c");
   q.remaining = {0};
