@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <set>
+#include <tuple>
 #include <utility>
 #include <vector>
 
@@ -40,16 +41,18 @@ void PruneCandidates(Candidates* cands, const kinematics::Joints& start,
   }
   const int limit = limits.max_candidates;
   if (limit <= 0 || cands->size() <= limit) return;
-  std::vector<std::pair<double, int>> scored;
+  // A grasp blocked by a tray neighbour (issue #15) ranks after every free one: pruning must not
+  // drop the only grasps usable before the neighbour is picked.
+  std::vector<std::tuple<bool, double, int>> scored;
   for (int k = 0; k < cands->size(); ++k)
-    scored.push_back({TimeFromStart((*cands)[k].config(), start, robot), k});
+    scored.push_back({(*cands)[k].blocked_by_size() > 0, TimeFromStart((*cands)[k].config(), start, robot), k});
   std::stable_sort(scored.begin(), scored.end());
   std::vector<int> keep;
   std::set<uint32_t> branches;
-  for (const auto& [t, k] : scored)  // the best of each branch first
+  for (const auto& [blocked, t, k] : scored)  // the best of each branch first
     if (static_cast<int>(keep.size()) < limit && branches.insert((*cands)[k].branch()).second)
       keep.push_back(k);
-  for (const auto& [t, k] : scored)
+  for (const auto& [blocked, t, k] : scored)
     if (static_cast<int>(keep.size()) < limit && std::find(keep.begin(), keep.end(), k) == keep.end())
       keep.push_back(k);
   std::sort(keep.begin(), keep.end());

@@ -22,7 +22,8 @@ double TimeFromStart(const cellplan::v1::JointConfig& c, const kinematics::Joint
 bool SameTurnAsStart(const cellplan::v1::JointConfig& c, const kinematics::Joints& start);
 
 // Keeps the candidates of the start's turn (all, if none is), then at most `max_candidates`: the
-// best of each branch first, then the nearest the start in motion time; in their original order.
+// best of each branch first, then the nearest the start in motion time, grasps blocked by a tray
+// neighbour after all free ones; in their original order.
 void PruneCandidates(google::protobuf::RepeatedPtrField<cellplan::v1::IkCandidate>* cands,
                      const kinematics::Joints& start, const kinematics::RobotModel& robot,
                      const CandidateLimits& limits);

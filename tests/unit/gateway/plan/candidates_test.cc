@@ -56,6 +56,23 @@ TEST(Candidates, PruneKeepsTheBestOfEveryBranchThenTheNearestInTheirOrder) {
   EXPECT_DOUBLE_EQ(cands[2].config().q(0), 0.2);
 }
 
+// Issue #15: a free grasp is never pruned for a nearer one that waits for a neighbour.
+TEST(Candidates, PruneKeepsFreeGraspsBeforeBlockedOnes) {
+  google::protobuf::RepeatedPtrField<pb::IkCandidate> cands;
+  *cands.Add() = Cand(0.1, 0, 1);  // 0: branch 1, nearest, blocked
+  *cands.Add() = Cand(0.2, 0, 1);  // 1: branch 1, blocked
+  *cands.Add() = Cand(0.9, 0, 1);  // 2: branch 1, far, free
+  *cands.Add() = Cand(0.3, 0, 2);  // 3: branch 2, blocked
+  *cands.Add() = Cand(1.2, 0, 2);  // 4: branch 2, free
+  for (int k : {0, 1, 3}) cands[k].add_blocked_by("wp9");
+  PruneCandidates(&cands, kinematics::Joints::Zero(), Robot(), {3, false});
+  ASSERT_EQ(cands.size(), 3);
+  EXPECT_DOUBLE_EQ(cands[0].config().q(0), 0.1);  // the nearest blocked one fills the last place
+  EXPECT_DOUBLE_EQ(cands[1].config().q(0), 0.9);
+  EXPECT_DOUBLE_EQ(cands[2].config().q(0), 1.2);
+  EXPECT_EQ(cands[1].blocked_by_size() + cands[2].blocked_by_size(), 0);
+}
+
 TEST(Candidates, PruneKeepsEveryCandidateWhenNoneIsOfTheStartsTurnOrThereIsNoLimit) {
   google::protobuf::RepeatedPtrField<pb::IkCandidate> cands;
   *cands.Add() = Cand(0, 4.0, 0);
