@@ -186,7 +186,7 @@ TEST(CellFile, UrdfRobotErrorsNameKeyAndElement) {
 }
 
 TEST(CellFile, MissingFileIsAnError) {
-  EXPECT_THROW(LoadCellFile("/nonexistent/cell.yaml"), StatusError);
+  EXPECT_THROW(LoadCellFile(std::string(CELLPLAN_SOURCE_DIR) + "/tests/no-such-folder/cell.yaml"), StatusError);
 }
 
 TEST(CellContentHash, StableAndSensitive) {

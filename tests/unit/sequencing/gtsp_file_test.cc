@@ -169,7 +169,7 @@ TEST(GtspFile, BadFilesNameTheLine) {
 
 TEST(GtspFile, MissingFileIsNotFound) {
   try {
-    ReadGtspFile("/nonexistent/x.gtsp");
+    ReadGtspFile(std::string(CELLPLAN_SOURCE_DIR) + "/tests/no-such-folder/x.gtsp");
     FAIL();
   } catch (const StatusError& e) {
     EXPECT_EQ(e.status().code, StatusCode::kNotFound);
