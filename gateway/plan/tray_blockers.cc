@@ -11,16 +11,20 @@ namespace cellplan::gateway::plan {
 
 namespace pb = cellplan::v1;
 
+Eigen::Matrix4d TypeGraspOffset(const pb::CellModel& cell, const std::string& type) {
+  for (const auto& t : cell.workpiece_types())
+    if (t.name() == type && t.has_grasp_offset() && t.grasp_offset().m_size() == 16)
+      return posemath::FromProto(t.grasp_offset());
+  return Eigen::Matrix4d::Identity();
+}
+
 std::vector<pb::PresentWorkpiece> TrayPieces(const pb::Task& task, const std::vector<std::string>& types,
                                              const pb::CellModel& cell) {
   std::vector<pb::PresentWorkpiece> out;
   for (int i = 0; i < task.workpieces_size(); ++i) {
     const auto& w = task.workpieces(i);
     if (w.grasp_poses_size() == 0) continue;
-    Eigen::Matrix4d offset = Eigen::Matrix4d::Identity();
-    for (const auto& t : cell.workpiece_types())
-      if (t.name() == types[i] && t.has_grasp_offset() && t.grasp_offset().m_size() == 16)
-        offset = posemath::FromProto(t.grasp_offset());
+    const Eigen::Matrix4d offset = TypeGraspOffset(cell, types[i]);
     pb::PresentWorkpiece p;
     p.set_id(w.id());
     p.set_type(types[i]);

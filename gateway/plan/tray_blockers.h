@@ -3,12 +3,17 @@
 // candidate, the other tray pieces its open fingers or linear moves touch (IkCandidate.blocked_by);
 // such a grasp is usable once they are picked. Here: what lies on the tray for that check, and
 // which workpieces can ever be picked once blockers that never leave are taken into account.
+#include <Eigen/Core>
+#include <string>
 #include <vector>
 
 #include "cellplan/v1/gateway.pb.h"
 #include "gateway/plan/ik_stage.h"
 
 namespace cellplan::gateway::plan {
+
+// The type's grasp offset (the piece's frame in the TCP frame at its grasp); identity if unset.
+Eigen::Matrix4d TypeGraspOffset(const cellplan::v1::CellModel& cell, const std::string& type);
 
 // Every task workpiece on the tray at the start, at its first grasp pose times its type's grasp
 // offset (where WorldState puts it; `types[i]` as PlanInput.types).

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "gateway/plan/tray_blockers.h"
 #include "gateway/pose_math.h"
 
 namespace cellplan::gateway::plan {
@@ -14,11 +15,7 @@ WorldState::WorldState(const PickGraph& graph, const pb::CellModel& cell) : grap
   offset_.assign(graph.workpieces(), Eigen::Matrix4d::Identity());
   pieces_.resize(graph.workpieces());
   for (int i = 0; i < graph.workpieces(); ++i) {
-    for (const auto& t : cell.workpiece_types()) {
-      if (t.name() == graph.Type(i) && t.has_grasp_offset() && t.grasp_offset().m_size() == 16) {
-        offset_[i] = posemath::FromProto(t.grasp_offset());
-      }
-    }
+    offset_[i] = TypeGraspOffset(cell, graph.Type(i));
     const auto& w = task.workpieces(i);
     if (w.grasp_poses_size() > 0) pieces_[i].pose = posemath::FromProto(w.grasp_poses(0)) * offset_[i];
   }
