@@ -4,3 +4,5 @@ target_include_directories(cellplan_collision PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(cellplan_collision
   PUBLIC proto cellplan_kinematics cellplan_status Eigen3::Eigen
   PRIVATE fcl assimp::assimp)
+# The present workpieces' broad phase (issue #15), own line to keep the list above stable.
+target_sources(cellplan_collision PRIVATE piece_index.cc)

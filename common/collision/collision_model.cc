@@ -256,6 +256,36 @@ bool NarrowPhase(const BodyGeometry& a, const Eigen::Isometry3d& ta, const BodyG
   return false;
 }
 
+// The present pieces' cheap exact rejection before NarrowPhase (issue #15): true when the
+// inflated primitive body (capsule, box, sphere, each by margin/2 as NarrowPhase inflates them)
+// is farther from the piece box's circumscribed sphere (of the box inflated by margin/2) than a
+// micrometre, so the inflated shapes are apart and NarrowPhase would say free.
+bool PieceClearlyApart(const BodyGeometry& body, const Eigen::Isometry3d& tb,
+                       const BodyGeometry& piece, const Eigen::Isometry3d& tp, double margin) {
+  if (piece.prim != BodyGeometry::Prim::kBox || body.is_mesh) return false;
+  constexpr double kSlack = 1e-6;  // m, FCL's contact tolerance and rounding
+  const Eigen::Vector3d c = tp.translation();
+  const double r = (piece.prim_half + Eigen::Vector3d::Constant(margin / 2)).norm() + kSlack;
+  switch (body.prim) {
+    case BodyGeometry::Prim::kCapsule: {
+      const Eigen::Vector3d axis = tb.linear().col(2) * body.prim_half_length;
+      const Eigen::Vector3d p0 = tb.translation() - axis, d = 2 * axis;
+      const double len2 = d.squaredNorm();
+      const double t = len2 > 0 ? std::clamp((c - p0).dot(d) / len2, 0.0, 1.0) : 0.0;
+      return (c - (p0 + t * d)).norm() > r + body.prim_radius + margin / 2;
+    }
+    case BodyGeometry::Prim::kSphere:
+      return (c - tb.translation()).norm() > r + body.prim_radius + margin / 2;
+    case BodyGeometry::Prim::kBox: {
+      const Eigen::Vector3d local = tb.inverse(Eigen::Isometry) * c;
+      const Eigen::Vector3d half = body.prim_half + Eigen::Vector3d::Constant(margin / 2);
+      return (local - local.cwiseMax(-half).cwiseMin(half)).norm() > r;
+    }
+    case BodyGeometry::Prim::kOther: break;
+  }
+  return false;
+}
+
 struct MovingBody {
   std::string name;
   int frame = 0;  // index into LinkFrames: 0 root .. 6 links, 7 flange, 8 TCP
@@ -650,17 +680,41 @@ CollisionResult CollisionModel::Check(const kinematics::Joints& q, const CheckOp
   const auto& self_pairs = phases ? ctx.phase_self_pairs[phases] : ctx.self_pairs;
   const auto& cell_pairs = phases ? ctx.phase_cell_pairs[phases] : ctx.cell_pairs;
   if (options.pieces) {
-    // The workpieces lying in the cell: each is its type's held body, placed at its pose.
-    for (const PresentPiece& p : *options.pieces) {
+    // The workpieces lying in the cell: each is its type's held body, placed at its pose. The
+    // first colliding (piece, body) in list order is the answer, with or without the index.
+    const std::vector<PresentPiece>& pieces = *options.pieces;
+    // `quick`: the cheap rejection first (with the index; the plain loop is the reference).
+    const auto narrow = [&](int k, int i, bool quick) {
+      const PresentPiece& p = pieces[k];
       const BodyGeometry& g = m.moving.at(m.first_held + p.type).geometry;
-      const Aabb pbox = WorldAabb(g, p.pose);
-      for (int i : ctx.bodies) {
-        if (!Overlap(box[i], pbox, m.margin)) continue;
-        if (NarrowPhase(m.moving[i].geometry, tf[i], g, p.pose, m.margin, m.spheres_final)) {
-          out.in_collision = true;
-          out.body_a = m.moving[i].name;
-          out.body_b = "workpiece:" + p.id;
-          return out;
+      if (quick && PieceClearlyApart(m.moving[i].geometry, tf[i], g, p.pose, m.margin)) return false;
+      if (!NarrowPhase(m.moving[i].geometry, tf[i], g, p.pose, m.margin, m.spheres_final)) return false;
+      out.in_collision = true;
+      out.body_a = m.moving[i].name;
+      out.body_b = "workpiece:" + p.id;
+      return true;
+    };
+    if (const PieceIndex* index = options.piece_index) {
+      if (index->size() != pieces.size()) ThrowInvalidArgument("piece_index", "not built for these pieces");
+      // (piece, position in ctx.bodies) pairs whose boxes overlap, then in the loop's order.
+      thread_local std::vector<int> hits;
+      thread_local std::vector<std::pair<int, int>> pairs;
+      pairs.clear();
+      for (size_t x = 0; x < ctx.bodies.size(); ++x) {
+        hits.clear();
+        const int i = ctx.bodies[x];
+        index->Query({box[i].lo, box[i].hi}, m.margin, &hits);
+        for (int k : hits) pairs.emplace_back(k, static_cast<int>(x));
+      }
+      std::sort(pairs.begin(), pairs.end());
+      for (const auto& [k, x] : pairs) {
+        if (narrow(k, ctx.bodies[x], true)) return out;
+      }
+    } else {
+      for (size_t k = 0; k < pieces.size(); ++k) {
+        const Aabb pbox = WorldAabb(m.moving.at(m.first_held + pieces[k].type).geometry, pieces[k].pose);
+        for (int i : ctx.bodies) {
+          if (Overlap(box[i], pbox, m.margin) && narrow(static_cast<int>(k), i, false)) return out;
         }
       }
     }
@@ -703,6 +757,17 @@ int CollisionModel::FirstCollision(std::span<const kinematics::Joints> qs, const
     }
   }
   return -1;
+}
+
+PieceIndex CollisionModel::IndexPieces(const std::vector<PresentPiece>& pieces) const {
+  const Impl& m = *impl_;
+  std::vector<AxisBox> boxes;
+  boxes.reserve(pieces.size());
+  for (const PresentPiece& p : pieces) {
+    const Aabb b = WorldAabb(m.moving.at(m.first_held + p.type).geometry, p.pose);
+    boxes.push_back({b.lo, b.hi});
+  }
+  return PieceIndex(std::move(boxes));
 }
 
 const kinematics::RobotModel& CollisionModel::robot() const { return impl_->robot; }

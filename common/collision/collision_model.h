@@ -25,6 +25,7 @@
 #include <vector>
 
 #include "common/collision/cell_model.h"
+#include "common/collision/piece_index.h"
 #include "common/collision/present_piece.h"
 #include "common/kinematics/robot_model.h"
 
@@ -59,6 +60,10 @@ struct CheckOptions {
   // touch now; 0: none, only the unconditional pairs. The caller decides when (the contact zone).
   uint32_t allow_phases = 0;
   const std::vector<PresentPiece>* pieces = nullptr;  // obstacles besides the cell; not owned
+  // Optional broad phase over `pieces` (IndexPieces(*pieces)), with a cheap exact rejection
+  // before the narrow phase; not owned. The same answer without it (the reference loop: one box
+  // test per piece and body).
+  const PieceIndex* piece_index = nullptr;
   bool skip_cell = false;  // the pieces only: the cell and self pairs were checked already
 };
 
@@ -86,6 +91,8 @@ class CollisionModel {
   bool IsFree(const kinematics::Joints& q, const std::string& holding = "") const {
     return !Check(q, holding).in_collision;
   }
+  // The broad phase over `pieces` for CheckOptions.piece_index (their boxes at their poses).
+  PieceIndex IndexPieces(const std::vector<PresentPiece>& pieces) const;
   // The batched form (e.g. every interpolated state of an edge): the index of the first colliding
   // configuration, its result in *hit (when not null); -1 when all are free. Stops at the first hit.
   int FirstCollision(std::span<const kinematics::Joints> qs, const std::string& holding = "",

@@ -38,6 +38,7 @@ QueryWorld::QueryWorld(const collision::CollisionModel& model, const v1::Segment
     ThrowInvalidArgument(field + ".kind", "unknown segment kind " + std::to_string(spec.kind()));
   }
   pieces_ = collision::PresentPiecesFromProto(spec.present(), cell, field + ".present");
+  index_ = model.IndexPieces(pieces_);
   for (size_t k = 0; k < cell.workpiece_types.size(); ++k) {
     if (cell.workpiece_types[k].name == holding_) {
       held_type_ = static_cast<int>(k);
@@ -103,6 +104,7 @@ StateCheck QueryWorld::Check(const Joints& q) const {
   o.released = holding_.empty();
   o.allow_phases = PhasesAt(q);
   o.pieces = &pieces_;
+  o.piece_index = &index_;
   return ToState(model_.Check(q, o));
 }
 
@@ -111,6 +113,7 @@ StateCheck QueryWorld::PiecesOnly(const Joints& q) const {
   o.holding = holding_;
   o.released = holding_.empty();
   o.pieces = &pieces_;
+  o.piece_index = &index_;
   o.skip_cell = true;
   return ToState(model_.Check(q, o));
 }

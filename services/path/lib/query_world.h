@@ -63,6 +63,7 @@ class QueryWorld {
   int held_type_ = -1;
   double held_radius_ = 0;  // the held shape's farthest point from its frame origin
   std::vector<collision::PresentPiece> pieces_;
+  collision::PieceIndex index_;  // pieces_' broad phase, built once per query
   std::vector<Zone> zones_;
 };
 

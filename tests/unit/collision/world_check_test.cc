@@ -2,7 +2,11 @@
 // phase-limited allowed pairs, and the validation of all three from the wire and the cell file.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <random>
+
 #include "common/collision/collision_model.h"
+#include "common/collision/piece_index.h"
 #include "common/collision/present_piece.h"
 #include "common/config/cell_file.h"
 #include "common/kinematics/inverse_kinematics.h"
@@ -99,6 +103,89 @@ TEST_F(WorldCheck, HeldPieceTouchesItsSupportOnlyInItsPhase) {
   EXPECT_EQ(model_->Check(put, "box").body_b, "fixture");
   o.allow_phases = PhaseBit(v1::SEGMENT_KIND_PUT_APPROACH);
   EXPECT_FALSE(model_->Check(put, o).in_collision);
+}
+
+// The broad phase (piece_index.h, CheckOptions.piece_index) and its cheap rejection change no
+// answer: the same verdict and the same bodies named as the plain loop over every piece, for
+// configurations among 50 pieces (a full tray and part of the fixture), empty-handed, released
+// and holding.
+TEST_F(WorldCheck, ThePieceIndexGivesTheAnswersOfThePlainLoop) {
+  std::vector<PresentPiece> pieces;
+  for (int i = 0; i < 40; ++i)  // the tray, 7 x 6 cm apart, yaws varied
+    pieces.push_back(Piece("t" + std::to_string(i), {0.17 + 0.07 * (i % 7), -0.47 + 0.065 * (i / 7), 0.04}, 0.3 * i));
+  for (int i = 0; i < 10; ++i)  // fixture slots
+    pieces.push_back(Piece("f" + std::to_string(i), {0.22 + 0.06 * (i % 5), 0.19875 + 0.0575 * (i / 5), 0.06}));
+  const PieceIndex index = model_->IndexPieces(pieces);
+  ASSERT_EQ(index.size(), pieces.size());
+  std::mt19937_64 rng(15);
+  std::uniform_real_distribution<double> u(0, 1);
+  std::vector<Joints> qs;
+  while (qs.size() < 1500) {
+    // Tool-down poses over the pieces, low enough to touch them or pass close by.
+    const bool tray = u(rng) < 0.7;
+    const Eigen::Vector3d at(0.14 + 0.48 * u(rng), tray ? -0.5 + 0.4 * u(rng) : 0.18 + 0.3 * u(rng),
+                             0.03 + 0.15 * u(rng));
+    for (const auto& s : kinematics::SolveIk(model_->robot(), testing::ToolDown(at, 6.3 * u(rng))).solutions)
+      qs.push_back(s.q);
+  }
+  for (int k = 0; k < 300; ++k) {  // and anywhere
+    Joints q;
+    for (int j = 0; j < 6; ++j) q[j] = -M_PI + 2 * M_PI * u(rng);
+    qs.push_back(q);
+  }
+  int piece_hits = 0, free = 0;
+  for (const Joints& q : qs) {
+    for (int mode = 0; mode < 3; ++mode) {
+      CheckOptions plain;
+      plain.pieces = &pieces;
+      plain.holding = mode == 2 ? "box" : "";
+      plain.released = mode == 1;
+      CheckOptions indexed = plain;
+      indexed.piece_index = &index;
+      for (bool skip_cell : {false, true}) {
+        plain.skip_cell = indexed.skip_cell = skip_cell;
+        const CollisionResult a = model_->Check(q, plain), b = model_->Check(q, indexed);
+        ASSERT_EQ(a.in_collision, b.in_collision) << a.body_a << "/" << a.body_b;
+        ASSERT_EQ(a.body_a, b.body_a);
+        ASSERT_EQ(a.body_b, b.body_b);
+        piece_hits += a.body_b.rfind("workpiece:", 0) == 0;
+        free += !a.in_collision;
+      }
+    }
+  }
+  // Both verdicts occur often, so the comparison means something.
+  EXPECT_GT(piece_hits, 1000);
+  EXPECT_GT(free, 1000);
+  // An index of other pieces is refused, not trusted.
+  std::vector<PresentPiece> fewer(pieces.begin(), pieces.begin() + 3);
+  CheckOptions wrong;
+  wrong.pieces = &fewer;
+  wrong.piece_index = &index;
+  EXPECT_THROW(model_->Check(qs[0], wrong), StatusError);
+}
+
+TEST(PieceIndex, QueryFindsExactlyTheOverlappingBoxes) {
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> u(-1, 1);
+  for (const int n : {0, 1, 3, 4, 5, 17, 64, 300}) {
+    std::vector<AxisBox> boxes;
+    for (int i = 0; i < n; ++i) {
+      const Eigen::Vector3d c(u(rng), u(rng), 0.2 * u(rng)), h = 0.05 * (Eigen::Vector3d::Ones() + Eigen::Vector3d(u(rng), u(rng), u(rng)));
+      boxes.push_back({c - h, c + h});
+    }
+    const PieceIndex index(boxes);
+    for (int t = 0; t < 200; ++t) {
+      const Eigen::Vector3d c(u(rng), u(rng), u(rng)), h = 0.2 * (Eigen::Vector3d::Ones() + Eigen::Vector3d(u(rng), u(rng), u(rng)));
+      const AxisBox q{c - h, c + h};
+      const double margin = t % 2 ? 0.005 : 0.0;
+      std::vector<int> got, want;
+      index.Query(q, margin, &got);
+      for (int i = 0; i < n; ++i)
+        if (BoxesOverlap(q, boxes[i], margin)) want.push_back(i);
+      std::sort(got.begin(), got.end());
+      ASSERT_EQ(got, want) << n << " boxes, query " << t;
+    }
+  }
 }
 
 TEST(PresentPieces, BadElementsNameTheirField) {
