@@ -23,8 +23,10 @@ cellplan_add_test(cancellation_e2e_test LABEL e2e TIMEOUT 300 LOCK e2e_cluster
   SOURCES cancellation_e2e_test.cc LIBS cellplan_e2e_support cellplan_rpc cellplan_client cellplan_config proto)
 cellplan_add_test(blocked_grasp_e2e_test LABEL e2e TIMEOUT 300 LOCK e2e_cluster
   SOURCES blocked_grasp_e2e_test.cc LIBS cellplan_e2e_support)
+cellplan_add_test(world_obstacle_e2e_test LABEL e2e TIMEOUT 300 LOCK e2e_cluster
+  SOURCES world_obstacle_e2e_test.cc LIBS cellplan_e2e_support cellplan_path cellplan_collision cellplan_config)
 # The e2e tests need every executable built.
-foreach(t plan_e2e_test blocked_grasp_e2e_test reliability_e2e_test bad_input_e2e_test viewer_e2e_test cancellation_e2e_test)
+foreach(t plan_e2e_test blocked_grasp_e2e_test world_obstacle_e2e_test reliability_e2e_test bad_input_e2e_test viewer_e2e_test cancellation_e2e_test)
   foreach(exe cellplan-ik cellplan-seq cellplan-path cellplan-gateway cellplan)
     if(TARGET ${exe})
       add_dependencies(${t} ${exe})
