@@ -2,6 +2,7 @@
 add_library(cellplan_path STATIC
   lib/dense_validator.cc
   lib/roadmap.cc
+  lib/estimate_cache.cc
   lib/move_estimator.cc
   lib/rrt_connect.cc
   lib/smoothing.cc

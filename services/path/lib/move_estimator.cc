@@ -16,29 +16,44 @@ double CruiseToMoveTime(double d, double ramp) {
 }
 
 MoveEstimator::MoveEstimator(const PlanningSpace& space, const Roadmap& roadmap,
-                             std::vector<Joints> configs, const MoveEstimatorOptions& options)
+                             std::vector<Joints> configs, const MoveEstimatorOptions& options,
+                             EstimateCache* shared, std::string scope)
     : space_(space),
       roadmap_(roadmap),
       configs_(std::move(configs)),
       options_(options),
-      links_({.max_entries = configs_.size(), .max_bytes = options.max_cache_bytes}),
-      dist_({.max_entries = configs_.size(), .max_bytes = options.max_cache_bytes}) {
+      cache_(shared),
+      scope_(std::move(scope)),
+      keys_(configs_.size()),
+      links_(configs_.size()) {
+  if (!cache_) {
+    own_ = std::make_unique<EstimateCache>(EstimateCacheLimits{
+        .max_entries = std::max<size_t>(1, configs_.size()), .max_bytes = options.max_cache_bytes});
+    cache_ = own_.get();
+  }
   ramp_s_ = (space.v_max.array() / space.a_max.array()).maxCoeff();
 }
 
-std::shared_ptr<const MoveEstimator::Links> MoveEstimator::LinksOf(size_t i) {
-  if (auto hit = links_.Get(i)) return hit;
-  auto links = std::make_shared<const Links>(
-      roadmap_.Links(space_, configs_[i], options_.links, options_.check));
-  const size_t bytes = sizeof(Links) + links->size() * sizeof(Links::value_type);
-  return links_.Insert(i, std::move(links), bytes);
+const std::string& MoveEstimator::KeyOf(size_t i) {
+  if (keys_[i].empty()) keys_[i] = EstimateCache::Key(scope_, configs_[i]);
+  return keys_[i];
 }
 
-std::shared_ptr<const std::vector<double>> MoveEstimator::DistancesFrom(size_t i, const Links& links) {
-  if (auto hit = dist_.Get(i)) return hit;
-  auto dist = std::make_shared<const std::vector<double>>(roadmap_.CruiseTimesFrom(space_, links));
-  const size_t bytes = sizeof(std::vector<double>) + dist->size() * sizeof(double);
-  return dist_.Insert(i, std::move(dist), bytes);
+std::shared_ptr<const MoveEstimator::Links> MoveEstimator::LinksOf(size_t i) {
+  if (links_[i]) return links_[i];
+  std::shared_ptr<const Links> links = cache_->GetLinks(KeyOf(i));
+  if (!links) {
+    links = cache_->InsertLinks(KeyOf(i),
+                                roadmap_.Links(space_, configs_[i], options_.links, options_.check));
+  }
+  links_[i] = links;
+  return links;
+}
+
+std::shared_ptr<const EstimateCache::CruiseTimes> MoveEstimator::DistancesFrom(size_t i,
+                                                                               const Links& links) {
+  if (auto hit = cache_->GetTimes(KeyOf(i))) return hit;
+  return cache_->InsertTimes(KeyOf(i), roadmap_.CruiseTimesFrom(space_, links));
 }
 
 MoveEstimate MoveEstimator::Estimate(size_t from, size_t to) {

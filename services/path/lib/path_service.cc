@@ -228,10 +228,26 @@ struct PathService::Impl {
               [](const std::string& hash, const std::shared_ptr<CellEntry>& c) {
                 spdlog::info("cell {} evicted from the cache; its roadmap builds stop", hash);
                 c->Cancel();
-              }) {}
+              }) {
+    if (options.estimate_cache_bytes > 0) {
+      Status fits;
+      if (options.memory) {
+        fits = options.memory->TryReserve(limits::SatMul(options.estimate_cache_bytes, 2),
+                                          "the EstimateMoves cache", &estimate_memory);
+      }
+      if (fits.ok()) {
+        estimates = std::make_unique<EstimateCache>(
+            EstimateCacheLimits{.max_bytes = options.estimate_cache_bytes});
+      } else {
+        spdlog::warn("EstimateMoves cache off: {}", fits.message);
+      }
+    }
+  }
 
   PathServiceOptions options;
   cache::LruCache<std::string, CellEntry> cells;
+  limits::Reservation estimate_memory;
+  std::unique_ptr<EstimateCache> estimates;  // null: none (each call links again)
 
   // The request's scene, built and cached on a miss; null when it names a scene by scene_hash
   // alone that is not cached (answer SCENE_UNKNOWN).
@@ -592,14 +608,22 @@ v1::EstimateMovesResponse PathService::EstimateMoves(const v1::EstimateMovesRequ
     return resp;
   }
   const PlanningSpace advice = RestPoseAdviceSpace(*c->model, e->space, request.holding());
+  EstimateCache* shared = impl_->estimates.get();
+  std::string scope;
+  if (shared) {
+    std::lock_guard lock(e->mu);
+    scope = EstimateCache::Scope(c->hash, e->context, e->fingerprint);
+  }
   for (size_t i = 0; i < qs.size(); ++i) {
+    // A configuration linked before in this scope was checked free then.
+    if (shared && shared->Linked(EstimateCache::Key(scope, qs[i]))) continue;
     const StateCheck sc = advice.check(qs[i]);
     if (!sc.valid) {
       ThrowInvalidArgument("configs[" + std::to_string(i) + "]",
                            "in collision: " + sc.body_a + " touches " + sc.body_b);
     }
   }
-  MoveEstimator est(advice, *rm, std::move(qs));
+  MoveEstimator est(advice, *rm, std::move(qs), {}, shared, std::move(scope));
   for (int m = 0; m < request.moves_size(); ++m) {
     if (Clock::now() >= deadline) {
       throw StatusError(Status{StatusCode::kDeadlineExceeded,
@@ -656,6 +680,14 @@ bool PathService::WaitUntilBuilt(const v1::RobotModel& robot, const v1::CellMode
   RoadmapEntry* e = impl_->Roadmap(c.get(), HoldingOf(context));
   std::unique_lock lock(e->mu);
   return e->cv.wait_for(lock, timeout, [&] { return e->built || e->stop.load(); }) && e->built;
+}
+
+cache::LruStats PathService::estimate_links_stats() const {
+  return impl_->estimates ? impl_->estimates->links_stats() : cache::LruStats{};
+}
+
+cache::LruStats PathService::estimate_times_stats() const {
+  return impl_->estimates ? impl_->estimates->times_stats() : cache::LruStats{};
 }
 
 CellCacheStats PathService::cell_cache() const {

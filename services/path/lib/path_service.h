@@ -16,6 +16,7 @@
 #include "common/limits/memory_budget.h"
 #include "common/status/status.h"
 #include "services/path/lib/cache_dir.h"
+#include "services/path/lib/estimate_cache.h"
 #include "services/path/lib/roadmap.h"
 #include "services/path/lib/time_parameterization.h"
 
@@ -37,6 +38,10 @@ struct PathServiceOptions {
   size_t max_cells = 4;     // cells kept (LRU) ...
   size_t max_cell_bytes = size_t{1} << 30;  // ... and their estimated size with their roadmaps
   CacheDirLimits cache_dir_limits;          // the roadmap files kept in cache_dir
+  // EstimateMoves' links and cruise times kept between calls (EstimateCache), bytes per LRU;
+  // 0 = none (each call links its configurations again; kept for A/B benchmarks). Reserved
+  // against `memory` (both LRUs) when the service starts; if that does not fit, none.
+  size_t estimate_cache_bytes = size_t{32} << 20;
 };
 
 // What the cell cache holds now (for tests and the memory account).
@@ -102,6 +107,9 @@ class PathService {
   v1::RoadmapStatusResponse RoadmapStatus(const v1::RoadmapStatusRequest& request);
 
   CellCacheStats cell_cache() const;
+  // EstimateMoves' cache between calls (links, cruise times); zeros without one.
+  cache::LruStats estimate_links_stats() const;
+  cache::LruStats estimate_times_stats() const;
 
   // For tests and benchmarks: blocks until the context's roadmap is fully built (started if need
   // be). Context: "empty" or "holding:<type>". False on timeout or if the cell is evicted.

@@ -1,9 +1,12 @@
 // MoveEstimator on a synthetic joint space with a wall: straight times where the move is free,
-// roadmap times around the wall, and the same estimates when its bounded caches evict.
+// roadmap times around the wall, the same estimates when its bounded caches evict, and a cache
+// shared between estimators (the path service's, between EstimateMoves calls) that links each
+// configuration once per scope.
 #include "services/path/lib/move_estimator.h"
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <span>
 #include <vector>
@@ -98,6 +101,56 @@ TEST_F(WallEstimates, EvictingCachesGiveTheSameEstimates) {
     }
   }
   EXPECT_EQ(roadmap_estimates, 2 * 2 * 3 * 3);  // every pair across the wall, both ways, twice
+}
+
+TEST_F(WallEstimates, ASharedCacheLinksEachConfigurationOncePerScope) {
+  EstimateCache shared;
+  const std::string scope = EstimateCache::Scope("cellhash", "empty", 1);
+  std::vector<MoveEstimate> first, again;
+  {
+    MoveEstimator est(space_, *roadmap_, Configs(), {}, &shared, scope);
+    for (const auto& [from, to] : Pairs()) first.push_back(est.Estimate(from, to));
+  }
+  const cache::LruStats after_first = shared.links_stats();
+  EXPECT_EQ(after_first.entries, 6u);  // every configuration has a move across the wall
+  EXPECT_EQ(shared.times_stats().entries, 6u);
+  // A later call over the same configurations, in another order: nothing linked or searched
+  // again, the same estimates.
+  std::vector<Joints> reversed = Configs();
+  std::reverse(reversed.begin(), reversed.end());
+  {
+    MoveEstimator est(space_, *roadmap_, reversed, {}, &shared, scope);
+    for (const auto& [from, to] : Pairs()) again.push_back(est.Estimate(5 - from, 5 - to));
+  }
+  EXPECT_EQ(shared.links_stats().misses, after_first.misses);
+  EXPECT_EQ(shared.links_stats().entries, 6u);
+  EXPECT_EQ(shared.times_stats().entries, 6u);
+  ASSERT_EQ(first.size(), again.size());
+  for (size_t k = 0; k < first.size(); ++k) {
+    EXPECT_EQ(first[k].source, again[k].source) << k;
+    EXPECT_DOUBLE_EQ(first[k].time_s, again[k].time_s) << k;
+  }
+  for (const Joints& q : Configs()) EXPECT_TRUE(shared.Linked(EstimateCache::Key(scope, q)));
+  // Another scope (another scene, context or roadmap) shares nothing.
+  const std::string other = EstimateCache::Scope("cellhash", "holding:box", 1);
+  EXPECT_FALSE(shared.Linked(EstimateCache::Key(other, Configs()[0])));
+  EXPECT_NE(EstimateCache::Scope("cellhash", "empty", 2), scope);
+  MoveEstimator est(space_, *roadmap_, Configs(), {}, &shared, other);
+  EXPECT_EQ(est.Estimate(0, 3).source, EstimateSource::kRoadmap);
+  EXPECT_EQ(shared.links_stats().entries, 8u);  // 0 and 3 in the other scope
+}
+
+TEST(EstimateCacheTest, BoundedByBytes) {
+  EstimateCache cache({.max_entries = 100, .max_bytes = 1});
+  const std::string scope = EstimateCache::Scope("h", "empty", 1);
+  const std::string a = EstimateCache::Key(scope, J(0, 0)), b = EstimateCache::Key(scope, J(0, 1));
+  EXPECT_NE(a, b);
+  cache.InsertTimes(a, std::vector<double>(1500, 1.0));
+  cache.InsertTimes(b, std::vector<double>(1500, 2.0));
+  EXPECT_EQ(cache.times_stats().entries, 1u);  // only the entry just inserted
+  EXPECT_FALSE(cache.GetTimes(a));
+  ASSERT_TRUE(cache.GetTimes(b));
+  EXPECT_EQ((*cache.GetTimes(b))[0], 2.0);
 }
 
 }  // namespace

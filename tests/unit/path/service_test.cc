@@ -342,6 +342,52 @@ TEST_F(DemoCell, EstimateMovesGivesStraightTimesWhenFreeAndRoadmapTimesAroundThe
   }
 }
 
+// Later calls over the same configurations reuse their links and cruise times (the improvement
+// rounds send many batches), with the same answers as a service that links them again each call.
+TEST_F(DemoCell, EstimateMovesKeepsLinksBetweenCallsWithTheSameAnswers) {
+  PathService cached(options_);
+  PathServiceOptions off = options_;
+  off.estimate_cache_bytes = 0;
+  PathService uncached(off);
+  v1::EstimateMovesRequest req;
+  *req.mutable_robot() = file_.robot;
+  *req.mutable_cell() = file_.cell;
+  req.set_holding("box");
+  kinematics::JointsToProto(grasp_, req.add_configs());
+  kinematics::JointsToProto(put_, req.add_configs());
+  for (auto [a, b] : std::vector<std::pair<int, int>>{{0, 1}, {1, 0}}) {
+    auto* m = req.add_moves();
+    m->set_from(a);
+    m->set_to(b);
+  }
+  for (PathService* svc : {&cached, &uncached}) {
+    ASSERT_TRUE(svc->WaitUntilBuilt(file_.robot, file_.cell, "holding:box", std::chrono::seconds(60)));
+  }
+  const v1::EstimateMovesResponse first = cached.EstimateMoves(req);
+  ASSERT_EQ(first.estimates(0).source(), v1::ESTIMATE_ROADMAP);  // blocked by the post
+  const cache::LruStats links = cached.estimate_links_stats();
+  EXPECT_EQ(links.entries, 2u);
+  // The next batch: the same configurations in another order, one move reversed.
+  v1::EstimateMovesRequest next = req;
+  std::swap(*next.mutable_configs(0), *next.mutable_configs(1));
+  const v1::EstimateMovesResponse again = cached.EstimateMoves(next);
+  EXPECT_EQ(cached.estimate_links_stats().misses, links.misses);  // nothing linked again
+  EXPECT_EQ(cached.estimate_links_stats().entries, 2u);
+  EXPECT_GT(cached.estimate_links_stats().hits, links.hits);
+  const v1::EstimateMovesResponse fresh = uncached.EstimateMoves(next);
+  EXPECT_EQ(uncached.estimate_links_stats().entries, 0u);
+  for (int k : {0, 1}) {
+    EXPECT_EQ(again.estimates(k).source(), fresh.estimates(k).source());
+    EXPECT_DOUBLE_EQ(again.estimates(k).time_s(), fresh.estimates(k).time_s());
+    EXPECT_DOUBLE_EQ(again.estimates(k).time_s(), first.estimates(1 - k).time_s());
+  }
+  // Empty-handed is another context: its links are its own.
+  next.set_holding("");
+  ASSERT_TRUE(cached.WaitUntilBuilt(file_.robot, file_.cell, "empty", std::chrono::seconds(60)));
+  ASSERT_EQ(cached.EstimateMoves(next).estimates(0).source(), v1::ESTIMATE_ROADMAP);
+  EXPECT_EQ(cached.estimate_links_stats().entries, 4u);
+}
+
 // The demo cell with its post moved by `dx`: other geometry, another scene.
 v1::CellModel Moved(v1::CellModel cell, double dx) {
   for (auto& o : *cell.mutable_obstacles()) {
