@@ -23,6 +23,10 @@
 #include <random>
 #include <span>
 
+#include <ompl/base/spaces/RealVectorStateSpace.h>
+#include <ompl/geometric/PathGeometric.h>
+#include <ompl/geometric/PathSimplifier.h>
+#include <ompl/util/RandomNumbers.h>
 #include <spdlog/spdlog.h>
 
 #include "common/collision/collision_model.h"
@@ -137,7 +141,52 @@ class ReferenceGraph {
   std::vector<int> parent_;
 };
 
+// OMPL's own post-processing of a path: ompl::geometric::PathSimplifier::simplify (shortcuts,
+// B-spline smoothing, vertex reduction, repeated) for `budget_s`, checking motions at our dense
+// check's joint step (0.5 deg) so that what it returns is judged like our smoothing's output.
+// Returns the input when OMPL reports the result invalid.
+std::vector<Joints> OmplSimplify(const PlanningSpace& space, const std::vector<Joints>& path,
+                                 double budget_s) {
+  namespace ob = ompl::base;
+  namespace og = ompl::geometric;
+  auto state_space = std::make_shared<ob::RealVectorStateSpace>(kDof);
+  ob::RealVectorBounds bounds(kDof);
+  for (int j = 0; j < kDof; ++j) {
+    bounds.setLow(j, space.lower[j]);
+    bounds.setHigh(j, space.upper[j]);
+  }
+  state_space->setBounds(bounds);
+  auto si = std::make_shared<ob::SpaceInformation>(state_space);
+  si->setStateValidityChecker([&space](const ob::State* s) {
+    const auto* v = s->as<ob::RealVectorStateSpace::StateType>();
+    Joints q;
+    for (int j = 0; j < kDof; ++j) q[j] = v->values[j];
+    return space.IsValid(q);
+  });
+  si->setStateValidityCheckingResolution(DenseCheckOptions{}.max_joint_step /
+                                         state_space->getMaximumExtent());
+  si->setup();
+  og::PathGeometric pg(si);
+  ob::ScopedState<> st(state_space);
+  for (const Joints& q : path) {
+    for (int j = 0; j < kDof; ++j) st[j] = q[j];
+    pg.append(st.get());
+  }
+  og::PathSimplifier simplifier(si);
+  if (!simplifier.simplify(pg, budget_s)) return path;
+  std::vector<Joints> out;
+  for (size_t k = 0; k < pg.getStateCount(); ++k) {
+    const auto* v = pg.getState(k)->as<ob::RealVectorStateSpace::StateType>();
+    Joints q;
+    for (int j = 0; j < kDof; ++j) q[j] = v->values[j];
+    out.push_back(q);
+  }
+  return out;
+}
+
 int main(int argc, char** argv) {
+  // OMPL's simplifier draws from OMPL's global generator: seeded once, before any use.
+  ompl::RNG::setSeed(20240611);
   bool quick = false;
   const bool verbose = std::getenv("PATH_BENCH_VERBOSE") != nullptr;
   std::string cache_dir = "/tmp/cellplan_path_bench_cache";
@@ -265,7 +314,8 @@ int main(int argc, char** argv) {
   }
   const double build_s = std::chrono::duration<double>(Clock::now() - tb).count();
 
-  Stats ours[2], base[2], base_smoothed[2];  // [0] random, [1] task-like
+  Stats ours[2], base[2], base_smoothed[2], base_ompl[2];  // [0] random, [1] task-like
+  int ompl_fallbacks[2] = {0, 0};  // OMPL-simplified paths failing our dense re-check (raw kept)
   TimingAB ab[2];
   std::fprintf(stderr, "[path_bench] %zu pairs\n", pairs.size());
   for (size_t i = 0; i < pairs.size(); ++i) {
@@ -410,6 +460,32 @@ int main(int argc, char** argv) {
       if (base_smoothed[p.task].ms.size() < static_cast<size_t>(base_smoothed[p.task].n)) {
         base_smoothed[p.task].ms.push_back(std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
       }
+      // The same planner with OMPL's own simplifier, given our smoothing's 200 ms budget (planning
+      // again with the same seed gives the same raw path; its time is counted again).
+      {
+        Stats& so = base_ompl[p.task];
+        ++so.n;
+        const Clock::time_point t2 = Clock::now();
+        RrtOptions ro;
+        ro.seed = i + 1;
+        ro.motion_resolution = 0;  // OMPL default, as the raw baseline
+        const RrtResult r = PlanRrtConnect(space, p.a, p.b, t2 + std::chrono::seconds(1), ro);
+        if (r.status == RrtStatus::kFound && CheckPath(space, r.path).valid) {
+          std::vector<Joints> sm = OmplSimplify(space, r.path, 0.2);
+          if (!CheckPath(space, sm).valid) {
+            sm = r.path;
+            ++ompl_fallbacks[p.task];
+          }
+          so.ms.push_back(std::chrono::duration<double, std::milli>(Clock::now() - t2).count());
+          ++so.ok;
+          if (straight > 1e-6) {
+            so.ratio_sum += TimeParameterize(space, sm).duration / straight;
+            ++so.ratio_n;
+          }
+        } else {
+          so.ms.push_back(std::chrono::duration<double, std::milli>(Clock::now() - t2).count());
+        }
+      }
     }
   }
 
@@ -432,16 +508,18 @@ int main(int argc, char** argv) {
     return m;
   };
   const Stats all_ours = merge(ours[0], ours[1]), all_base = merge(base[0], base[1]),
-              all_base_smoothed = merge(base_smoothed[0], base_smoothed[1]);
+              all_base_smoothed = merge(base_smoothed[0], base_smoothed[1]),
+              all_base_ompl = merge(base_ompl[0], base_ompl[1]);
   const char* kinds[3] = {"**all pairs**", "random (joints in [-pi, pi], connected)",
                           "task-like (tray grasp <-> fixture put-down, IK)"};
-  const char* who[3] = {"cellplan-path", "OMPL RRTConnect default, raw path",
-                        "OMPL RRTConnect default + our smoothing"};
+  const char* who[4] = {"cellplan-path", "OMPL RRTConnect default, raw path",
+                        "OMPL RRTConnect default + our smoothing",
+                        "OMPL RRTConnect default + OMPL PathSimplifier (200 ms)"};
   for (int k = 0; k < 3; ++k) {
-    for (int w = 0; w < 3; ++w) {
-      const Stats* pick[3][3] = {{&all_ours, &all_base, &all_base_smoothed},
-                                 {&ours[0], &base[0], &base_smoothed[0]},
-                                 {&ours[1], &base[1], &base_smoothed[1]}};
+    for (int w = 0; w < 4; ++w) {
+      const Stats* pick[3][4] = {{&all_ours, &all_base, &all_base_smoothed, &all_base_ompl},
+                                 {&ours[0], &base[0], &base_smoothed[0], &base_ompl[0]},
+                                 {&ours[1], &base[1], &base_smoothed[1], &base_ompl[1]}};
       const Stats& s = *pick[k][w];
       std::string by;
       for (const auto& [name, c] : s.planners) by += name + ":" + std::to_string(c) + " ";
@@ -452,6 +530,11 @@ int main(int argc, char** argv) {
                   w == 0 ? by.c_str() : "-");
     }
   }
+  std::printf("\nOMPL PathSimplifier::simplify(path, 0.2 s), motions checked at 0.5 deg: its "
+              "output failed our dense re-check (raw path kept) on %d random and %d task-like "
+              "pairs. Both smoothed baselines are timed by our time-optimal parameterisation; "
+              "their times include planning and smoothing.\n",
+              ompl_fallbacks[0], ompl_fallbacks[1]);
   std::printf("\nTime parameterisation A/B on the same raw paths (every non-direct answer: the "
               "service's raw roadmap/RRTConnect path, smoothed by each pipeline for its own timing, "
               "same seed; blends checked). exec / straight = sum of durations / sum of straight "
