@@ -19,6 +19,7 @@ int main(int argc, char** argv) {
   std::string timing = "time-optimal";
   size_t cell_cache_mb = options.max_cell_bytes >> 20;
   size_t cache_dir_mb = options.cache_dir_limits.max_bytes >> 20;
+  size_t estimate_cache_mb = options.estimate_cache_bytes >> 20;
   std::unique_ptr<path::PathService> service;
   std::jthread warmer;  // declared after `service`: joined before the service goes away
   const rpc::ServiceDescription description{"cellplan-path", "cellplan.v1.PathService",
@@ -59,6 +60,12 @@ int main(int argc, char** argv) {
             ->envname("CELLPLAN_PATH_CACHE_DIR_MAX_MB")
             ->check(CLI::Range(1, 1 << 20))
             ->capture_default_str();
+        app.add_option("--estimate-cache-mb", estimate_cache_mb,
+                       "EstimateMoves' roadmap links and cruise times kept between calls, MiB per "
+                       "LRU (two); 0 = none, every call links its configurations again (A/B)")
+            ->envname("CELLPLAN_PATH_ESTIMATE_CACHE_MB")
+            ->check(CLI::Range(0, 1 << 16))
+            ->capture_default_str();
         app.add_option("--segment-workers", options.segment_workers,
                        "segments of one PlanSegments request planned at once")
             ->envname("CELLPLAN_PATH_SEGMENT_WORKERS")
@@ -71,6 +78,7 @@ int main(int argc, char** argv) {
         options.memory = server.memory_budget();
         options.max_cell_bytes = cell_cache_mb << 20;
         options.cache_dir_limits.max_bytes = cache_dir_mb << 20;
+        options.estimate_cache_bytes = estimate_cache_mb << 20;
         service = std::make_unique<path::PathService>(options);
         path::PathService* svc = service.get();
         if (!warm_cell.empty()) {

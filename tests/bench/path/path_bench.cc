@@ -34,6 +34,7 @@
 #include "common/motion/motion_time.h"
 #include "services/path/lib/dense_validator.h"
 #include "services/path/lib/path_service.h"
+#include "services/path/lib/query_world.h"
 #include "services/path/lib/rrt_connect.h"
 #include "services/path/lib/smoothing.h"
 #include "services/path/lib/time_parameterization.h"
@@ -316,11 +317,20 @@ int main(int argc, char** argv) {
 
   Stats ours[2], base[2], base_smoothed[2], base_ompl[2];  // [0] random, [1] task-like
   int ompl_fallbacks[2] = {0, 0};  // OMPL-simplified paths failing our dense re-check (raw kept)
+  double wp_ours_smoothing[2] = {0, 0}, wp_ompl_simplifier[2] = {0, 0};  // waypoints, summed
   TimingAB ab[2];
   std::fprintf(stderr, "[path_bench] %zu pairs\n", pairs.size());
   for (size_t i = 0; i < pairs.size(); ++i) {
     const Pair& p = pairs[i];
-    const PlanningSpace space = space_for(p.holding);
+    // Every planner plans and is re-checked in the segment's own world, as the service builds it
+    // (QueryWorld: the held piece may touch its support near a rest-pose end, the fingers are at
+    // the release width empty-handed); the context's static space alone rejects such ends.
+    v1::SegmentSpec spec;
+    kinematics::JointsToProto(p.a, spec.mutable_start());
+    kinematics::JointsToProto(p.b, spec.mutable_goal());
+    spec.set_holding(p.holding);
+    const QueryWorld world(model, spec, p.a, p.b, "segment");
+    const PlanningSpace space = world.Space(space_for(p.holding));
     const double straight = motion::MoveTime(std::span<const double>(p.a.data(), 6),
                                              std::span<const double>(p.b.data(), 6),
                                              std::span<const double>(robot.v_max.data(), 6),
@@ -449,6 +459,7 @@ int main(int argc, char** argv) {
         so.budget_ms = 200;
         std::vector<Joints> sm = SmoothPath(space, r.path, so);
         if (!CheckPath(space, sm).valid) sm = r.path;
+        wp_ours_smoothing[p.task] += sm.size();
         ++ss.ok;
         ss.ms.push_back(std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
         if (straight > 1e-6) {
@@ -476,6 +487,7 @@ int main(int argc, char** argv) {
             sm = r.path;
             ++ompl_fallbacks[p.task];
           }
+          wp_ompl_simplifier[p.task] += sm.size();
           so.ms.push_back(std::chrono::duration<double, std::milli>(Clock::now() - t2).count());
           ++so.ok;
           if (straight > 1e-6) {
@@ -533,8 +545,13 @@ int main(int argc, char** argv) {
   std::printf("\nOMPL PathSimplifier::simplify(path, 0.2 s), motions checked at 0.5 deg: its "
               "output failed our dense re-check (raw path kept) on %d random and %d task-like "
               "pairs. Both smoothed baselines are timed by our time-optimal parameterisation; "
-              "their times include planning and smoothing.\n",
-              ompl_fallbacks[0], ompl_fallbacks[1]);
+              "their times include planning and smoothing. Mean waypoints of the smoothed RRTConnect paths, "
+              "random / task-like: our smoothing %.1f / %.1f, OMPL's simplifier %.1f / %.1f.\n",
+              ompl_fallbacks[0], ompl_fallbacks[1],
+              wp_ours_smoothing[0] / std::max(1, base_smoothed[0].ok),
+              wp_ours_smoothing[1] / std::max(1, base_smoothed[1].ok),
+              wp_ompl_simplifier[0] / std::max(1, base_ompl[0].ok),
+              wp_ompl_simplifier[1] / std::max(1, base_ompl[1].ok));
   std::printf("\nTime parameterisation A/B on the same raw paths (every non-direct answer: the "
               "service's raw roadmap/RRTConnect path, smoothed by each pipeline for its own timing, "
               "same seed; blends checked). exec / straight = sum of durations / sum of straight "

@@ -2,9 +2,13 @@
 // (services/path/lib/roadmap.h), on the same demo-cell queries with the same collision checker.
 // Prints a markdown table (not a ctest test): build/bin/roadmap_choice_bench [--quick]
 //
-// Each planner gets the same build time; PRM and PRM* grow their roadmap before the first query,
-// the lazy ones build during queries. Every query has 1 s; every answer is re-checked densely with
-// cellplan's own validator and its raw (unsmoothed) cost compared with the straight move.
+// Every planner gets the same build time: cellplan's roadmap is built first (its production node
+// count, every edge checked) and its build time is then every OMPL planner's. PRM and PRM* grow
+// their roadmap for that long (growRoadmap: nodes and edges checked); LazyPRM and LazyPRM* add
+// collision-free milestones with unchecked edges (Pregrown) for that long, and, as they are made
+// to, keep growing during queries. Every query has 1 s; every answer is re-checked
+// densely with cellplan's own validator and its raw (unsmoothed) cost compared with the straight
+// move.
 #include <ompl/base/spaces/RealVectorStateSpace.h>
 #include <ompl/geometric/SimpleSetup.h>
 #include <ompl/geometric/planners/prm/LazyPRM.h>
@@ -36,6 +40,29 @@ namespace og = ompl::geometric;
 
 struct Pair {
   Joints a, b;
+};
+
+// A lazy planner whose roadmap can be grown before the first query, as PRM's growRoadmap does:
+// uniform collision-free samples added as milestones, their edges unchecked (the planner checks
+// the edges a query uses), as cellplan's roadmap samples free nodes and links them unchecked.
+// (With unchecked nodes too, a first version ran over 8 minutes inside LazyPRM::constructSolution,
+// which does not look at the termination condition, before it was stopped.)
+template <class Lazy>
+class Pregrown : public Lazy {
+ public:
+  using Lazy::Lazy;
+  void Grow(double seconds) {
+    const ob::StateSamplerPtr sampler = this->si_->allocStateSampler();
+    const auto end = Clock::now() + std::chrono::duration<double>(seconds);
+    ob::State* s = this->si_->allocState();
+    while (Clock::now() < end) {
+      sampler->sampleUniform(s);
+      if (!this->si_->isValid(s)) continue;
+      this->addMilestone(s);  // the roadmap owns s now
+      s = this->si_->allocState();
+    }
+    this->si_->freeState(s);
+  }
 };
 
 struct Row {
@@ -97,8 +124,11 @@ Row RunOmpl(const std::string& name, const PlanningSpace& space, const std::vect
   const auto t0 = Clock::now();
   if constexpr (requires { planner->growRoadmap(build_s); }) {
     if (grow_first) planner->growRoadmap(build_s);
+  } else if constexpr (requires { planner->Grow(build_s); }) {
+    if (grow_first) planner->Grow(build_s);
   }
   row.build_s = std::chrono::duration<double>(Clock::now() - t0).count();
+  std::fprintf(stderr, "[roadmap_choice_bench] %s: built in %.2f s\n", name.c_str(), row.build_s);
   for (const Pair& q : pairs) {
     ob::ScopedState<> s(ss_space), g(ss_space);
     for (int j = 0; j < path::kDof; ++j) {
@@ -188,18 +218,22 @@ int main(int argc, char** argv) {
     pairs.push_back(pairs.size() % 2 ? Pair{*p, *g} : Pair{*g, *p});
   }
 
-  const double build_s = quick ? 3 : 8;
   std::vector<Row> rows;
   rows.push_back(RunOwn(space, pairs, quick ? 600 : 1500));
+  const double build_s = rows[0].build_s;  // every planner's build time
   rows.push_back(RunOmpl<og::PRM>("OMPL PRM (grown first)", space, pairs, build_s, true));
   rows.push_back(RunOmpl<og::PRMstar>("OMPL PRM* (grown first)", space, pairs, build_s, true));
-  rows.push_back(RunOmpl<og::LazyPRM>("OMPL LazyPRM (builds while querying)", space, pairs, build_s, false));
-  rows.push_back(RunOmpl<og::LazyPRMstar>("OMPL LazyPRM* (builds while querying)", space, pairs, build_s, false));
+  rows.push_back(RunOmpl<Pregrown<og::LazyPRM>>("OMPL LazyPRM (grown first, edges lazy; grows while querying)",
+                                                space, pairs, build_s, true));
+  rows.push_back(RunOmpl<Pregrown<og::LazyPRMstar>>(
+      "OMPL LazyPRM* (grown first, edges lazy; grows while querying)", space, pairs, build_s, true));
 
   std::printf("Demo cell, empty-handed, %zu task-like queries (tray grasp <-> fixture put-down, by "
-              "IK), the same FCL checker and a 1 degree motion-check step for all; PRM/PRM* grown "
-              "for %.0f s first; 1 s per query; success = the raw path passes cellplan's dense "
-              "re-check; cost = raw path's time-like length / the straight move's (no smoothing).\n\n",
+              "IK), the same FCL checker and a 1 degree motion-check step for all; every planner "
+              "built for %.2f s first (cellplan's build time: PRM/PRM* grow, checked; "
+              "LazyPRM/LazyPRM* add free milestones, edges unchecked); 1 s per query; success = the raw path "
+              "passes cellplan's dense re-check; cost = raw path's time-like length / the straight "
+              "move's (no smoothing).\n\n",
               pairs.size(), build_s);
   std::printf("| roadmap planner | build s | nodes | success | median query ms | p95 query ms | raw cost / straight |\n");
   std::printf("|---|---|---|---|---|---|---|\n");

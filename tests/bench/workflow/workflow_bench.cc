@@ -8,6 +8,7 @@
 
 #include <CLI/CLI.hpp>
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <csignal>
 #include <cstdio>
@@ -54,6 +55,8 @@ struct Run {
   // Transfer moves only (kind TRANSFER, not a put-back): executed duration and the straight joint
   // move between the same configurations, timed here by common/motion (not the service's field).
   double transfer_exec_s = 0, transfer_straight_s = 0;
+  // The same per category of transfer ("carry/roadmap", "empty/direct", ...): moves, exec, straight.
+  std::map<std::string, std::array<double, 3>> transfer_by;
   std::vector<v1::ImproveRound> improve;
   std::string improve_stopped;
   std::string error;
@@ -102,8 +105,14 @@ Run PlanOnce(rpc::Client& client, const config::CellFile& cell, int n, uint64_t 
             a[j] = pts[0].q(j);
             b[j] = pts[pts.size() - 1].q(j);
           }
+          const double straight = motion::MoveTime(a, b, g_robot.v_max, g_robot.a_max);
           run.transfer_exec_s += e.segment().segment().duration_s();
-          run.transfer_straight_s += motion::MoveTime(a, b, g_robot.v_max, g_robot.a_max);
+          run.transfer_straight_s += straight;
+          auto& by = run.transfer_by[(e.segment().holding().empty() ? "empty/" : "carry/") +
+                                     e.segment().segment().planner()];
+          by[0] += 1;
+          by[1] += e.segment().segment().duration_s();
+          by[2] += straight;
         }
         if (e.has_summary()) {
           summary = e.summary();
@@ -166,11 +175,14 @@ void RunAb(rpc::Client& client, const config::CellFile& cell, const std::vector<
   struct Side {
     Stat ratio, exec, straight, whole, path, first, rounds;
     int failed = 0, partial = 0;
+    std::map<std::string, std::array<double, 3>> by;  // summed over the runs
     void Add(const Run& r) {
       if (!r.ok) {
         ++failed;
         return;
       }
+      for (const auto& [k, v] : r.transfer_by)
+        for (int i = 0; i < 3; ++i) by[k][i] += v[i];
       partial += r.partial;
       ratio.Add(r.transfer_straight_s > 0 ? r.transfer_exec_s / r.transfer_straight_s : 0);
       exec.Add(r.transfer_exec_s);
@@ -189,8 +201,10 @@ void RunAb(rpc::Client& client, const config::CellFile& cell, const std::vector<
               "| improvement rounds (mean) | PARTIAL/failed off, on |\n"
               "|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|\n");
   std::map<int, std::vector<RoundStat>> per_round;
+  std::map<int, std::pair<Side, Side>> sides;  // off, on per size: the categories table
   for (int n : sizes) {
-    Side off, on;
+    Side& off = sides[n].first;
+    Side& on = sides[n].second;
     for (int k = 0; k < seeds; ++k) {
       const uint64_t seed = seed_base + static_cast<uint64_t>(k);
       for (int side = 0; side < 2; ++side) {
@@ -227,6 +241,23 @@ void RunAb(rpc::Client& client, const config::CellFile& cell, const std::vector<
                 F(on.whole.Mean()).c_str(), pct(on.whole.Mean(), off.whole.Mean()).c_str(),
                 F(off.first.Mean()).c_str(), F(on.first.Mean()).c_str(),
                 F(on.rounds.Mean(), 2).c_str(), off.partial, off.failed, on.partial, on.failed);
+  }
+  std::printf("\nWhere the transfers' excess over the straight moves is (the runs above, summed "
+              "over the tasks): per category of transfer (held or not / the planner that answered), "
+              "its moves, executed and straight seconds, ratio, and share of the total excess "
+              "(executed - straight).\n\n| workpieces | side | category | moves | exec s | straight s "
+              "| exec / straight | share of excess |\n|---:|---|---|---:|---:|---:|---:|---:|\n");
+  for (const auto& [n, pair] : sides) {
+    for (int k = 0; k < 2; ++k) {
+      const Side& sd = k ? pair.second : pair.first;
+      double excess = 0;
+      for (const auto& [c, v] : sd.by) excess += v[1] - v[2];
+      for (const auto& [c, v] : sd.by)
+        std::printf("| %d | %s | %s | %.0f | %s | %s | %s | %s %% |\n", n, k ? "on" : "off",
+                    c.c_str(), v[0], F(v[1], 2).c_str(), F(v[2], 2).c_str(),
+                    F(v[2] > 0 ? v[1] / v[2] : 0, 3).c_str(),
+                    F(excess > 0 ? 100 * (v[1] - v[2]) / excess : 0, 1).c_str());
+    }
   }
   std::printf("\nWhat each improvement round bought (path-aware runs above): the order's motion "
               "time by the costs known in that round, before -> after choosing again.\n\n"
