@@ -67,6 +67,8 @@ struct TimingAB {
   double lspb = 0;           // old: smoothing for the parabolic blends, parabolic blends
   double totg_same = 0;      // the old pipeline's smoothed paths, timed time-optimally
   double totg[3] = {0, 0, 0};  // new pipeline at max_deviation kDeviations
+  double raw_totg = 0;         // the raw path, not smoothed, timed time-optimally
+  double totg_x4 = 0, ms_x4 = 0;  // default timing, 4x the smoothing's move counts and budget
   double ms_lspb = 0, ms_totg = 0;  // smoothing + timing (with the blend checks)
   int stops_lspb = 0, stops_totg = 0;
   // EstimateMoves against the planned (executed) duration, over the pairs the service planned.
@@ -397,11 +399,13 @@ int main(int argc, char** argv) {
           ++t.n;
           ++t.detours;
           t.straight += straight;
-          auto pipeline = [&](const TimingOptions& to, double* ms, int* stops) {
+          auto pipeline = [&](const TimingOptions& to, double* ms, int* stops, int effort = 1) {
             const Clock::time_point t1 = Clock::now();
             SmoothingOptions so;
             so.seed = i;
-            so.budget_ms = 200;
+            so.budget_ms = 200 * effort;
+            so.max_shortcuts *= effort;
+            so.max_time_moves *= effort;
             so.timing = to;
             std::vector<Joints> sm = SmoothPath(space, raw, so);
             if (!CheckPath(space, sm).valid) sm = raw;
@@ -421,6 +425,8 @@ int main(int argc, char** argv) {
             const bool dflt = kDeviations[k] == TimingOptions{}.max_deviation;
             t.totg[k] += pipeline(to, dflt ? &t.ms_totg : nullptr, dflt ? &t.stops_totg : nullptr).first;
           }
+          t.raw_totg += TimeParameterize(space, raw).duration;
+          t.totg_x4 += pipeline(TimingOptions{}, &t.ms_x4, nullptr, 4).first;
         }
         if (CheckPath(space, wp).valid) {
           ++s.ok;
@@ -567,6 +573,19 @@ int main(int argc, char** argv) {
                 t.totg[1] / st, t.totg[2] / st, 100 * (t.totg[1] / std::max(1e-9, t.lspb) - 1),
                 t.ms_lspb / std::max(1, t.n), t.ms_totg / std::max(1, t.n), t.stops_lspb,
                 t.stops_totg);
+  }
+  std::printf("\nSmoothing effort on the same raw paths, default timing (dev 1.0): exec / straight "
+              "of the raw path (not smoothed), the default smoothing (60 shortcuts, 30 time-aware "
+              "moves, 200 ms) and 4x that (240, 120, 800 ms).\n\n| pairs | detours | raw, timed | "
+              "default smoothing | 4x smoothing | 4x vs default | ms/path default, 4x |\n"
+              "|---|---|---|---|---|---|---|\n");
+  for (int k = 0; k < 2; ++k) {
+    const TimingAB& t = ab[k];
+    const double st = std::max(1e-9, t.straight);
+    std::printf("| %s | %d | %.3f | %.3f | %.3f | %+.1f %% | %.1f, %.1f |\n", kinds[k + 1], t.detours,
+                t.raw_totg / st, t.totg[1] / st, t.totg_x4 / st,
+                100 * (t.totg_x4 / std::max(1e-9, t.totg[1]) - 1), t.ms_totg / std::max(1, t.n),
+                t.ms_x4 / std::max(1, t.n));
   }
   std::printf("\nEstimateMoves (one call per pair: links both ends, one graph search) against the "
               "planned duration of the same pairs:\n\n| pairs | n | answered by the roadmap | "

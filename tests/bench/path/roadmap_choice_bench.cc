@@ -5,7 +5,8 @@
 // Every planner gets the same build time: cellplan's roadmap is built first (its production node
 // count, every edge checked) and its build time is then every OMPL planner's. PRM and PRM* grow
 // their roadmap for that long (growRoadmap: nodes and edges checked); LazyPRM and LazyPRM* add
-// collision-free milestones with unchecked edges (Pregrown) for that long, and, as they are made
+// collision-free milestones with unchecked edges (Pregrown) for that long, at most as many as
+// cellplan's roadmap has (see Pregrown), and, as they are made
 // to, keep growing during queries. Every query has 1 s; every answer is re-checked
 // densely with cellplan's own validator and its raw (unsmoothed) cost compared with the straight
 // move.
@@ -45,20 +46,24 @@ struct Pair {
 // A lazy planner whose roadmap can be grown before the first query, as PRM's growRoadmap does:
 // uniform collision-free samples added as milestones, their edges unchecked (the planner checks
 // the edges a query uses), as cellplan's roadmap samples free nodes and links them unchecked.
-// (With unchecked nodes too, a first version ran over 8 minutes inside LazyPRM::constructSolution,
-// which does not look at the termination condition, before it was stopped.)
+// At most `max_nodes` (cellplan's node count): two uncapped versions (2 s of growth: unchecked,
+// then free nodes) each ran over 5 minutes inside LazyPRM::constructSolution, which relabels the
+// graph's components after every invalid edge it removes and does not look at the termination
+// condition, before they were stopped.
 template <class Lazy>
 class Pregrown : public Lazy {
  public:
   using Lazy::Lazy;
+  size_t max_nodes = 0;
   void Grow(double seconds) {
     const ob::StateSamplerPtr sampler = this->si_->allocStateSampler();
     const auto end = Clock::now() + std::chrono::duration<double>(seconds);
     ob::State* s = this->si_->allocState();
-    while (Clock::now() < end) {
+    for (size_t added = 0; Clock::now() < end && added < max_nodes;) {
       sampler->sampleUniform(s);
       if (!this->si_->isValid(s)) continue;
       this->addMilestone(s);  // the roadmap owns s now
+      ++added;
       s = this->si_->allocState();
     }
     this->si_->freeState(s);
@@ -98,7 +103,7 @@ void Record(Row* row, const PlanningSpace& space, const Pair& q, const std::vect
 
 template <class Planner>
 Row RunOmpl(const std::string& name, const PlanningSpace& space, const std::vector<Pair>& pairs,
-            double build_s, bool grow_first) {
+            double build_s, bool grow_first, size_t max_nodes = 0) {
   auto ss_space = std::make_shared<ob::RealVectorStateSpace>(path::kDof);
   ob::RealVectorBounds bounds(path::kDof);
   for (int j = 0; j < path::kDof; ++j) {
@@ -125,6 +130,7 @@ Row RunOmpl(const std::string& name, const PlanningSpace& space, const std::vect
   if constexpr (requires { planner->growRoadmap(build_s); }) {
     if (grow_first) planner->growRoadmap(build_s);
   } else if constexpr (requires { planner->Grow(build_s); }) {
+    planner->max_nodes = max_nodes;
     if (grow_first) planner->Grow(build_s);
   }
   row.build_s = std::chrono::duration<double>(Clock::now() - t0).count();
@@ -224,14 +230,15 @@ int main(int argc, char** argv) {
   rows.push_back(RunOmpl<og::PRM>("OMPL PRM (grown first)", space, pairs, build_s, true));
   rows.push_back(RunOmpl<og::PRMstar>("OMPL PRM* (grown first)", space, pairs, build_s, true));
   rows.push_back(RunOmpl<Pregrown<og::LazyPRM>>("OMPL LazyPRM (grown first, edges lazy; grows while querying)",
-                                                space, pairs, build_s, true));
+                                                space, pairs, build_s, true, rows[0].nodes));
   rows.push_back(RunOmpl<Pregrown<og::LazyPRMstar>>(
-      "OMPL LazyPRM* (grown first, edges lazy; grows while querying)", space, pairs, build_s, true));
+      "OMPL LazyPRM* (grown first, edges lazy; grows while querying)", space, pairs, build_s, true,
+      rows[0].nodes));
 
   std::printf("Demo cell, empty-handed, %zu task-like queries (tray grasp <-> fixture put-down, by "
               "IK), the same FCL checker and a 1 degree motion-check step for all; every planner "
               "built for %.2f s first (cellplan's build time: PRM/PRM* grow, checked; "
-              "LazyPRM/LazyPRM* add free milestones, edges unchecked); 1 s per query; success = the raw path "
+              "LazyPRM/LazyPRM* add free milestones, edges unchecked, up to cellplan's node count); 1 s per query; success = the raw path "
               "passes cellplan's dense re-check; cost = raw path's time-like length / the straight "
               "move's (no smoothing).\n\n",
               pairs.size(), build_s);
