@@ -19,14 +19,18 @@ kinematics::Joints ToJoints(const pb::JointConfig& c) {
 }
 
 // One EstimateMoves call: the moves of one collision context over their distinct configurations.
+// A move is the transfer the dispatcher plans: from the retreat end of `from` (PickGraph::Exit) to
+// the approach start of `to` (Entry), not between the rest poses, which the linear moves join.
 struct ContextCall {
   pb::EstimateMovesRequest request;
   std::vector<Arc> moves;  // request.moves(k) is moves[k]
-  std::unordered_map<NodeId, uint32_t, NodeIdHash> index;
+  // By the graph's config (Exit / Entry return the candidate's own messages, or Config(n) when
+  // the linear move is off): each configuration once.
+  std::unordered_map<const pb::JointConfig*, uint32_t> index;
 
-  uint32_t IndexOf(const PickGraph& graph, const NodeId& n) {
-    const auto [it, added] = index.emplace(n, static_cast<uint32_t>(index.size()));
-    if (added) *request.add_configs() = graph.Config(n);
+  uint32_t IndexOf(const pb::JointConfig& q) {
+    const auto [it, added] = index.emplace(&q, static_cast<uint32_t>(index.size()));
+    if (added) *request.add_configs() = q;
     return it->second;
   }
 };
@@ -54,8 +58,8 @@ Status MoveCosts::Estimate(const PlanContext& ctx, const PickGraph& graph,
     }
     ContextCall& c = chunks[it->second].second;
     pb::MoveIndexPair* m = c.request.add_moves();
-    m->set_from(c.IndexOf(graph, a.from));
-    m->set_to(c.IndexOf(graph, a.to));
+    m->set_from(c.IndexOf(graph.Exit(a.from)));
+    m->set_to(c.IndexOf(graph.Entry(a.to)));
     c.moves.push_back(a);
   }
   Status status = Status::Ok();
@@ -190,7 +194,7 @@ NodeSet LeftOut(const PickGraph& graph, const std::vector<int>& remaining,
 
 namespace {
 double Straight(const PickGraph& graph, const PlanInput& input, const Arc& a) {
-  return motion::MoveTime(ToJoints(graph.Config(a.from)), ToJoints(graph.Config(a.to)),
+  return motion::MoveTime(ToJoints(graph.Exit(a.from)), ToJoints(graph.Entry(a.to)),
                           input.robot.v_max, input.robot.a_max);
 }
 }  // namespace

@@ -33,12 +33,13 @@ struct EstimateReport {
 // works on its own copy and hands it back).
 class MoveCosts {
  public:
-  // Estimates the `moves` not asked before: EstimateMoves calls per collision context
-  // (empty-handed; holding a workpiece type on carry moves) of at most kEstimateChunk moves, in
-  // the order given (the chunk of the first move first); one call after the other, so they share
-  // the path service with at most one segment at a time. A move whose context's roadmap is still
-  // being built is asked again by a later call. Errors are the backends' (DEADLINE_EXCEEDED once
-  // `deadline` passes); what was answered before is kept.
+  // Estimates the `moves` not asked before, each as the transfer the dispatcher plans (from
+  // PickGraph::Exit(from) to Entry(to), the linear moves' ends): EstimateMoves calls per
+  // collision context (empty-handed; holding a workpiece type on carry moves) of at most
+  // kEstimateChunk moves, in the order given (the chunk of the first move first); one call after
+  // the other, so they share the path service with at most one segment at a time. A move whose
+  // context's roadmap is still being built is asked again by a later call. Errors are the
+  // backends' (DEADLINE_EXCEEDED once `deadline` passes); what was answered before is kept.
   Status Estimate(const PlanContext& ctx, const PickGraph& graph, const std::vector<Arc>& moves,
                   Clock::time_point deadline, EstimateReport* report);
   // The estimate of `move`, or null.
@@ -80,8 +81,9 @@ std::vector<std::pair<Arc, double>> ScaledStraight(const PickGraph& graph, const
                                                    const std::vector<Arc>& moves,
                                                    const std::unordered_map<Arc, double, ArcHash>& known);
 
-// The motion time of `path` (dwells not included): each move's cost from `costs` where known
-// (planned durations, then estimates), else the straight joint move's.
+// The motion time of `path` (dwells and linear moves not included): each move's cost from
+// `costs` where known (planned durations, then estimates), else the straight joint move's between
+// the transfer's ends (Exit(from), Entry(to)).
 double PathMotionTime(const PickGraph& graph, const PlanInput& input,
                       const std::vector<NodeId>& path,
                       const std::unordered_map<Arc, double, ArcHash>& costs);

@@ -55,6 +55,43 @@ TEST(MoveCosts, OneCallPerCollisionContextOverDistinctConfigs) {
   EXPECT_EQ(p.backends.estimate_requests.size(), 2u);
 }
 
+// A move is estimated as the dispatcher plans it: from the retreat end of `from` to the approach
+// start of `to`, not between the rest poses the linear moves join.
+TEST(MoveCosts, EstimatesTheTransferBetweenTheLinearMovesEnds) {
+  StagePlan p({"a"});
+  ASSERT_TRUE(CheckInput(p.request, p.options, &p.input).ok());
+  IkResult ik;
+  ASSERT_TRUE(SolveIk(p.ctx(), p.input, [](const pb::WorkpieceSolution&) {}, &ik).ok());
+  for (auto& sol : ik.solutions)
+    for (auto* list : {sol.mutable_grasp(), sol.mutable_putaway()})
+      for (auto& c : *list) {
+        *c.mutable_approach_config() = c.config();
+        c.mutable_approach_config()->set_q(0, c.config().q(0) + 0.1);
+        *c.mutable_retreat_config() = c.config();
+        c.mutable_retreat_config()->set_q(0, c.config().q(0) + 0.2);
+      }
+  p.graph.emplace(p.request.task(), p.input.types, std::move(ik.solutions));
+  std::vector<std::pair<double, double>> asked;  // q0 of from, to
+  p.backends.estimate = [&](const pb::JointConfig& from, const pb::JointConfig& to, const std::string&) {
+    asked.emplace_back(from.q(0), to.q(0));
+    return Est(pb::ESTIMATE_ROADMAP, 3.0);
+  };
+  const PlanContext ctx = p.ctx();
+  MoveCosts costs;
+  const NodeId g = NodeId::Grasp(0, 0), d = NodeId::Putaway(0, 0);
+  EstimateReport r;
+  ASSERT_TRUE(costs.Estimate(ctx, *p.graph, {{g, d}}, Clock::time_point::max(), &r).ok());
+  ASSERT_EQ(asked.size(), 1u);
+  EXPECT_DOUBLE_EQ(asked[0].first, p.graph->Config(g).q(0) + 0.2);   // grasp's retreat end
+  EXPECT_DOUBLE_EQ(asked[0].second, p.graph->Config(d).q(0) + 0.1);  // put-down's approach start
+  // The straight fallback costs the same transfer.
+  const double straight = motion::MoveTime(
+      [&] { kinematics::Joints q{}; for (int j = 0; j < 6; ++j) q[j] = p.graph->Exit(g).q(j); return q; }(),
+      [&] { kinematics::Joints q{}; for (int j = 0; j < 6; ++j) q[j] = p.graph->Entry(d).q(j); return q; }(),
+      p.input.robot.v_max, p.input.robot.a_max);
+  EXPECT_DOUBLE_EQ(PathMotionTime(*p.graph, p.input, {g, d}, {}), straight);
+}
+
 TEST(MoveCosts, NoPathIsNotACostAndAnUnbuiltRoadmapIsAskedAgain) {
   StagePlan p({"a"});
   p.Solve();
