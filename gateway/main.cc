@@ -61,6 +61,11 @@ int main(int argc, char** argv) {
                    "time for path-aware improvement rounds of the order while segment 0 is "
                    "planned, when the request gives none (0 = no rounds)")
         ->envname("CELLPLAN_GATEWAY_IMPROVE_BUDGET_MS")->check(CLI::Range(0.0, 10000.0));
+    app.add_option("--improve-extra-candidates", options.improve_extra_candidates,
+                   "per workpiece and stage, candidates an improvement round considers beyond the "
+                   "order's own")
+        ->envname("CELLPLAN_GATEWAY_IMPROVE_EXTRA_CANDIDATES")->check(CLI::Range(0, 64))
+        ->capture_default_str();
     app.add_option("--services-curve-secret-key-file", endpoints.curve_secret_key_file,
                    "CurveZMQ towards ik, seq and path: the gateway's secret key file (the services "
                    "list its public key in their allow file)")
