@@ -23,6 +23,10 @@
 #include <random>
 #include <span>
 
+#include <ompl/base/spaces/RealVectorStateSpace.h>
+#include <ompl/geometric/PathGeometric.h>
+#include <ompl/geometric/PathSimplifier.h>
+#include <ompl/util/RandomNumbers.h>
 #include <spdlog/spdlog.h>
 
 #include "common/collision/collision_model.h"
@@ -30,6 +34,7 @@
 #include "common/motion/motion_time.h"
 #include "services/path/lib/dense_validator.h"
 #include "services/path/lib/path_service.h"
+#include "services/path/lib/query_world.h"
 #include "services/path/lib/rrt_connect.h"
 #include "services/path/lib/smoothing.h"
 #include "services/path/lib/time_parameterization.h"
@@ -62,6 +67,8 @@ struct TimingAB {
   double lspb = 0;           // old: smoothing for the parabolic blends, parabolic blends
   double totg_same = 0;      // the old pipeline's smoothed paths, timed time-optimally
   double totg[3] = {0, 0, 0};  // new pipeline at max_deviation kDeviations
+  double raw_totg = 0;         // the raw path, not smoothed, timed time-optimally
+  double totg_x4 = 0, ms_x4 = 0;  // default timing, 4x the smoothing's move counts and budget
   double ms_lspb = 0, ms_totg = 0;  // smoothing + timing (with the blend checks)
   int stops_lspb = 0, stops_totg = 0;
   // EstimateMoves against the planned (executed) duration, over the pairs the service planned.
@@ -137,7 +144,52 @@ class ReferenceGraph {
   std::vector<int> parent_;
 };
 
+// OMPL's own post-processing of a path: ompl::geometric::PathSimplifier::simplify (shortcuts,
+// B-spline smoothing, vertex reduction, repeated) for `budget_s`, checking motions at our dense
+// check's joint step (0.5 deg) so that what it returns is judged like our smoothing's output.
+// Returns the input when OMPL reports the result invalid.
+std::vector<Joints> OmplSimplify(const PlanningSpace& space, const std::vector<Joints>& path,
+                                 double budget_s) {
+  namespace ob = ompl::base;
+  namespace og = ompl::geometric;
+  auto state_space = std::make_shared<ob::RealVectorStateSpace>(kDof);
+  ob::RealVectorBounds bounds(kDof);
+  for (int j = 0; j < kDof; ++j) {
+    bounds.setLow(j, space.lower[j]);
+    bounds.setHigh(j, space.upper[j]);
+  }
+  state_space->setBounds(bounds);
+  auto si = std::make_shared<ob::SpaceInformation>(state_space);
+  si->setStateValidityChecker([&space](const ob::State* s) {
+    const auto* v = s->as<ob::RealVectorStateSpace::StateType>();
+    Joints q;
+    for (int j = 0; j < kDof; ++j) q[j] = v->values[j];
+    return space.IsValid(q);
+  });
+  si->setStateValidityCheckingResolution(DenseCheckOptions{}.max_joint_step /
+                                         state_space->getMaximumExtent());
+  si->setup();
+  og::PathGeometric pg(si);
+  ob::ScopedState<> st(state_space);
+  for (const Joints& q : path) {
+    for (int j = 0; j < kDof; ++j) st[j] = q[j];
+    pg.append(st.get());
+  }
+  og::PathSimplifier simplifier(si);
+  if (!simplifier.simplify(pg, budget_s)) return path;
+  std::vector<Joints> out;
+  for (size_t k = 0; k < pg.getStateCount(); ++k) {
+    const auto* v = pg.getState(k)->as<ob::RealVectorStateSpace::StateType>();
+    Joints q;
+    for (int j = 0; j < kDof; ++j) q[j] = v->values[j];
+    out.push_back(q);
+  }
+  return out;
+}
+
 int main(int argc, char** argv) {
+  // OMPL's simplifier draws from OMPL's global generator: seeded once, before any use.
+  ompl::RNG::setSeed(20240611);
   bool quick = false;
   const bool verbose = std::getenv("PATH_BENCH_VERBOSE") != nullptr;
   std::string cache_dir = "/tmp/cellplan_path_bench_cache";
@@ -265,12 +317,22 @@ int main(int argc, char** argv) {
   }
   const double build_s = std::chrono::duration<double>(Clock::now() - tb).count();
 
-  Stats ours[2], base[2], base_smoothed[2];  // [0] random, [1] task-like
+  Stats ours[2], base[2], base_smoothed[2], base_ompl[2];  // [0] random, [1] task-like
+  int ompl_fallbacks[2] = {0, 0};  // OMPL-simplified paths failing our dense re-check (raw kept)
+  double wp_ours_smoothing[2] = {0, 0}, wp_ompl_simplifier[2] = {0, 0};  // waypoints, summed
   TimingAB ab[2];
   std::fprintf(stderr, "[path_bench] %zu pairs\n", pairs.size());
   for (size_t i = 0; i < pairs.size(); ++i) {
     const Pair& p = pairs[i];
-    const PlanningSpace space = space_for(p.holding);
+    // Every planner plans and is re-checked in the segment's own world, as the service builds it
+    // (QueryWorld: the held piece may touch its support near a rest-pose end, the fingers are at
+    // the release width empty-handed); the context's static space alone rejects such ends.
+    v1::SegmentSpec spec;
+    kinematics::JointsToProto(p.a, spec.mutable_start());
+    kinematics::JointsToProto(p.b, spec.mutable_goal());
+    spec.set_holding(p.holding);
+    const QueryWorld world(model, spec, p.a, p.b, "segment");
+    const PlanningSpace space = world.Space(space_for(p.holding));
     const double straight = motion::MoveTime(std::span<const double>(p.a.data(), 6),
                                              std::span<const double>(p.b.data(), 6),
                                              std::span<const double>(robot.v_max.data(), 6),
@@ -337,11 +399,13 @@ int main(int argc, char** argv) {
           ++t.n;
           ++t.detours;
           t.straight += straight;
-          auto pipeline = [&](const TimingOptions& to, double* ms, int* stops) {
+          auto pipeline = [&](const TimingOptions& to, double* ms, int* stops, int effort = 1) {
             const Clock::time_point t1 = Clock::now();
             SmoothingOptions so;
             so.seed = i;
-            so.budget_ms = 200;
+            so.budget_ms = 200 * effort;
+            so.max_shortcuts *= effort;
+            so.max_time_moves *= effort;
             so.timing = to;
             std::vector<Joints> sm = SmoothPath(space, raw, so);
             if (!CheckPath(space, sm).valid) sm = raw;
@@ -361,6 +425,8 @@ int main(int argc, char** argv) {
             const bool dflt = kDeviations[k] == TimingOptions{}.max_deviation;
             t.totg[k] += pipeline(to, dflt ? &t.ms_totg : nullptr, dflt ? &t.stops_totg : nullptr).first;
           }
+          t.raw_totg += TimeParameterize(space, raw).duration;
+          t.totg_x4 += pipeline(TimingOptions{}, &t.ms_x4, nullptr, 4).first;
         }
         if (CheckPath(space, wp).valid) {
           ++s.ok;
@@ -399,6 +465,7 @@ int main(int argc, char** argv) {
         so.budget_ms = 200;
         std::vector<Joints> sm = SmoothPath(space, r.path, so);
         if (!CheckPath(space, sm).valid) sm = r.path;
+        wp_ours_smoothing[p.task] += sm.size();
         ++ss.ok;
         ss.ms.push_back(std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
         if (straight > 1e-6) {
@@ -409,6 +476,33 @@ int main(int argc, char** argv) {
       ++base_smoothed[p.task].n;
       if (base_smoothed[p.task].ms.size() < static_cast<size_t>(base_smoothed[p.task].n)) {
         base_smoothed[p.task].ms.push_back(std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
+      }
+      // The same planner with OMPL's own simplifier, given our smoothing's 200 ms budget (planning
+      // again with the same seed gives the same raw path; its time is counted again).
+      {
+        Stats& so = base_ompl[p.task];
+        ++so.n;
+        const Clock::time_point t2 = Clock::now();
+        RrtOptions ro;
+        ro.seed = i + 1;
+        ro.motion_resolution = 0;  // OMPL default, as the raw baseline
+        const RrtResult r = PlanRrtConnect(space, p.a, p.b, t2 + std::chrono::seconds(1), ro);
+        if (r.status == RrtStatus::kFound && CheckPath(space, r.path).valid) {
+          std::vector<Joints> sm = OmplSimplify(space, r.path, 0.2);
+          if (!CheckPath(space, sm).valid) {
+            sm = r.path;
+            ++ompl_fallbacks[p.task];
+          }
+          wp_ompl_simplifier[p.task] += sm.size();
+          so.ms.push_back(std::chrono::duration<double, std::milli>(Clock::now() - t2).count());
+          ++so.ok;
+          if (straight > 1e-6) {
+            so.ratio_sum += TimeParameterize(space, sm).duration / straight;
+            ++so.ratio_n;
+          }
+        } else {
+          so.ms.push_back(std::chrono::duration<double, std::milli>(Clock::now() - t2).count());
+        }
       }
     }
   }
@@ -432,16 +526,18 @@ int main(int argc, char** argv) {
     return m;
   };
   const Stats all_ours = merge(ours[0], ours[1]), all_base = merge(base[0], base[1]),
-              all_base_smoothed = merge(base_smoothed[0], base_smoothed[1]);
+              all_base_smoothed = merge(base_smoothed[0], base_smoothed[1]),
+              all_base_ompl = merge(base_ompl[0], base_ompl[1]);
   const char* kinds[3] = {"**all pairs**", "random (joints in [-pi, pi], connected)",
                           "task-like (tray grasp <-> fixture put-down, IK)"};
-  const char* who[3] = {"cellplan-path", "OMPL RRTConnect default, raw path",
-                        "OMPL RRTConnect default + our smoothing"};
+  const char* who[4] = {"cellplan-path", "OMPL RRTConnect default, raw path",
+                        "OMPL RRTConnect default + our smoothing",
+                        "OMPL RRTConnect default + OMPL PathSimplifier (200 ms)"};
   for (int k = 0; k < 3; ++k) {
-    for (int w = 0; w < 3; ++w) {
-      const Stats* pick[3][3] = {{&all_ours, &all_base, &all_base_smoothed},
-                                 {&ours[0], &base[0], &base_smoothed[0]},
-                                 {&ours[1], &base[1], &base_smoothed[1]}};
+    for (int w = 0; w < 4; ++w) {
+      const Stats* pick[3][4] = {{&all_ours, &all_base, &all_base_smoothed, &all_base_ompl},
+                                 {&ours[0], &base[0], &base_smoothed[0], &base_ompl[0]},
+                                 {&ours[1], &base[1], &base_smoothed[1], &base_ompl[1]}};
       const Stats& s = *pick[k][w];
       std::string by;
       for (const auto& [name, c] : s.planners) by += name + ":" + std::to_string(c) + " ";
@@ -452,6 +548,16 @@ int main(int argc, char** argv) {
                   w == 0 ? by.c_str() : "-");
     }
   }
+  std::printf("\nOMPL PathSimplifier::simplify(path, 0.2 s), motions checked at 0.5 deg: its "
+              "output failed our dense re-check (raw path kept) on %d random and %d task-like "
+              "pairs. Both smoothed baselines are timed by our time-optimal parameterisation; "
+              "their times include planning and smoothing. Mean waypoints of the smoothed RRTConnect paths, "
+              "random / task-like: our smoothing %.1f / %.1f, OMPL's simplifier %.1f / %.1f.\n",
+              ompl_fallbacks[0], ompl_fallbacks[1],
+              wp_ours_smoothing[0] / std::max(1, base_smoothed[0].ok),
+              wp_ours_smoothing[1] / std::max(1, base_smoothed[1].ok),
+              wp_ompl_simplifier[0] / std::max(1, base_ompl[0].ok),
+              wp_ompl_simplifier[1] / std::max(1, base_ompl[1].ok));
   std::printf("\nTime parameterisation A/B on the same raw paths (every non-direct answer: the "
               "service's raw roadmap/RRTConnect path, smoothed by each pipeline for its own timing, "
               "same seed; blends checked). exec / straight = sum of durations / sum of straight "
@@ -467,6 +573,19 @@ int main(int argc, char** argv) {
                 t.totg[1] / st, t.totg[2] / st, 100 * (t.totg[1] / std::max(1e-9, t.lspb) - 1),
                 t.ms_lspb / std::max(1, t.n), t.ms_totg / std::max(1, t.n), t.stops_lspb,
                 t.stops_totg);
+  }
+  std::printf("\nSmoothing effort on the same raw paths, default timing (dev 1.0): exec / straight "
+              "of the raw path (not smoothed), the default smoothing (60 shortcuts, 30 time-aware "
+              "moves, 200 ms) and 4x that (240, 120, 800 ms).\n\n| pairs | detours | raw, timed | "
+              "default smoothing | 4x smoothing | 4x vs default | ms/path default, 4x |\n"
+              "|---|---|---|---|---|---|---|\n");
+  for (int k = 0; k < 2; ++k) {
+    const TimingAB& t = ab[k];
+    const double st = std::max(1e-9, t.straight);
+    std::printf("| %s | %d | %.3f | %.3f | %.3f | %+.1f %% | %.1f, %.1f |\n", kinds[k + 1], t.detours,
+                t.raw_totg / st, t.totg[1] / st, t.totg_x4 / st,
+                100 * (t.totg_x4 / std::max(1e-9, t.totg[1]) - 1), t.ms_totg / std::max(1, t.n),
+                t.ms_x4 / std::max(1, t.n));
   }
   std::printf("\nEstimateMoves (one call per pair: links both ends, one graph search) against the "
               "planned duration of the same pairs:\n\n| pairs | n | answered by the roadmap | "
