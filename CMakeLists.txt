@@ -27,6 +27,7 @@ find_package(nlohmann_json REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(assimp REQUIRED)
 find_package(urdfdom REQUIRED)
+find_package(Qhull REQUIRED)
 
 # OMPL ships only variables; wrap them in a target so consumers link PRIVATE like any other dep.
 add_library(ompl_iface INTERFACE)

@@ -16,7 +16,7 @@ PACKAGES=(
   libzmq3-dev cppzmq-dev
   libeigen3-dev libfcl-dev libompl-dev
   libboost-serialization-dev libboost-filesystem-dev libboost-system-dev libboost-program-options-dev
-  libspdlog-dev libfmt-dev libyaml-cpp-dev nlohmann-json3-dev libcli11-dev libassimp-dev liburdfdom-dev
+  libspdlog-dev libfmt-dev libyaml-cpp-dev nlohmann-json3-dev libcli11-dev libassimp-dev liburdfdom-dev libqhull-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   python3 python3-yaml
   libjs-three chromium

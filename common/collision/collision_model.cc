@@ -14,6 +14,7 @@
 #include <random>
 #include <set>
 
+#include "common/collision/convex_parts.h"
 #include "common/collision/mesh_bvh.h"
 #include "common/collision/sphere_checker.h"
 #include "common/kinematics/forward_kinematics.h"
@@ -42,6 +43,9 @@ struct BodyGeometry {
   // A robot link mesh's covering spheres (mesh frame, pinned on the wire): they contain the mesh
   // surface, so when they are apart from the other body by more than the margin, so is the mesh.
   std::shared_ptr<const CoveringSpheres> spheres;
+  // Its convex parts (convex_parts.h): the check between the spheres and the exact mesh for robot
+  // pairs; fitted from the mesh when the spheres are given.
+  std::shared_ptr<const ConvexParts> parts;
   // Raw shape's bounding box in its own frame.
   Eigen::Vector3d aabb_center = Eigen::Vector3d::Zero();
   Eigen::Vector3d aabb_half = Eigen::Vector3d::Zero();
@@ -53,6 +57,8 @@ struct Aabb {
 
 // Longest triangle edge in a robot link's tree (MeshBvh max_edge), metres.
 constexpr double kLinkBvhEdge = 0.02;
+// Convex parts per robot link mesh (convex_parts.h), at most.
+constexpr int kLinkConvexParts = 8;
 
 Geometry MakeMeshGeometry(const TriangleMesh& mesh) {
   auto bvh = std::make_shared<fcl::BVHModel<fcl::OBBRSSd>>();
@@ -216,6 +222,8 @@ bool NarrowPhase(const BodyGeometry& a, const Eigen::Isometry3d& ta, const BodyG
     // distance costs ~1 ms here; meshes without spheres still go to FCL below).
     if (a.spheres && b.spheres && a.bvh && b.bvh) {
       const Eigen::Isometry3d a_from_b = ta.inverse(Eigen::Isometry) * tb;
+      // Hulls of the convex parts apart: the meshes they contain are apart.
+      if (a.parts && b.parts && ConvexPartsApart(*a.parts, a_from_b, *b.parts, margin)) return false;
       if (!SpheresTouchMesh(*a.spheres, a_from_b.inverse(Eigen::Isometry), *b.bvh, margin)) return false;
       if (!SpheresTouchMesh(*b.spheres, a_from_b, *a.bvh, margin)) return false;
       return a.bvh->MeshWithin(*b.bvh, a_from_b, margin);
@@ -376,6 +384,8 @@ CollisionModel::CollisionModel(const kinematics::RobotModel& robot, const CellMo
           // (MeshWithin on the UR5's near pairs: ~0.7 ms unsplit, ~0.27 ms split).
           b.geometry.bvh = std::make_shared<const MeshBvh>(link.shapes[k].shape.mesh.vertices,
                                                            link.shapes[k].shape.mesh.triangles, kLinkBvhEdge);
+          b.geometry.parts = std::make_shared<const ConvexParts>(
+              link.shapes[k].shape.mesh.vertices, link.shapes[k].shape.mesh.triangles, kLinkConvexParts);
         }
         b.local = b.local_closed = link.shapes[k].origin;
         m.moving.push_back(std::move(b));
