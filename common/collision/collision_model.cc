@@ -205,16 +205,28 @@ bool SpheresMayTouch(const BodyGeometry& a, const Eigen::Isometry3d& ta, const B
   return true;  // no sphere test: leave it to the exact check
 }
 
+// True when `a` has convex parts, `b` is a box, and the parts' hulls are farther than the margin
+// from it (convex_parts.h): then a's mesh is too.
+bool PartsApartFromBox(const BodyGeometry& a, const Eigen::Isometry3d& ta, const BodyGeometry& b,
+                       const Eigen::Isometry3d& tb, double margin) {
+  if (!a.parts || b.prim != BodyGeometry::Prim::kBox) return false;
+  return ConvexPartsApartFromBox(*a.parts, ta.inverse(Eigen::Isometry) * tb, b.prim_half, margin);
+}
+
 // True when the two bodies are closer than the margin (or intersect).
-// `spheres_final`: a body's covering spheres decide (kSpheres, against the cell); otherwise a
-// sphere touch is confirmed on the exact mesh (kExact, and every robot-robot pair).
+// `spheres_final`: a body's covering spheres decide against the cell (kSpheres), refined by its
+// convex parts against a box; otherwise a touch is confirmed on the exact mesh (kExact, and every
+// robot-robot pair, where the convex parts come first).
 bool NarrowPhase(const BodyGeometry& a, const Eigen::Isometry3d& ta, const BodyGeometry& b,
                  const Eigen::Isometry3d& tb, double margin, bool spheres_final) {
   // Covering spheres first: apart means apart (they contain the mesh); a touch is final or is
   // confirmed exactly below (FCL's mesh-mesh distance costs milliseconds).
   if (a.spheres || b.spheres) {
     const bool touch = a.spheres ? SpheresMayTouch(a, ta, b, tb, margin) : SpheresMayTouch(b, tb, a, ta, margin);
-    if (!touch || spheres_final) return touch;
+    if (!touch) return false;
+    // A link's convex parts against a box (the cell's obstacles, the held piece): apart is final.
+    if (PartsApartFromBox(a, ta, b, tb, margin) || PartsApartFromBox(b, tb, a, ta, margin)) return false;
+    if (spheres_final) return true;
     // Two meshes whose spheres touch: each side's spheres against the other's exact mesh first
     // (one padding instead of two; the spheres contain their mesh, so apart is final), then the
     // exact mesh pair only when both still touch.

@@ -13,11 +13,11 @@
 // Margin: two bodies closer than cell.safety_margin collide. Primitives are inflated by half the
 // margin each (by the whole margin against a mesh); mesh-mesh pairs use FCL distance.
 // A URDF link mesh with covering spheres (RobotGeometry, pinned on the wire) is checked by its
-// spheres grown by the margin (sphere_checker.h). CollisionCheck::kSpheres: against the cell, the
-// spheres' verdict (conservative: free when the spheres, or the bounding boxes, are apart); between
-// two bodies of the robot, a sphere touch is confirmed on the exact geometry of that one pair
-// (each side's spheres against the other's mesh, then mesh against mesh), since two paddings make
-// near links' spheres overlap where the meshes do not. kExact confirms every sphere touch exactly.
+// spheres grown by the margin (sphere_checker.h), then by the hulls of its convex parts against a
+// box or a link (convex_parts.h; hulls apart is final). kSpheres: against the cell, the spheres' and
+// hulls' verdict (free when spheres, hulls or bounding boxes are apart); two robot bodies: a touch of
+// both is confirmed on the exact pair (each side's spheres against the other's mesh, then the meshes;
+// two paddings make near links' spheres overlap where the meshes do not). kExact: all exactly.
 // Both are conservative against the exact meshes. A mesh without spheres is checked exactly.
 #include <memory>
 #include <span>

@@ -167,4 +167,25 @@ bool ConvexPartsApart(const ConvexParts& a, const Eigen::Isometry3d& a_from_b, c
   return true;
 }
 
+bool ConvexPartsApartFromBox(const ConvexParts& a, const Eigen::Isometry3d& a_from_box,
+                             const Eigen::Vector3d& half, double margin) {
+  // The box grown by the margin along its axes, as the exact box-mesh check grows it (MeshBvh::
+  // BoxHits; conservative at its edges and corners), then apart means not touching it.
+  const Eigen::Vector3d grown = half + Eigen::Vector3d::Constant(margin);
+  Eigen::Matrix<double, 3, 8> corners;
+  for (int i = 0; i < 8; ++i) {
+    corners.col(i) = Eigen::Vector3d(i & 1 ? grown.x() : -grown.x(), i & 2 ? grown.y() : -grown.y(),
+                                     i & 4 ? grown.z() : -grown.z());
+  }
+  const Eigen::Matrix3Xd box = corners;
+  const Eigen::Vector3d cb = a_from_box.translation();
+  const double rb = grown.norm();
+  for (const ConvexParts::Part& pa : a.parts()) {
+    const Eigen::Vector3d gap = pa.centre - cb;
+    if (gap.norm() > pa.radius + rb) continue;
+    if (!ConvexHullsApart(pa.vertices, box, a_from_box, 0.0, gap)) return false;
+  }
+  return true;
+}
+
 }  // namespace cellplan::collision

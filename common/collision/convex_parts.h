@@ -39,5 +39,9 @@ class ConvexParts {
 // by `a_from_b`): then the meshes are too. False: some pair of hulls may be within the margin.
 bool ConvexPartsApart(const ConvexParts& a, const Eigen::Isometry3d& a_from_b, const ConvexParts& b,
                       double margin);
+// The same against a box centred at the origin of its frame with half extents `half`, placed in
+// a's frame by `a_from_box`, grown by `margin` along its axes (as the exact box-mesh check grows it).
+bool ConvexPartsApartFromBox(const ConvexParts& a, const Eigen::Isometry3d& a_from_box,
+                             const Eigen::Vector3d& half, double margin);
 
 }  // namespace cellplan::collision

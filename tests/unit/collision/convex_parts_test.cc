@@ -10,6 +10,8 @@
 #include <random>
 
 #include "common/collision/cell_model.h"
+#include "common/collision/collision_model.h"
+#include "common/config/cell_file.h"
 #include "common/collision/convex_hull.h"
 #include "common/collision/convex_parts.h"
 #include "common/collision/gjk.h"
@@ -251,6 +253,23 @@ TEST(ConvexParts, NeverApartWhenTheUr5MeshesAreWithinTheMargin) {
   EXPECT_GT(decided, near_apart / 2) << decided << " of " << near_apart;
   std::printf("meshes within the margin: %d pairs; within 30 mm but apart: %d, of which the hulls prove %d\n",
               within, near_apart, decided);
+}
+
+// Against a box, the margin grows the box along its axes (as MeshBvh::BoxHits does): a corner
+// of the other hull sqrt(2) x 4 mm off a box edge is within that box, but apart by 6 mm along an axis.
+TEST(ConvexParts, BoxGrownAlongItsAxesAsTheExactCheck) {
+  const std::vector<Eigen::Vector3i> tri = {{0, 1, 2}, {0, 1, 3}, {0, 2, 3}, {1, 2, 3}};
+  const ConvexParts tip({{0, 0, 0}, {0.05, 0.05, 0.2}, {0.05, -0.05, 0.2}, {0.1, 0, 0.2}}, tri, 1);
+  const Vector3d half(0.1, 0.1, 0.1);
+  const double margin = 0.005;
+  Eigen::Isometry3d tip_from_box = Eigen::Isometry3d::Identity();
+  // The tip (origin of the tip's frame) 4 mm beyond the box's edge x = y = 0.1 diagonally.
+  tip_from_box.translation() = -Vector3d(0.1 + 0.004 / std::sqrt(2.0), 0.1 + 0.004 / std::sqrt(2.0), 0);
+  EXPECT_FALSE(ConvexPartsApartFromBox(tip, tip_from_box, half, margin));
+  tip_from_box.translation() = -Vector3d(0.1 + 0.0045, 0.1 + 0.0045, 0);  // 6.4 mm, inside the grown box
+  EXPECT_FALSE(ConvexPartsApartFromBox(tip, tip_from_box, half, margin));
+  tip_from_box.translation() = -Vector3d(0.1 + 0.006, 0, 0);  // 6 mm off a face
+  EXPECT_TRUE(ConvexPartsApartFromBox(tip, tip_from_box, half, margin));
 }
 
 }  // namespace
