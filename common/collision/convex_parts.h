@@ -6,9 +6,9 @@
 // the caller confirms on the exact meshes. Hulls hug a link's housings and tube where two paddings
 // of spheres overlap (the UR5's base / upper arm and forearm / wrist 2 pass within 20 mm).
 //
-// Fit: greedy bisection. The part whose best cut (a plane across one of its principal or frame axes,
-// at one of a few quantiles of its triangle centroids; each triangle goes whole to one side) removes
-// the most hull volume is cut, until `max_parts` parts or no cut removes a tenth of its hull.
+// Fit: greedy bisection. The part whose best cut (planes across its principal and frame axes at 7
+// quantiles of its triangle centroids, each triangle whole to one side, the 3 with the smallest boxes
+// scored by hull volume) removes the most hull volume is cut, until `max_parts` or no cut removes 5 %.
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 #include <vector>
