@@ -4,6 +4,7 @@ add_library(cellplan_path STATIC
   lib/roadmap.cc
   lib/estimate_cache.cc
   lib/move_estimator.cc
+  lib/ompl_joint_space.cc
   lib/rrt_connect.cc
   lib/smoothing.cc
   lib/blended_path.cc

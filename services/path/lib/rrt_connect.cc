@@ -8,6 +8,8 @@
 #include <atomic>
 #include <mutex>
 
+#include "services/path/lib/ompl_joint_space.h"
+
 namespace cellplan::path {
 namespace {
 
@@ -32,13 +34,7 @@ RrtResult PlanRrtConnect(const PlanningSpace& space, const Joints& start, const 
                          std::chrono::steady_clock::time_point deadline, const RrtOptions& options) {
   QuietOmpl();
   RrtResult result;
-  auto state_space = std::make_shared<ob::RealVectorStateSpace>(kDof);
-  ob::RealVectorBounds bounds(kDof);
-  for (int j = 0; j < kDof; ++j) {
-    bounds.setLow(j, space.lower[j]);
-    bounds.setHigh(j, space.upper[j]);
-  }
-  state_space->setBounds(bounds);
+  auto state_space = JointStateSpace(space);
   // Distinct, reproducible seeds per sampler the planner allocates (it allocates one per tree use).
   auto counter = std::make_shared<std::atomic<uint32_t>>(0);
   const uint64_t seed = options.seed;

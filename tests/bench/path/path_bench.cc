@@ -33,6 +33,7 @@
 #include "common/kinematics/forward_kinematics.h"
 #include "common/motion/motion_time.h"
 #include "services/path/lib/dense_validator.h"
+#include "services/path/lib/ompl_joint_space.h"
 #include "services/path/lib/path_service.h"
 #include "services/path/lib/query_world.h"
 #include "services/path/lib/rrt_connect.h"
@@ -152,13 +153,7 @@ std::vector<Joints> OmplSimplify(const PlanningSpace& space, const std::vector<J
                                  double budget_s) {
   namespace ob = ompl::base;
   namespace og = ompl::geometric;
-  auto state_space = std::make_shared<ob::RealVectorStateSpace>(kDof);
-  ob::RealVectorBounds bounds(kDof);
-  for (int j = 0; j < kDof; ++j) {
-    bounds.setLow(j, space.lower[j]);
-    bounds.setHigh(j, space.upper[j]);
-  }
-  state_space->setBounds(bounds);
+  auto state_space = JointStateSpace(space);
   auto si = std::make_shared<ob::SpaceInformation>(state_space);
   si->setStateValidityChecker([&space](const ob::State* s) {
     const auto* v = s->as<ob::RealVectorStateSpace::StateType>();
