@@ -113,8 +113,9 @@ Status ServiceProcess::WaitHealthy(const std::string& service, milliseconds time
 Status ServiceProcess::Health(const std::string& service, v1::HealthResponse* health) {
   const Status s = WaitHealthy(service);
   if (!s.ok()) return s;
+  // It has just answered; the longer deadline only absorbs a loaded machine's scheduling.
   return MakeClient()->Call(service + "/Health", v1::HealthRequest(), health,
-                            {milliseconds(500), true});
+                            {milliseconds(5000), true});
 }
 
 std::unique_ptr<rpc::Client> ServiceProcess::MakeClient() const {

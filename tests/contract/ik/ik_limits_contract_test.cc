@@ -88,7 +88,7 @@ class IkLimits : public ::testing::Test {
 };
 
 TEST_F(IkLimits, TwoHundredPosesTimesSymmetry360IsRefusedAtOnce) {
-  Start({});
+  ASSERT_NO_FATAL_FAILURE(Start({}));
   double secs = 0;
   const Status s = Call(HeavyRequest(200, 360), milliseconds(2000), &secs);
   EXPECT_EQ(s.code, StatusCode::kResourceExhausted) << s.ToString();
@@ -100,7 +100,7 @@ TEST_F(IkLimits, TwoHundredPosesTimesSymmetry360IsRefusedAtOnce) {
 }
 
 TEST_F(IkLimits, EachCapNamesItsField) {
-  Start({});
+  ASSERT_NO_FATAL_FAILURE(Start({}));
   double secs = 0;
   v1::SolveWorkpiecesRequest sym = HeavyRequest(1, 361);
   Status s = Call(sym, milliseconds(2000), &secs);
@@ -129,7 +129,7 @@ TEST_F(IkLimits, EachCapNamesItsField) {
 }
 
 TEST_F(IkLimits, DeadlineIsHonouredInsideOneWorkpiece) {
-  Start({});
+  ASSERT_NO_FATAL_FAILURE(Start({}));
   // 40 x 2 poses x 360 = 28800 pose steps, under the cap: seconds of work for one worker.
   double secs = 0;
   const Status s = Call(HeavyRequest(40, 360), milliseconds(300), &secs);
@@ -140,7 +140,7 @@ TEST_F(IkLimits, DeadlineIsHonouredInsideOneWorkpiece) {
 }
 
 TEST_F(IkLimits, ReplyOverThePayloadLimitStopsEarly) {
-  Start({"--max-payload-mb", "1"});
+  ASSERT_NO_FATAL_FAILURE(Start({"--max-payload-mb", "1"}));
   double secs = 0;
   const Status s = Call(HeavyRequest(40, 360), milliseconds(30000), &secs);
   EXPECT_EQ(s.code, StatusCode::kResourceExhausted) << s.ToString();
@@ -151,7 +151,7 @@ TEST_F(IkLimits, ReplyOverThePayloadLimitStopsEarly) {
 }
 
 TEST_F(IkLimits, MemoryBudgetRefusesALargeReply) {
-  Start({"--max-memory-mb", "8"});
+  ASSERT_NO_FATAL_FAILURE(Start({"--max-memory-mb", "8"}));
   double secs = 0;
   const Status s = Call(HeavyRequest(40, 360), milliseconds(30000), &secs);
   EXPECT_EQ(s.code, StatusCode::kResourceExhausted) << s.ToString();

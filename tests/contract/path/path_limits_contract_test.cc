@@ -74,7 +74,7 @@ class PathLimits : public ::testing::Test {
 };
 
 TEST_F(PathLimits, BadSegmentBudgetsAreInvalidArgumentNamingTheMaximum) {
-  Start();
+  ASSERT_NO_FATAL_FAILURE(Start());
   for (double b : {std::nan(""), std::numeric_limits<double>::infinity(), -5.0, 1e300}) {
     SCOPED_TRACE(b);
     v1::PlanSegmentRequest req = Good();
@@ -102,7 +102,7 @@ TEST_F(PathLimits, BadSegmentBudgetsAreInvalidArgumentNamingTheMaximum) {
 }
 
 TEST_F(PathLimits, SegmentAndConfigCapsAreResourceExhausted) {
-  Start();
+  ASSERT_NO_FATAL_FAILURE(Start());
   v1::PlanSegmentsRequest many;
   *many.mutable_robot() = file_.robot;
   *many.mutable_cell() = file_.cell;
@@ -125,7 +125,7 @@ TEST_F(PathLimits, SegmentAndConfigCapsAreResourceExhausted) {
 }
 
 TEST_F(PathLimits, MemoryBudgetRefusesACellThatDoesNotFit) {
-  Start({"--max-memory-mb", "6"});
+  ASSERT_NO_FATAL_FAILURE(Start({"--max-memory-mb", "6"}));
   // The demo cell fits; one with 1 MB of obstacle names (the request is admitted at 4 MB, the
   // parsed cell is estimated at 8 MB) does not.
   v1::PlanSegmentRequest big = Good();
@@ -146,7 +146,7 @@ TEST_F(PathLimits, MemoryBudgetRefusesACellThatDoesNotFit) {
 
 TEST_F(PathLimits, RoadmapOverTheBudgetIsNotBuiltAndSegmentsStillPlan) {
   // 20000 roadmap nodes are estimated at about 8 MiB per context, over a 4 MiB budget.
-  Start({"--max-memory-mb", "4"}, "20000");
+  ASSERT_NO_FATAL_FAILURE(Start({"--max-memory-mb", "4"}, "20000"));
   v1::PlanSegmentResponse resp;
   const Status s = client_->Call(kPlan, Good(), &resp, {milliseconds(5000), true});
   ASSERT_TRUE(s.ok()) << s.ToString() << "\n" << proc_->Log();

@@ -85,7 +85,7 @@ class SeqLimits : public ::testing::Test {
 };
 
 TEST_F(SeqLimits, BadBudgetsAreInvalidArgumentNamingTheMaximum) {
-  Start();
+  ASSERT_NO_FATAL_FAILURE(Start());
   for (double b : {std::nan(""), std::numeric_limits<double>::infinity(), -1.0, 1e300, 600001.0}) {
     SCOPED_TRACE(b);
     v1::SequenceRequest r = RandomRequest(3, 1, 1);
@@ -104,7 +104,7 @@ TEST_F(SeqLimits, BadBudgetsAreInvalidArgumentNamingTheMaximum) {
 }
 
 TEST_F(SeqLimits, FiveAndTenThousandWorkpiecesAreRefusedAtOnce) {
-  Start();
+  ASSERT_NO_FATAL_FAILURE(Start());
   for (int n : {5000, 10000}) {
     SCOPED_TRACE(n);
     double secs = 0;
@@ -118,7 +118,7 @@ TEST_F(SeqLimits, FiveAndTenThousandWorkpiecesAreRefusedAtOnce) {
 }
 
 TEST_F(SeqLimits, MatrixAndCandidateCapsNameTheirField) {
-  Start();
+  ASSERT_NO_FATAL_FAILURE(Start());
   double secs = 0;
   // 900 x 5 = 4500 put-down candidates: the matrix side is capped at 4000.
   Status s = Call(RandomRequest(900, 1, 5), milliseconds(5000), &secs);
@@ -132,7 +132,7 @@ TEST_F(SeqLimits, MatrixAndCandidateCapsNameTheirField) {
 }
 
 TEST_F(SeqLimits, DeadlineHoldsWhileTheCostMatrixIsFilled) {
-  Start();
+  ASSERT_NO_FATAL_FAILURE(Start());
   // 1000 x 2 put-downs x 20 grasps: under every cap, but the matrix alone takes longer than 50 ms.
   double secs = 0;
   const Status s = Call(RandomRequest(1000, 20, 2), milliseconds(50), &secs);
@@ -142,7 +142,7 @@ TEST_F(SeqLimits, DeadlineHoldsWhileTheCostMatrixIsFilled) {
 }
 
 TEST_F(SeqLimits, MemoryBudgetRefusesTheCostMatrix) {
-  Start({"--max-memory-mb", "16"});
+  ASSERT_NO_FATAL_FAILURE(Start({"--max-memory-mb", "16"}));
   // 2000 put-down candidates: about 40 MB of cost matrix, over a 16 MiB budget.
   double secs = 0;
   const Status s = Call(RandomRequest(1000, 1, 2), milliseconds(5000), &secs);

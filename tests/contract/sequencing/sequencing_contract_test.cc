@@ -84,7 +84,7 @@ class SeqProcess : public ::testing::Test {
 };
 
 TEST_F(SeqProcess, HealthThenSequenceThenBadRequest) {
-  Start();
+  ASSERT_NO_FATAL_FAILURE(Start());
   v1::HealthResponse h;
   ASSERT_TRUE(Health(&h).ok()) << Log();
   EXPECT_EQ(h.status(), v1::HealthResponse::SERVING);
