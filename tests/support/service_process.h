@@ -37,9 +37,10 @@ class ServiceProcess {
   const std::string& endpoint() const { return endpoint_; }
   std::string Log() const;
 
-  // Polls "<service>/Health" until it answers OK, the process exits, or `timeout` passes.
+  // Polls "<service>/Health" until it answers OK, the process exits, or `timeout` passes (long:
+  // only a failing start waits it out, and a loaded machine may start a service slowly).
   Status WaitHealthy(const std::string& service,
-                     std::chrono::milliseconds timeout = std::chrono::seconds(10));
+                     std::chrono::milliseconds timeout = std::chrono::seconds(30));
   // WaitHealthy, then the Health answer itself.
   Status Health(const std::string& service, cellplan::v1::HealthResponse* health);
   // A client of this process that gives up on it quickly (300 ms without a connection).
