@@ -25,6 +25,8 @@ RUN apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq 
 COPY --from=build /build/bin/cellplan-ik /build/bin/cellplan-seq /build/bin/cellplan-path \
                   /build/bin/cellplan-gateway /build/bin/cellplan /usr/local/bin/
 COPY deploy/demo /opt/cellplan/demo
+# The demo cell's real UR5 (URDF, meshes, spheres, pairs), at ../robots from the cell file.
+COPY deploy/robots /opt/cellplan/robots
 RUN useradd --system --create-home cellplan && mkdir -p /var/cache/cellplan \
     && chown cellplan /var/cache/cellplan
 USER cellplan

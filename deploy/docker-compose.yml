@@ -35,6 +35,7 @@ services:
     expose: ["5601"]
     volumes:
       - ./demo:/opt/cellplan/demo:ro
+      - ./robots:/opt/cellplan/robots:ro
       - ./keys:/etc/cellplan/keys:ro
     healthcheck:
       test: ["CMD", "cellplan", "health", "tcp://127.0.0.1:5601", "--service", "cellplan.v1.IkService",
@@ -77,6 +78,7 @@ services:
     volumes:
       - roadmaps:/var/cache/cellplan/roadmaps
       - ./demo:/opt/cellplan/demo:ro
+      - ./robots:/opt/cellplan/robots:ro
       - ./keys:/etc/cellplan/keys:ro
     healthcheck:
       test: ["CMD", "cellplan", "health", "tcp://127.0.0.1:5603", "--service", "cellplan.v1.PathService",

@@ -1,11 +1,26 @@
-# The demo pick-and-place cell (format: common/config/README.md). All in the robot base frame:
-# UR5 base at the origin, z up, metres and radians.
+# The demo pick-and-place cell (format: common/config/README.md) with the real UR5: its URDF and
+# collision meshes, checked by the pinned covering spheres and the convex parts of the link meshes
+# (collision_check: spheres, the default; `exact` would confirm a touch on the meshes). All in the
+# robot base frame (the UR controller's base frame): UR5 base at the origin, z up, metres and radians.
+# tests/data/cells/demo_capsules.yaml is this cell with the capsule preset UR5 (test-only).
 name: demo
 robot:
-  preset: ur5
+  # The real UR5: its URDF and collision meshes from ros-industrial/universal_robot
+  # (deploy/robots/README.md). The chain runs from base_link to tool0; the controller's base frame
+  # is the URDF's link "base" (pi about z from base_link), in which base_pose and joint values are.
+  urdf: ../robots/ur5.urdf
+  base_link: base_link
+  tip_link: tool0
+  package_paths: {ur_description: ../robots/ur_description}
+  # Self-collision pairs to skip, computed on the exact meshes (cellplan-robot-pairs; see the file):
+  # a pair list judged on the spheres would skip pairs the meshes can collide in.
+  self_collision: ../robots/ur5_self_collision.yaml
+  # Covering spheres of the link meshes, fitted once (cellplan-fit-spheres; see the file).
+  spheres: ../robots/ur5_spheres.yaml
+  collision_check: spheres
   base_pose: {xyz: [0, 0, 0], rpy: [0, 0, 0]}
   tcp_offset_z: 0.15          # = gripper length G_h: the TCP is between the fingertips
-  # joint_limits, v_max, a_max: the UR5 preset defaults (+-2pi, elbow +-pi; 180 deg/s).
+  # joint_limits, v_max: the URDF's (+-2pi, elbow +-pi; 180 deg/s); a_max: the default pi rad/s^2.
 
 gripper:
   length: 0.15                # G_h, flange to TCP
@@ -38,7 +53,7 @@ workpiece_types:
     # grasp_offset unset: the workpiece centre is the TCP.
 
 # Why these pairs may touch:
-# - base / table: the robot is bolted onto the table top (z = 0).
+# - base_link_inertia / table: the robot is bolted onto the table top (z = 0).
 # - held / tray, only during grasp_retreat: the piece leaves the tray (bottom z = 0.03 = tray top).
 # - held / fixture, only during put_approach: it lands in its slot (bottom z = 0.05 = fixture top).
 # A phase-limited pair applies only within contact_zone (default 5 mm) of the rest pose of those
@@ -52,7 +67,7 @@ workpiece_types:
 # so that the fingers at release_width keep 6 mm from every neighbour. Slot pitches leave 10 mm between placed pieces along x and, across, room
 # for the fingers at release_width (10 mm to the released piece, 7.5 mm to the neighbour).
 allowed_collisions:
-  - [base, table]
+  - [base_link_inertia, table]
   - {pair: [held, tray], during: [grasp_retreat]}
   - {pair: [held, fixture], during: [put_approach]}
 
