@@ -8,9 +8,9 @@
 
 namespace cellplan::testing {
 
-// The real UR5 of the demo cell (deploy/demo/cell_ur5_urdf.yaml): a robot with link meshes.
+// The real UR5 of the demo cell (deploy/demo/cell.yaml): a robot with link meshes.
 inline cellplan::v1::RobotModel UrdfDemoRobot() {
-  return config::LoadCellFile(std::string(CELLPLAN_SOURCE_DIR) + "/deploy/demo/cell_ur5_urdf.yaml")
+  return config::LoadCellFile(std::string(CELLPLAN_SOURCE_DIR) + "/deploy/demo/cell.yaml")
       .robot;
 }
 

@@ -1,5 +1,5 @@
-// One collision check of a configuration: the primitive UR5 against the demo cell, the real UR5
-// models side by side (deploy/demo/cell_ur5_urdf.yaml), and the primitive UR5 against an
+// One collision check of a configuration: the primitive UR5 against the demo cell
+// (tests/data/cells/demo_capsules.yaml), the real UR5 models side by side (deploy/demo/cell.yaml), and the primitive UR5 against an
 // STL-mesh cell of ~10k triangles (a procedurally bumped terrain, written to a temp STL file and
 // loaded by the real loader).
 #include <benchmark/benchmark.h>
@@ -19,8 +19,9 @@ namespace {
 
 using kinematics::Joints;
 
+// The demo cell with the primitive (capsule) UR5, as these benchmarks have always measured it.
 config::CellFile Demo() {
-  return config::LoadCellFile(std::string(CELLPLAN_SOURCE_DIR) + "/deploy/demo/cell.yaml");
+  return config::LoadCellFile(std::string(CELLPLAN_SOURCE_DIR) + "/tests/data/cells/demo_capsules.yaml");
 }
 
 std::vector<Joints> RandomConfigs(int n) {
@@ -142,8 +143,8 @@ BENCHMARK_CAPTURE(BM_MeshCellCheck, random, false)->Unit(benchmark::kMicrosecond
 BENCHMARK_CAPTURE(BM_MeshCellCheck, free_only, true)->Unit(benchmark::kMicrosecond);
 
 // One check per configuration of the demo cell, the same configurations for each robot model:
-// the capsules (deploy/demo/cell.yaml), the real UR5's pinned covering spheres alone
-// (deploy/demo/cell_ur5_urdf.yaml, collision_check: spheres, the default), the spheres confirmed on
+// the capsules (tests/data/cells/demo_capsules.yaml), the real UR5's pinned covering spheres alone
+// (deploy/demo/cell.yaml, collision_check: spheres, the default), the spheres confirmed on
 // the exact meshes (collision_check: exact), and the exact meshes alone (the same cell with the
 // spheres stripped: FCL BVH mesh-mesh and the own BVH for primitives). `free_only`: the configurations the
 // exact meshes find free (no early exit: every pair runs), else 4096 random ones.
@@ -152,18 +153,19 @@ std::unique_ptr<CollisionModel> ArmModelFor(ArmModel kind) {
   const std::string dir = std::string(CELLPLAN_SOURCE_DIR) + "/deploy/demo/";
   switch (kind) {
     case ArmModel::kCapsules: {
-      const config::CellFile f = config::LoadCellFile(dir + "cell.yaml");
+      const config::CellFile f = config::LoadCellFile(std::string(CELLPLAN_SOURCE_DIR) +
+                                                      "/tests/data/cells/demo_capsules.yaml");
       return CollisionModelFromProto(f.robot, f.cell);
     }
     case ArmModel::kSpheres:
     case ArmModel::kSpheresThenExact: {
-      config::CellFile f = config::LoadCellFile(dir + "cell_ur5_urdf.yaml");
+      config::CellFile f = config::LoadCellFile(dir + "cell.yaml");
       f.robot.set_collision_check(kind == ArmModel::kSpheres ? v1::COLLISION_CHECK_SPHERES
                                                              : v1::COLLISION_CHECK_EXACT);
       return CollisionModelFromProto(f.robot, f.cell);
     }
     case ArmModel::kExactMesh: {
-      config::CellFile f = config::LoadCellFile(dir + "cell_ur5_urdf.yaml");
+      config::CellFile f = config::LoadCellFile(dir + "cell.yaml");
       for (auto& link : *f.robot.mutable_links()) {
         for (auto& shape : *link.mutable_collision()) shape.clear_spheres();
       }

@@ -2,7 +2,7 @@
 // find free, pair by pair, and whether they ever call free what the meshes find colliding.
 //
 // Same configurations for both models (uniform in the joint limits clipped to +-pi, fixed seed),
-// empty-handed and holding the demo box. Models: the cell as given (deploy/demo/cell_ur5_urdf.yaml unless a
+// empty-handed and holding the demo box. Models: the cell as given (deploy/demo/cell.yaml unless a
 // path is passed; collision_check as pinned) and the same cell with the spheres stripped (the exact
 // meshes: FCL mesh-mesh, own BVH for primitive-mesh). Both test the same pair list (the cell's
 // pinned self-collision file), every pair without early exit (CollisionModel::CheckEveryPair).
@@ -114,7 +114,7 @@ int Run(int n, const std::string& cell_path) {
 
 int main(int argc, char** argv) {
   int n = 2000;
-  std::string cell = std::string(CELLPLAN_SOURCE_DIR) + "/deploy/demo/cell_ur5_urdf.yaml";
+  std::string cell = std::string(CELLPLAN_SOURCE_DIR) + "/deploy/demo/cell.yaml";
   for (int i = 1; i + 1 < argc; i += 2) {
     if (!std::strcmp(argv[i], "--configs")) {
       n = std::atoi(argv[i + 1]);

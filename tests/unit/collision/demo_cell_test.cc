@@ -104,13 +104,13 @@ TEST_F(DemoCell, ToolInThePostNamesThePost) {
   EXPECT_GT(named_post, 0);
 }
 
-// The demo cell with the real UR5 (deploy/demo/cell_ur5_urdf.yaml: URDF meshes), the exact verdict
+// The demo cell with the real UR5 (deploy/demo/cell.yaml: URDF meshes), the exact verdict
 // (its pinned spheres confirmed on the meshes).
 class DemoCellUr5Urdf : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
     config::CellFile file =
-        config::LoadCellFile(std::string(CELLPLAN_SOURCE_DIR) + "/deploy/demo/cell_ur5_urdf.yaml");
+        config::LoadCellFile(std::string(CELLPLAN_SOURCE_DIR) + "/deploy/demo/cell.yaml");
     file.robot.set_collision_check(v1::COLLISION_CHECK_EXACT);
     model_ = CollisionModelFromProto(file.robot, file.cell).release();
   }

@@ -70,7 +70,7 @@ config::CellFile ExactMeshes(config::CellFile f) {
 }
 
 TEST(PinnedSpheres, SpheresNeverCallFreeWhatTheExactMeshesFindColliding) {
-  const config::CellFile spheres = config::LoadCellFile(kDemo + "cell_ur5_urdf.yaml");
+  const config::CellFile spheres = config::LoadCellFile(kDemo + "cell.yaml");
   ASSERT_GT(spheres.robot.links(0).collision(0).spheres_size(), 0);
   config::CellFile confirm = spheres;
   confirm.robot.set_collision_check(v1::COLLISION_CHECK_EXACT);
@@ -98,7 +98,7 @@ TEST(PinnedSpheres, SpheresNeverCallFreeWhatTheExactMeshesFindColliding) {
 }
 
 TEST(PinnedSpheres, DemoStartIsFreeAndTheTableIsHitWithTheLinkNamed) {
-  config::CellFile f = config::LoadCellFile(kDemo + "cell_ur5_urdf.yaml");
+  config::CellFile f = config::LoadCellFile(kDemo + "cell.yaml");
   const auto m = CollisionModelFromProto(f.robot, f.cell);
   f.robot.set_collision_check(v1::COLLISION_CHECK_EXACT);
   const auto exact = CollisionModelFromProto(f.robot, f.cell);
@@ -184,7 +184,7 @@ namespace {
 // only the cell's pairs (15 mm padding) may call a few colliding (measured: 1.0 %,
 // tests/bench/collision/sphere_accuracy; 91-99 % before the confirmation).
 TEST(PinnedSpheres, NoFalseFreeAndFewFalseCollisionsPairByPair) {
-  const config::CellFile spheres = config::LoadCellFile(kDemo + "cell_ur5_urdf.yaml");
+  const config::CellFile spheres = config::LoadCellFile(kDemo + "cell.yaml");
   const config::CellFile exact = ExactMeshes(spheres);
   const auto ms = CollisionModelFromProto(spheres.robot, spheres.cell);
   const auto me = CollisionModelFromProto(exact.robot, exact.cell);
@@ -242,7 +242,7 @@ TEST(PinnedSpheres, NoFalseFreeAndFewFalseCollisionsPairByPair) {
 
 // The spheres' verdict leaves free space, and the pairs that collide are listed (diagnosis).
 TEST(PinnedSpheres, SpheresLeaveFreeConfigurations) {
-  const config::CellFile f = config::LoadCellFile(kDemo + "cell_ur5_urdf.yaml");
+  const config::CellFile f = config::LoadCellFile(kDemo + "cell.yaml");
   const auto m = CollisionModelFromProto(f.robot, f.cell);
   std::map<std::string, int> pairs;
   int free = 0;

@@ -37,7 +37,7 @@ void ExpectError(const std::string& yaml, const std::string& key, int line,
 }
 
 TEST(CellFile, LoadsTheDemoCellWithTheRealUr5) {
-  const CellFile f = LoadCellFile(std::string(CELLPLAN_SOURCE_DIR) + "/deploy/demo/cell_ur5_urdf.yaml");
+  const CellFile f = LoadCellFile(std::string(CELLPLAN_SOURCE_DIR) + "/deploy/demo/cell.yaml");
   // The real UR5 from its URDF: chain, link geometry (mesh bytes embedded), the URDF's limits.
   EXPECT_EQ(f.robot.preset(), "");
   ASSERT_TRUE(f.robot.has_chain());

@@ -21,7 +21,7 @@ std::string UrdfHead() {
 }
 
 TEST(SphereFile, TheRealUr5CellCarriesPinnedSpheresForEveryLink) {
-  const CellFile f = LoadCellFile(std::string(CELLPLAN_SOURCE_DIR) + "/deploy/demo/cell_ur5_urdf.yaml");
+  const CellFile f = LoadCellFile(std::string(CELLPLAN_SOURCE_DIR) + "/deploy/demo/cell.yaml");
   ASSERT_EQ(f.robot.links_size(), 7);
   for (const auto& link : f.robot.links()) {
     ASSERT_EQ(link.collision_size(), 1) << link.name();

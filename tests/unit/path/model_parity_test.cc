@@ -78,7 +78,7 @@ TEST(ModelParity, UrdfRobotInTheDemoCell) {
   // the spheres alone call 98 % of these configurations colliding, which leaves the parity check
   // too few free ones to mean something.
   config::CellFile file =
-      config::LoadCellFile(std::string(CELLPLAN_SOURCE_DIR) + "/deploy/demo/cell_ur5_urdf.yaml");
+      config::LoadCellFile(std::string(CELLPLAN_SOURCE_DIR) + "/deploy/demo/cell.yaml");
   file.robot.set_collision_check(v1::COLLISION_CHECK_EXACT);
   ASSERT_GT(file.robot.links_size(), 0);
   ExpectParity(file.robot, file.cell, 10000);
