@@ -59,8 +59,9 @@ std::string Cluster::endpoint(const std::string& name) const {
   return "";
 }
 
-bool Cluster::WaitRoadmapsBuilt(std::chrono::milliseconds timeout) const {
-  const config::CellFile cell = config::LoadCellFile(SourceDir() + "/deploy/demo/cell.yaml");
+bool Cluster::WaitRoadmapsBuilt(std::chrono::milliseconds timeout, const std::string& cell_file) const {
+  const config::CellFile cell =
+      config::LoadCellFile(cell_file.empty() ? SourceDir() + "/deploy/demo/cell.yaml" : cell_file);
   return testing::WaitRoadmapsBuilt(endpoint("path-0"), cell.robot, cell.cell, timeout);
 }
 

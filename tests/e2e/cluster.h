@@ -32,8 +32,10 @@ class Cluster {
   bool Restart(const std::string& name);
 
   // Waits until path-0 has built (or loaded) every roadmap of the demo cell, which it starts at
-  // start-up; plans made meanwhile are valid but depend on how far the build has got.
-  bool WaitRoadmapsBuilt(std::chrono::milliseconds timeout = std::chrono::minutes(3)) const;
+  // start-up; plans made meanwhile are valid but depend on how far the build has got. With
+  // `cell_file`: that cell's roadmaps (built on this request if no cache file has them).
+  bool WaitRoadmapsBuilt(std::chrono::milliseconds timeout = std::chrono::minutes(3),
+                         const std::string& cell_file = "") const;
 
  private:
   std::string run_dir_;

@@ -6,8 +6,10 @@
 #include <set>
 #include <sstream>
 
+#include "common/config/cell_file.h"
 #include "common/kinematics/forward_kinematics.h"
 #include "common/kinematics/robot_model.h"
+#include "common/kinematics/robot_proto.h"
 #include "tests/e2e/world_recheck.h"
 
 namespace cellplan::e2e {
@@ -44,7 +46,12 @@ std::vector<std::string> CheckPlan(const json& plan, const PlanExpectations& exp
     if (plan.value("format", "") != "cellplan.plan/2") fail("format is not cellplan.plan/2");
     const std::string status = plan.at("status");
     const auto& robot_j = plan.at("robot");
-    kinematics::RobotModel robot = kinematics::MakePresetRobot(robot_j.at("model").get<std::string>());
+    // The FK checks use the plan's robot: the cell file's when known (a URDF robot has no preset
+    // name), else the preset the plan names; tcp offset and base pose as the plan states them.
+    const std::string& robot_cell = expect.cell_file.empty() ? expect.robot_cell_file : expect.cell_file;
+    kinematics::RobotModel robot =
+        robot_cell.empty() ? kinematics::MakePresetRobot(robot_j.at("model").get<std::string>())
+                           : kinematics::RobotFromProto(config::LoadCellFile(robot_cell).robot);
     robot.tcp_offset_z = robot_j.at("tcp_offset_z");
     robot.base = ToPose(Vec(robot_j.at("base_pose")));
     const std::vector<double> v_max = Vec(robot_j.at("v_max"));

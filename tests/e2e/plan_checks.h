@@ -19,6 +19,10 @@ struct PlanExpectations {
   // When set (the cell file the plan was made for): every segment is also re-checked against the
   // full world of its moment (world_recheck.h); needs grasp_poses of every workpiece.
   std::string cell_file;
+  // The cell file whose robot made the plan, for the FK checks when cell_file is not set (a URDF
+  // robot such as the demo cell's real UR5 has no preset the plan could name). Neither set: the
+  // plan's robot.model preset.
+  std::string robot_cell_file;
 };
 
 // Returns the problems found; empty means the plan is valid.

@@ -219,38 +219,39 @@ TEST_F(PlanE2E, UnreachableWorkpieceGivesPartialWithItsReason) {
   for (const auto& p : MeshRecheck(plan, DemoCell())) ADD_FAILURE() << p;
 }
 
-// Issue 12: the real UR5 (its URDF meshes, planned on the pinned covering spheres, robot pairs
-// confirmed on the exact pair) plans the demo cell, and every segment is free on the exact meshes
-// when re-checked densely without the spheres (MeshRecheck: FCL mesh-mesh, exact BVH).
+// Issue 12: the demo cell's real UR5 (its URDF meshes, planned on the pinned covering spheres and
+// convex parts) plans the demo cell, and every segment is free on the exact meshes when re-checked
+// densely without the spheres (MeshRecheck: FCL mesh-mesh, exact BVH). The other demo plans of this
+// suite get the same re-check; this one also checks that it is dense.
 TEST_F(PlanE2E, RealUr5PlanIsFreeOnTheExactMeshes) {
   const std::string task = GenTask(2, 18, "yaml");
   json plan;
-  const std::string cell = SourceDir() + "/deploy/demo/cell_ur5_urdf.yaml";
-  const RunResult r = PlanTask(task, "yaml", &plan, cell);
+  const RunResult r = PlanTask(task, "yaml", &plan);
   ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
-  // (CheckPlan rebuilds the robot from a preset name for its FK checks, which a URDF plan has not.)
+  for (const auto& p : CheckPlan(plan, FromYaml(task))) ADD_FAILURE() << p;
   EXPECT_EQ(plan["status"], "OK");
   EXPECT_EQ(plan["order"].size(), 2u);
   MeshRecheckStats stats;
-  for (const auto& p : MeshRecheck(plan, cell, {}, &stats)) ADD_FAILURE() << p;
+  for (const auto& p : MeshRecheck(plan, DemoCell(), {}, &stats)) ADD_FAILURE() << p;
   EXPECT_EQ(stats.segments, static_cast<int>(plan["segments"].size()));
   EXPECT_GT(stats.configurations, 100 * stats.segments / 10);  // dense: many states per segment
 }
 
 // Issue 12's benchmark question, and the re-check's teeth: plans of the capsule model (the demo
-// cell) re-checked on the real UR5's exact meshes in the same cell. The capsules do not cover the
+// demo cell with the capsule preset, tests/data/cells/demo_capsules.yaml) re-checked on the real
+// UR5's exact meshes in the same cell (the demo cell). The capsules do not cover the
 // real arm (deploy/robots/README.md: the demo plan drove the wrist-1 housing 5 mm into the post),
 // so some of these plans are not free on the meshes; the count is tests/bench/REPORT.md's.
 TEST_F(PlanE2E, CapsulePlansRecheckedOnTheRealUr5Meshes) {
-  const std::string real = SourceDir() + "/deploy/demo/cell_ur5_urdf.yaml";
+  const std::string capsules = SourceDir() + "/tests/data/cells/demo_capsules.yaml";
   int plans = 0, not_free = 0, bad_segments = 0, segments = 0;
   for (int seed : {1, 2, 3}) {
     const std::string task = GenTask(10, seed, "yaml");
     json plan;
-    ASSERT_EQ(PlanTask(task, "yaml", &plan).exit_code, 0);
-    for (const auto& p : MeshRecheck(plan, DemoCell())) ADD_FAILURE() << p;  // free on its own model
+    ASSERT_EQ(PlanTask(task, "yaml", &plan, capsules).exit_code, 0);
+    for (const auto& p : MeshRecheck(plan, capsules)) ADD_FAILURE() << p;  // free on its own model
     MeshRecheckStats stats;
-    const auto problems = MeshRecheckWithRobot(plan, DemoCell(), real, {}, &stats);
+    const auto problems = MeshRecheckWithRobot(plan, capsules, DemoCell(), {}, &stats);
     for (const auto& p : problems) {
       EXPECT_EQ(p.find("mesh recheck:"), std::string::npos) << p;  // a collision, not an error
       std::printf("seed %d: %s\n", seed, p.c_str());

@@ -51,8 +51,9 @@ bool WaitForWorkInFlight(const std::string& endpoint, std::chrono::milliseconds 
 void ExpectValidPlan(const std::string& task_path, const std::string& plan_path) {
   const std::string text = ReadFile(plan_path);
   ASSERT_FALSE(text.empty()) << "no plan written to " << plan_path;
-  for (const auto& p : CheckPlan(json::parse(text), ExpectationsFromTextTask(ReadFile(task_path))))
-    ADD_FAILURE() << plan_path << ": " << p;
+  PlanExpectations e = ExpectationsFromTextTask(ReadFile(task_path));
+  e.robot_cell_file = SourceDir() + "/deploy/demo/cell.yaml";  // the real UR5: FK along its URDF chain
+  for (const auto& p : CheckPlan(json::parse(text), e)) ADD_FAILURE() << plan_path << ": " << p;
 }
 
 TEST(Reliability, PathReplicaKilledMidPlanTheOthersFinishIt) {

@@ -113,7 +113,7 @@ std::string BoxStl(double x, double y, double z) {
   return s + "endsolid box\n";
 }
 
-// The same plan viewed in the demo cell and in a copy with a link mesh for the forearm and a mesh
+// The same plan viewed in the capsule demo cell (tests/data/cells/demo_capsules.yaml) and in a copy with a link mesh for the forearm and a mesh
 // obstacle: the page draws the meshes (more of the canvas covered), and the geometry toggle, enabled
 // by the link mesh, switches without errors. (With STL link meshes the checker uses the meshes too,
 // so both settings draw the same forearm until a cell gives visual and collision geometry apart.)
@@ -125,7 +125,9 @@ TEST(ViewerE2E, MeshesAndTheGeometryToggleRender) {
   ASSERT_EQ(gen.exit_code, 0) << gen.err;
   const std::string task = dir + "/task.yaml", plan = dir + "/plan.json", html = dir + "/plan.html";
   WriteFile(task, gen.out);
-  const std::string demo = SourceDir() + "/deploy/demo/cell.yaml";
+  // The capsule preset on purpose: link meshes added to a robot without meshes are what toggles
+  // (the demo cell's real UR5 has its URDF meshes already).
+  const std::string demo = SourceDir() + "/tests/data/cells/demo_capsules.yaml";
   const RunResult p = cluster.Client({"plan", "--cell", demo, "--task", task, "--out", plan}, std::chrono::seconds(90));
   ASSERT_EQ(p.exit_code, 0) << p.out << p.err;
 

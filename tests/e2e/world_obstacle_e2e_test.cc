@@ -4,6 +4,10 @@
 // without the world collides, then that the plan is OK and every segment is free in its world.
 // The tasks keep their linear moves short (1 cm), so that the free moves run low, at the height
 // of the placed pieces and just above the fixture.
+// The scenarios were built on the capsule UR5 and run in the capsule demo cell
+// (tests/data/cells/demo_capsules.yaml): on the demo cell's real UR5 the same straight carries also
+// hit the post (forearm_link, wrist_1_link: the joint housings the capsules miss, issue 12), so the
+// placed piece or the fixture would no longer be the only reason to leave the straight move.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -25,6 +29,9 @@ namespace {
 
 using kinematics::Joints;
 using nlohmann::json;
+
+// The capsule demo cell (see the top).
+std::string CapsuleCell() { return SourceDir() + "/tests/data/cells/demo_capsules.yaml"; }
 
 constexpr double kLinear = 0.01;  // m, the tasks' approach and retreat
 constexpr double kGraspZ = 0.04, kPutZ = 0.06;  // TCP on the tray / in a fixture slot
@@ -68,14 +75,14 @@ PlanExpectations Expect(const std::vector<Wp>& wps) {
     e.grasp_poses[w.id] = {ToolDown(w.gx, w.gy, kGraspZ, w.gyaw)};
     e.putaway_poses[w.id] = {ToolDown(w.px, w.py, kPutZ, 0)};
   }
-  e.cell_file = SourceDir() + "/deploy/demo/cell.yaml";
+  e.cell_file = CapsuleCell();
   return e;
 }
 
 // The demo cell's collision model at half its safety margin, as the world re-check holds plans
 // to (world_recheck.h): a collision found with it is a collision with room to spare.
 std::unique_ptr<collision::CollisionModel> RecheckModel() {
-  config::CellFile file = config::LoadCellFile(SourceDir() + "/deploy/demo/cell.yaml");
+  config::CellFile file = config::LoadCellFile(CapsuleCell());
   const double margin = collision::CollisionModelFromProto(file.robot, file.cell)->cell().safety_margin;
   file.cell.set_no_safety_margin(false);
   file.cell.set_safety_margin(margin / 2);
@@ -131,14 +138,14 @@ class WorldObstacleE2E : public ::testing::Test {
  protected:
   void SetUp() override {
     ASSERT_TRUE(cluster_.started()) << cluster_.launch_log();
-    ASSERT_TRUE(cluster_.WaitRoadmapsBuilt());
+    ASSERT_TRUE(cluster_.WaitRoadmapsBuilt(std::chrono::minutes(3), CapsuleCell()));
     dir_ = MakeTempDir("cellplan-world-obstacle");
   }
 
   RunResult PlanTask(const std::string& yaml, json* plan) {
     const std::string task = dir_ + "/task.yaml", out = dir_ + "/plan.json";
     WriteFile(task, yaml);
-    const RunResult r = cluster_.Client({"plan", "--cell", SourceDir() + "/deploy/demo/cell.yaml",
+    const RunResult r = cluster_.Client({"plan", "--cell", CapsuleCell(),
                                          "--task", task, "--out", out, "--deadline-ms", "60000"},
                                         std::chrono::seconds(90));
     const std::string body = ReadFile(out);

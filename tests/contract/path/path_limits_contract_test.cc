@@ -145,8 +145,10 @@ TEST_F(PathLimits, MemoryBudgetRefusesACellThatDoesNotFit) {
 }
 
 TEST_F(PathLimits, RoadmapOverTheBudgetIsNotBuiltAndSegmentsStillPlan) {
-  // 20000 roadmap nodes are estimated at about 8 MiB per context, over a 4 MiB budget.
-  Start({"--max-memory-mb", "4"}, "20000");
+  // 20000 roadmap nodes are estimated at about 8 MiB per context, over a 6 MiB budget. The budget
+  // leaves room for the demo cell's real UR5 (its meshes, spheres and convex parts: ~3.5 MiB) and a
+  // RoadmapStatus request carrying it (0.28 MB of STL bytes: 1.1 MiB), not for the roadmap.
+  Start({"--max-memory-mb", "6"}, "20000");
   v1::PlanSegmentResponse resp;
   const Status s = client_->Call(kPlan, Good(), &resp, {milliseconds(5000), true});
   ASSERT_TRUE(s.ok()) << s.ToString() << "\n" << proc_->Log();
@@ -155,7 +157,8 @@ TEST_F(PathLimits, RoadmapOverTheBudgetIsNotBuiltAndSegmentsStillPlan) {
   *st.mutable_robot() = file_.robot;
   *st.mutable_cell() = file_.cell;
   v1::RoadmapStatusResponse sr;
-  ASSERT_TRUE(client_->Call("cellplan.v1.PathService/RoadmapStatus", st, &sr, {milliseconds(5000), true}).ok());
+  const Status rs = client_->Call("cellplan.v1.PathService/RoadmapStatus", st, &sr, {milliseconds(5000), true});
+  ASSERT_TRUE(rs.ok()) << rs.ToString() << "\n" << proc_->Log();
   for (const auto& r : sr.roadmaps()) {
     EXPECT_FALSE(r.built()) << r.context();
     EXPECT_EQ(r.nodes(), 0u) << r.context();

@@ -228,6 +228,9 @@ TEST_F(DemoCell, BadInputIsReportedAndStreamingTagsEachSegment) {
 }
 
 TEST_F(DemoCell, LocateConfigsAnswersPerConfigAndNamesBadFields) {
+  // The real UR5's carry roadmap needs more nodes than the fixture's 150 to join the grasp and
+  // the put-down (150: 40 components, the two apart; 200: one component holds both).
+  options_.roadmap.num_nodes = 200;
   PathService svc(options_);
   v1::LocateConfigsRequest req;
   *req.mutable_robot() = file_.robot;
@@ -240,7 +243,7 @@ TEST_F(DemoCell, LocateConfigsAnswersPerConfigAndNamesBadFields) {
   const v1::LocateConfigsResponse r = svc.LocateConfigs(req);
   ASSERT_TRUE(r.roadmap_complete());
   ASSERT_EQ(r.locations_size(), 3);
-  // The carry move grasp -> put is planned, so both ends lie in one component.
+  // The carry move grasp -> put is plannable, and at 200 nodes both ends lie in one component.
   ASSERT_EQ(r.locations(0).status(), v1::LOCATION_LOCATED);
   ASSERT_EQ(r.locations(1).status(), v1::LOCATION_LOCATED);
   EXPECT_EQ(r.locations(0).component(), r.locations(1).component());

@@ -21,6 +21,10 @@ using nlohmann::json;
 using kinematics::Joints;
 
 config::CellFile DemoCell() { return config::LoadCellFile(std::string(CELLPLAN_SOURCE_DIR) + "/deploy/demo/cell.yaml"); }
+// The demo cell with the capsule preset UR5 (no link meshes of its own), for adding link meshes.
+config::CellFile CapsuleDemoCell() {
+  return config::LoadCellFile(std::string(CELLPLAN_SOURCE_DIR) + "/tests/data/cells/demo_capsules.yaml");
+}
 
 json Pose16(const Eigen::Isometry3d& p) {
   json a = json::array();
@@ -215,16 +219,15 @@ TEST_F(ViewDataTest, BodiesAreTheCollisionModelsInTheirFrames) {
     ASSERT_FALSE(b["collision"].empty());
     EXPECT_EQ(b["collision"][0]["pose"].size(), 16u);
   }
-  for (const char* n : {"base", "shoulder", "upper_arm", "forearm", "wrist1", "wrist2", "wrist3",
-                        "gripper.body", "gripper.finger_left", "gripper.finger_right", "held:box"}) {
+  // The demo cell's real UR5: its URDF links, each drawn as its collision mesh.
+  for (const char* n : {"base_link_inertia", "shoulder_link", "upper_arm_link", "forearm_link", "wrist_1_link",
+                        "wrist_2_link", "wrist_3_link", "gripper.body", "gripper.finger_left",
+                        "gripper.finger_right", "held:box"}) {
     EXPECT_NE(std::find(names.begin(), names.end(), n), names.end()) << n;
   }
   for (const auto& b : bodies) {
-    if (b["name"] == "upper_arm") {
-      EXPECT_EQ(b["collision"][0]["kind"], "capsule");
-    }
-    if (b["name"] == "base") {
-      EXPECT_EQ(b["collision"][0]["kind"], "cylinder");
+    if (b["name"] == "upper_arm_link" || b["name"] == "base_link_inertia") {
+      EXPECT_EQ(b["collision"][0]["kind"], "mesh") << b["name"];
     }
     // The fingers close when holding: 0.08 m apart open, 0.03 m closed (the demo gripper).
     if (b["name"] == "gripper.finger_left") {
@@ -302,11 +305,13 @@ TEST_F(ViewDataTest, BadPlansNameTheField) {
 
 TEST_F(ViewDataTest, MeshesAreEmbeddedOnceAndBounded) {
   const collision::TriangleMesh tet = collision::testing::Tetrahedron(0.2, 0.3);
-  v1::CellModel cell = cell_.cell;
+  // The capsule preset on purpose: a robot with no meshes of its own gets one link mesh.
+  const config::CellFile capsules = CapsuleDemoCell();
+  v1::CellModel cell = capsules.cell;
   auto* o = cell.add_obstacles();
   o->set_name("scanner");
   o->mutable_shape()->mutable_mesh()->set_stl(collision::testing::BinaryStl(tet));
-  v1::RobotModel robot = cell_.robot;
+  v1::RobotModel robot = capsules.robot;
   auto* lm = robot.add_link_meshes();
   lm->set_link(3);
   lm->mutable_mesh()->set_stl(collision::testing::AsciiStl(tet));
