@@ -1,8 +1,10 @@
-# cellplan_add_test(NAME LABEL <unit|contract|e2e> SOURCES ... LIBS ... [TIMEOUT s] [LOCK name])
+# cellplan_add_test(NAME LABEL <unit|contract|e2e> SOURCES ... LIBS ... [TIMEOUT s] [LOCK name]
+#                   [FIXTURE_SETUP name] [FIXTURE_REQUIRED name])
 # LOCK: tests sharing a lock never run at the same time under ctest -j.
+# FIXTURE_*: CTest fixtures (a setup test runs before every test that requires it).
 # gtest_discover_tests registers each case with its label.
 function(cellplan_add_test name)
-  cmake_parse_arguments(ARG "" "LABEL;TIMEOUT;LOCK" "SOURCES;LIBS" ${ARGN})
+  cmake_parse_arguments(ARG "" "LABEL;TIMEOUT;LOCK;FIXTURE_SETUP;FIXTURE_REQUIRED" "SOURCES;LIBS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
   target_link_libraries(${name} PRIVATE ${ARG_LIBS} GTest::gtest GTest::gtest_main GTest::gmock)
   target_compile_definitions(${name} PRIVATE
@@ -14,6 +16,12 @@ function(cellplan_add_test name)
   set(_props LABELS ${ARG_LABEL} TIMEOUT ${ARG_TIMEOUT})
   if(ARG_LOCK)
     list(APPEND _props RESOURCE_LOCK ${ARG_LOCK})
+  endif()
+  if(ARG_FIXTURE_SETUP)
+    list(APPEND _props FIXTURES_SETUP ${ARG_FIXTURE_SETUP})
+  endif()
+  if(ARG_FIXTURE_REQUIRED)
+    list(APPEND _props FIXTURES_REQUIRED ${ARG_FIXTURE_REQUIRED})
   endif()
   gtest_discover_tests(${name}
     WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
