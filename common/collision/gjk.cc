@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "common/collision/closest_point.h"
+
 namespace cellplan::collision {
 namespace {
 
@@ -13,76 +15,6 @@ struct Simplex {
   Vec p[4];
   int n = 0;
 };
-
-// Closest point to the origin on triangle (a, b, c) (Ericson, Real-Time Collision Detection 5.1.5),
-// with its barycentric weights; a degenerate triangle falls back to its edges.
-Vec ClosestOnSegment(const Vec& a, const Vec& b, double w[2]) {
-  const Vec ab = b - a;
-  const double len2 = ab.squaredNorm();
-  const double t = len2 > 0 ? std::clamp(-a.dot(ab) / len2, 0.0, 1.0) : 0.0;
-  w[0] = 1 - t;
-  w[1] = t;
-  return a + t * ab;
-}
-
-Vec ClosestOnTriangle(const Vec& a, const Vec& b, const Vec& c, double w[3]) {
-  const Vec ab = b - a, ac = c - a;
-  const double d1 = ab.dot(-a), d2 = ac.dot(-a);
-  if (d1 <= 0 && d2 <= 0) {
-    w[0] = 1, w[1] = 0, w[2] = 0;
-    return a;
-  }
-  const double d3 = ab.dot(-b), d4 = ac.dot(-b);
-  if (d3 >= 0 && d4 <= d3) {
-    w[0] = 0, w[1] = 1, w[2] = 0;
-    return b;
-  }
-  const double vc = d1 * d4 - d3 * d2;
-  if (vc <= 0 && d1 >= 0 && d3 <= 0 && d1 - d3 > 0) {
-    const double v = d1 / (d1 - d3);
-    w[0] = 1 - v, w[1] = v, w[2] = 0;
-    return a + v * ab;
-  }
-  const double d5 = ab.dot(-c), d6 = ac.dot(-c);
-  if (d6 >= 0 && d5 <= d6) {
-    w[0] = 0, w[1] = 0, w[2] = 1;
-    return c;
-  }
-  const double vb = d5 * d2 - d1 * d6;
-  if (vb <= 0 && d2 >= 0 && d6 <= 0 && d2 - d6 > 0) {
-    const double t = d2 / (d2 - d6);
-    w[0] = 1 - t, w[1] = 0, w[2] = t;
-    return a + t * ac;
-  }
-  const double va = d3 * d6 - d5 * d4;
-  if (va <= 0 && d4 - d3 >= 0 && d5 - d6 >= 0 && (d4 - d3) + (d5 - d6) > 0) {
-    const double t = (d4 - d3) / ((d4 - d3) + (d5 - d6));
-    w[0] = 0, w[1] = 1 - t, w[2] = t;
-    return b + t * (c - b);
-  }
-  const double sum = va + vb + vc;
-  if (sum > 0 && va >= 0 && vb >= 0 && vc >= 0) {
-    w[0] = va / sum, w[1] = vb / sum, w[2] = vc / sum;
-    return w[0] * a + w[1] * b + w[2] * c;
-  }
-  // Degenerate (collinear) triangle: the nearest of its edges.
-  double best = INFINITY;
-  Vec out = a;
-  const Vec* v[3] = {&a, &b, &c};
-  for (int i = 0; i < 3; ++i) {
-    const int j = (i + 1) % 3;
-    double s[2];
-    const Vec p = ClosestOnSegment(*v[i], *v[j], s);
-    if (p.squaredNorm() < best) {
-      best = p.squaredNorm();
-      out = p;
-      w[0] = w[1] = w[2] = 0;
-      w[i] = s[0];
-      w[j] = s[1];
-    }
-  }
-  return out;
-}
 
 // Keeps the simplex points of positive weight.
 void Reduce(Simplex* s, const double* w) {
@@ -102,12 +34,12 @@ Vec ClosestAndReduce(Simplex* s, bool* inside) {
   switch (s->n) {
     case 1: return s->p[0];
     case 2: {
-      const Vec v = ClosestOnSegment(s->p[0], s->p[1], w);
+      const Vec v = ClosestOnSegment(Vec::Zero(), s->p[0], s->p[1], w);
       Reduce(s, w);
       return v;
     }
     case 3: {
-      const Vec v = ClosestOnTriangle(s->p[0], s->p[1], s->p[2], w);
+      const Vec v = ClosestOnTriangle(Vec::Zero(), s->p[0], s->p[1], s->p[2], w);
       Reduce(s, w);
       return v;
     }
@@ -137,7 +69,7 @@ Vec ClosestAndReduce(Simplex* s, bool* inside) {
   Vec out = a;
   for (const auto& f : kFaces) {
     double fw[3];
-    const Vec p = ClosestOnTriangle(s->p[f[0]], s->p[f[1]], s->p[f[2]], fw);
+    const Vec p = ClosestOnTriangle(Vec::Zero(), s->p[f[0]], s->p[f[1]], s->p[f[2]], fw);
     if (p.squaredNorm() < best) {
       best = p.squaredNorm();
       out = p;

@@ -6,57 +6,11 @@
 #include <numeric>
 #include <utility>
 
+#include "common/collision/closest_point.h"
+
 namespace cellplan::collision {
 namespace {
-
 using V = Eigen::Vector3d;
-
-// Ericson, Real-Time Collision Detection 5.1.5 (closest point on a triangle).
-V ClosestOnTriangle(const V& p, const V& a, const V& b, const V& c) {
-  const V ab = b - a, ac = c - a, ap = p - a;
-  const double d1 = ab.dot(ap), d2 = ac.dot(ap);
-  if (d1 <= 0 && d2 <= 0) return a;
-  const V bp = p - b;
-  const double d3 = ab.dot(bp), d4 = ac.dot(bp);
-  if (d3 >= 0 && d4 <= d3) return b;
-  const double vc = d1 * d4 - d3 * d2;
-  if (vc <= 0 && d1 >= 0 && d3 <= 0) {
-    const double den = d1 - d3;
-    return den > 0 ? V(a + (d1 / den) * ab) : a;
-  }
-  const V cp = p - c;
-  const double d5 = ab.dot(cp), d6 = ac.dot(cp);
-  if (d6 >= 0 && d5 <= d6) return c;
-  const double vb = d5 * d2 - d1 * d6;
-  if (vb <= 0 && d2 >= 0 && d6 <= 0) {
-    const double den = d2 - d6;
-    return den > 0 ? V(a + (d2 / den) * ac) : a;
-  }
-  const double va = d3 * d6 - d5 * d4;
-  if (va <= 0 && (d4 - d3) >= 0 && (d5 - d6) >= 0) {
-    const double den = (d4 - d3) + (d5 - d6);
-    return den > 0 ? V(b + ((d4 - d3) / den) * (c - b)) : b;
-  }
-  const double sum = va + vb + vc;
-  if (!(sum > 0)) {
-    // Degenerate (collinear) triangle: the closest point of its three edges.
-    V best = a;
-    double best_d = INFINITY;
-    for (const auto& [u, w] : {std::pair<V, V>{a, b}, {b, c}, {c, a}}) {
-      const V e = w - u;
-      const double len2 = e.squaredNorm();
-      const V x = len2 > 0 ? V(u + e * std::clamp(e.dot(p - u) / len2, 0.0, 1.0)) : u;
-      if ((p - x).squaredNorm() < best_d) {
-        best_d = (p - x).squaredNorm();
-        best = x;
-      }
-    }
-    return best;
-  }
-  const double v = vb / sum, w = vc / sum;
-  return a + ab * v + ac * w;
-}
-
 }  // namespace
 
 double SegmentSegmentDistanceSquared(const V& p0, const V& p1, const V& q0, const V& q1) {
