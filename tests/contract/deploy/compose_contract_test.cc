@@ -1,7 +1,8 @@
 // No Docker engine runs here, so the compose file is checked against the build instead: every
 // service's command is an executable we build (and the Dockerfile ships), every environment
 // variable is one that executable reads, every health probe is a real command; and each service,
-// started with the compose environment (its bind address moved to loopback), passes its own probe.
+// started with the compose environment (its bind address moved to loopback), passes its own probe;
+// and the image's package lists cover what the build links and what the installer builds with.
 #include <gtest/gtest.h>
 #include <unistd.h>
 #include <yaml-cpp/yaml.h>
@@ -184,6 +185,106 @@ TEST_F(Compose, EachBackendServicePassesItsOwnProbeWithTheComposeEnvironment) {
     plain.push_back("--timeout-ms");
     plain.push_back("500");
     EXPECT_NE(RunProcess(plain, 5s).exit_code, 0) << "a plain client was served";
+  }
+}
+
+// The text of one stage of the Dockerfile: from its FROM line to the next.
+std::string Stage(const std::string& dockerfile, const std::string& name) {
+  const auto from = dockerfile.find(" AS " + name);
+  if (from == std::string::npos) return "";
+  const auto next = dockerfile.find("\nFROM ", from);
+  return dockerfile.substr(from, next == std::string::npos ? std::string::npos : next - from);
+}
+
+// The packages an `apt-get install` in `stage` names (words that look like Debian package names).
+std::set<std::string> Installed(const std::string& stage) {
+  std::set<std::string> out;
+  const auto install = stage.find("apt-get install");
+  if (install == std::string::npos) return out;
+  const auto end = stage.find("&&", install);
+  std::istringstream words(stage.substr(install, end - install));
+  for (std::string w; words >> w;) {
+    if (std::regex_match(w, std::regex("[a-z0-9][a-z0-9.+-]+"))) out.insert(w);
+  }
+  return out;
+}
+
+// The shared libraries `exe` links directly (its DT_NEEDED entries), by soname.
+std::set<std::string> SonamesLinkedBy(const std::string& exe) {
+  std::set<std::string> out;
+  const RunResult elf = RunProcess({"/usr/bin/readelf", "-d", exe}, 10s);
+  EXPECT_EQ(elf.exit_code, 0) << exe << ": " << elf.err;
+  const std::regex needed("\\(NEEDED\\)[^\\[\\n]*\\[([^\\]]+)\\]");
+  for (std::sregex_iterator it(elf.out.begin(), elf.out.end(), needed), end; it != end; ++it) {
+    out.insert((*it)[1]);
+  }
+  return out;
+}
+
+// soname -> the Debian package that ships it for the build's architecture (not a lib32 twin), in
+// one dpkg query ("pkg:arch: /path" lines).
+std::map<std::string, std::string> PackagesShipping(const std::set<std::string>& sonames) {
+  const RunResult triplet = RunProcess({"/usr/bin/gcc", "-print-multiarch"}, 10s);
+  EXPECT_EQ(triplet.exit_code, 0) << triplet.err;
+  const std::string dir = triplet.out.substr(0, triplet.out.find('\n'));
+  std::vector<std::string> argv = {"/usr/bin/dpkg-query", "-S"};
+  for (const std::string& so : sonames) argv.push_back("*/" + dir + "/" + so);
+  const RunResult owners = RunProcess(argv, 60s);
+  std::map<std::string, std::string> out;
+  std::istringstream lines(owners.out);
+  for (std::string line; std::getline(lines, line);) {
+    const auto colon = line.find(": /");
+    if (colon == std::string::npos) continue;
+    const std::string file = line.substr(line.rfind('/') + 1);
+    if (sonames.count(file)) out[file] = line.substr(0, line.find_first_of(":,"));
+  }
+  return out;
+}
+
+// No Docker engine builds the image here, so its package lists are checked against what the
+// build really links: a library missing from the runtime stage is an image that cannot start.
+TEST_F(Compose, TheRuntimeImageInstallsEveryLibraryTheExecutablesLink) {
+  if (access("/usr/bin/dpkg-query", X_OK) != 0) GTEST_SKIP() << "not a Debian system: no dpkg-query";
+  const std::string dockerfile = ReadFile(kSource + "/deploy/Dockerfile");
+  const std::set<std::string> runtime = Installed(Stage(dockerfile, "runtime"));
+  ASSERT_FALSE(runtime.empty()) << "no apt-get install in the Dockerfile's runtime stage";
+  // In every Debian image already.
+  const std::set<std::string> base = {"libc6", "libstdc++6", "libgcc-s1"};
+  std::map<std::string, std::set<std::string>> linked_by;  // soname -> executables
+  for (const char* exe : {"cellplan-ik", "cellplan-seq", "cellplan-path", "cellplan-gateway", "cellplan"}) {
+    for (const std::string& so : SonamesLinkedBy(kBin + "/" + exe)) linked_by[so].insert(exe);
+  }
+  ASSERT_FALSE(linked_by.empty()) << "readelf found no shared library";
+  std::set<std::string> sonames;
+  for (const auto& [so, exes] : linked_by) sonames.insert(so);
+  const std::map<std::string, std::string> package = PackagesShipping(sonames);
+  for (const auto& [so, exes] : linked_by) {
+    const auto pkg = package.find(so);
+    if (pkg == package.end()) {
+      ADD_FAILURE() << *exes.begin() << " links " << so << ", which no Debian package ships";
+      continue;
+    }
+    if (base.count(pkg->second)) continue;
+    EXPECT_TRUE(runtime.count(pkg->second)) << *exes.begin() << " links " << so << " of "
+                                            << pkg->second << ", which the runtime stage does not install";
+  }
+}
+
+// The build stage installs what the project's own installer (cellplan.sh) installs to build,
+// tests, benchmarks and the viewer's headless test aside.
+TEST_F(Compose, TheBuildImageInstallsEveryBuildPackageOfTheInstaller) {
+  const std::string dockerfile = ReadFile(kSource + "/deploy/Dockerfile");
+  const std::set<std::string> build = Installed(Stage(dockerfile, "build"));
+  ASSERT_FALSE(build.empty()) << "no apt-get install in the Dockerfile's build stage";
+  const std::string script = ReadFile(kSource + "/cellplan.sh");
+  const auto open = script.find("PACKAGES=(");
+  ASSERT_NE(open, std::string::npos) << "cellplan.sh has no PACKAGES list";
+  std::istringstream words(script.substr(open + 10, script.find(')', open) - open - 10));
+  const std::set<std::string> not_for_the_image = {"libgtest-dev", "libgmock-dev", "libbenchmark-dev",
+                                                   "python3", "python3-yaml", "chromium"};
+  for (std::string w; words >> w;) {
+    if (not_for_the_image.count(w)) continue;
+    EXPECT_TRUE(build.count(w)) << "cellplan.sh installs " << w << " to build, the Dockerfile does not";
   }
 }
 
