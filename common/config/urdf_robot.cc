@@ -266,6 +266,11 @@ void LoadUrdfRobot(const UrdfRobotSource& source, const std::string& field, v1::
   kinematics::ChainToProto(chain, wire_chain);
   wire_chain->set_root_link(source.base_link);
   wire_chain->set_tip_link(source.tip_link);
+  if (model->getName().size() > 128) {
+    ThrowInvalidArgument(field, where + ": <robot name> is " + std::to_string(model->getName().size()) +
+                                    " bytes long, at most 128 are allowed");
+  }
+  wire_chain->set_robot_name(model->getName());
   robot->clear_limits();
   robot->clear_v_max();
   robot->clear_joint_names();

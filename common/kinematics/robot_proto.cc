@@ -83,7 +83,12 @@ RobotModel RobotFromProto(const cellplan::v1::RobotModel& msg, const std::string
       ThrowInvalidArgument(field + ".dh", "must be empty when the robot has a chain (URDF)");
     }
     robot = MakeDefaultRobot();
-    robot.model = msg.chain().root_link().empty() ? "chain" : "urdf";
+    const std::string& name = msg.chain().robot_name();
+    if (name.size() > 128) {
+      ThrowInvalidArgument(field + ".chain.robot_name",
+                           "is " + std::to_string(name.size()) + " bytes long, at most 128 are allowed");
+    }
+    robot.model = !name.empty() ? name : msg.chain().root_link().empty() ? "chain" : "urdf";
     robot.chain = ChainFromProto(msg.chain(), field + ".chain");
     ConfigureUrIk(&robot, field + ".chain");
   } else if (!msg.preset().empty()) {

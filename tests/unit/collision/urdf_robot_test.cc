@@ -176,5 +176,29 @@ TEST(UrdfRobot, NotXmlIsAnErrorWithLine) {
   EXPECT_NE(why.find("not valid XML"), std::string::npos) << why;
 }
 
+TEST(UrdfRobot, PlansNameTheUrdfRobot) {
+  for (const char* name : {"ur5", "ur10"}) {
+    EXPECT_EQ(kinematics::RobotFromProto(testing::LoadUrRobot(name), "robot").model, name);
+  }
+}
+
+TEST(UrdfRobot, OverlongRobotNameIsNamed) {
+  const std::string why =
+      LoadError(Replace(Ur5Urdf(), "<robot name=\"ur5\">", "<robot name=\"" + std::string(129, 'r') + "\">"),
+                "long_name");
+  EXPECT_NE(why.find("<robot name> is 129 bytes long"), std::string::npos) << why;
+}
+
+TEST(UrdfRobot, OverlongRobotNameOnTheWireIsNamed) {
+  v1::RobotModel msg = testing::LoadUrRobot("ur5");
+  msg.mutable_chain()->set_robot_name(std::string(129, 'r'));
+  try {
+    kinematics::RobotFromProto(msg, "robot");
+    ADD_FAILURE() << "a 129-byte robot name was accepted";
+  } catch (const StatusError& e) {
+    EXPECT_EQ(e.status().field, "robot.chain.robot_name") << e.what();
+  }
+}
+
 }  // namespace
 }  // namespace cellplan::collision
