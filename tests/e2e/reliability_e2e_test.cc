@@ -52,7 +52,9 @@ void ExpectValidPlan(const std::string& task_path, const std::string& plan_path)
   const std::string text = ReadFile(plan_path);
   ASSERT_FALSE(text.empty()) << "no plan written to " << plan_path;
   PlanExpectations e = ExpectationsFromTextTask(ReadFile(task_path));
-  e.robot_cell_file = SourceDir() + "/deploy/demo/cell.yaml";  // the real UR5: FK along its URDF chain
+  // The real UR5's FK along its URDF chain, and every segment against the world of its moment: a
+  // plan finished by the surviving replicas must be as collision-free as any other.
+  e.cell_file = SourceDir() + "/deploy/demo/cell.yaml";
   for (const auto& p : CheckPlan(json::parse(text), e)) ADD_FAILURE() << plan_path << ": " << p;
 }
 
