@@ -28,8 +28,11 @@ cellplan_add_test(blocked_grasp_e2e_test LABEL e2e TIMEOUT 300 LOCK e2e_cluster 
   SOURCES blocked_grasp_e2e_test.cc LIBS cellplan_e2e_support)
 cellplan_add_test(world_obstacle_e2e_test LABEL e2e TIMEOUT 300 LOCK e2e_cluster FIXTURE_REQUIRED e2e_roadmaps
   SOURCES world_obstacle_e2e_test.cc LIBS cellplan_e2e_support cellplan_path cellplan_collision cellplan_config)
+# Issue 12's second robot: the real UR10 planned end to end (its own cluster, tests/e2e/ur10_cluster.h).
+cellplan_add_test(ur10_e2e_test LABEL e2e TIMEOUT 300 LOCK e2e_cluster FIXTURE_REQUIRED e2e_roadmaps
+  SOURCES ur10_e2e_test.cc LIBS cellplan_e2e_support cellplan_config cellplan_kinematics yaml-cpp)
 # The e2e tests need every executable built.
-foreach(t roadmap_cache_setup_test plan_e2e_test blocked_grasp_e2e_test world_obstacle_e2e_test reliability_e2e_test bad_input_e2e_test viewer_e2e_test cancellation_e2e_test)
+foreach(t roadmap_cache_setup_test plan_e2e_test ur10_e2e_test blocked_grasp_e2e_test world_obstacle_e2e_test reliability_e2e_test bad_input_e2e_test viewer_e2e_test cancellation_e2e_test)
   foreach(exe cellplan-ik cellplan-seq cellplan-path cellplan-gateway cellplan)
     if(TARGET ${exe})
       add_dependencies(${t} ${exe})

@@ -15,18 +15,21 @@ std::string SourceDir() { return CELLPLAN_SOURCE_DIR; }
 
 namespace {
 
-std::map<std::string, std::string> LaunchEnv(const std::string& run_dir, int port_base) {
-  return {{"CELLPLAN_BIN_DIR", BinDir()},
+std::map<std::string, std::string> LaunchEnv(const std::string& run_dir, int port_base,
+                                             const std::map<std::string, std::string>& extra) {
+  std::map<std::string, std::string> env = extra;
+  env.merge(std::map<std::string, std::string>{{"CELLPLAN_BIN_DIR", BinDir()},
           {"CELLPLAN_RUN_DIR", run_dir},
           {"CELLPLAN_PORT_BASE", std::to_string(port_base)},
           // Roadmaps persist across test processes: built once per cell, loaded afterwards.
           {"CELLPLAN_PATH_CACHE_DIR_LOCAL", BinDir() + "/../e2e-roadmap-cache"},
-          {"CELLPLAN_HEALTH_TIMEOUT_S", "60"}};
+          {"CELLPLAN_HEALTH_TIMEOUT_S", "60"}});
+  return env;
 }
 
 }  // namespace
 
-Cluster::Cluster(const std::string& replicas) {
+Cluster::Cluster(const std::string& replicas, const std::map<std::string, std::string>& env) : env_(env) {
   run_dir_ = MakeTempDir("cellplan-e2e");
   // A port range per test process; 100 ports each, clear of the kernel's ephemeral range.
   port_base_ = 20000 + static_cast<int>(getpid() % 100) * 100;
@@ -35,14 +38,14 @@ Cluster::Cluster(const std::string& replicas) {
     argv.push_back("--replicas");
     argv.push_back(replicas);
   }
-  const RunResult r = RunProcess(argv, std::chrono::seconds(120), LaunchEnv(run_dir_, port_base_));
+  const RunResult r = RunProcess(argv, std::chrono::seconds(120), LaunchEnv(run_dir_, port_base_, env_));
   launch_log_ = r.out + r.err;
   started_ = r.exit_code == 0;
 }
 
 Cluster::~Cluster() {
   RunProcess({SourceDir() + "/deploy/launch.sh", "down"}, std::chrono::seconds(30),
-      LaunchEnv(run_dir_, port_base_));
+      LaunchEnv(run_dir_, port_base_, env_));
 }
 
 std::string Cluster::gateway() const { return "tcp://127.0.0.1:" + std::to_string(port_base_); }

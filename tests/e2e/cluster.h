@@ -2,6 +2,7 @@
 // Every cellplan process started on loopback through the real launcher (deploy/launch.sh), on a
 // port range of its own so tests can run side by side; stopped on destruction.
 #include <chrono>
+#include <map>
 #include <string>
 
 #include "tests/e2e/process.h"
@@ -10,8 +11,9 @@ namespace cellplan::e2e {
 
 class Cluster {
  public:
-  // `replicas` as deploy/launch.sh takes it, e.g. "path=3" (empty: one of each).
-  explicit Cluster(const std::string& replicas = "");
+  // `replicas` as deploy/launch.sh takes it, e.g. "path=3" (empty: one of each). `env`: more of
+  // the launcher's environment (deploy/cellplan.env names), e.g. another warm cell.
+  explicit Cluster(const std::string& replicas = "", const std::map<std::string, std::string>& env = {});
   ~Cluster();
   Cluster(const Cluster&) = delete;
   Cluster& operator=(const Cluster&) = delete;
@@ -42,6 +44,7 @@ class Cluster {
   int port_base_ = 0;
   bool started_ = false;
   std::string launch_log_;
+  std::map<std::string, std::string> env_;
 };
 
 std::string BinDir();

@@ -33,15 +33,23 @@ kinematics::Joints Q(const json& j) {
 }  // namespace
 
 std::vector<std::string> CheckPlanWorld(const json& plan, const PlanExpectations& expect,
-                                        const std::string& cell_file) {
+                                        const std::string& cell_file, WorldRecheckModel recheck_model) {
   std::vector<std::string> problems;
   try {
     config::CellFile file = config::LoadCellFile(cell_file);
-    // The planner's guarantee: every state it samples (path::DenseCheckOptions, TCP steps of at
-    // most 5 mm = the default margin, 0.5 deg) keeps the full safety margin, so a state between
-    // two samples keeps at least half of it. The re-check samples other states (the timed
-    // points), so it holds them to half the margin: still a clearance, never contact.
-    {
+    if (recheck_model == WorldRecheckModel::kExactMeshes) {
+      // The meshes alone decide (no spheres to prefilter), at contact (no margin).
+      for (auto& link : *file.robot.mutable_links()) {
+        for (auto& shape : *link.mutable_collision()) shape.clear_spheres();
+      }
+      file.robot.set_collision_check(v1::COLLISION_CHECK_EXACT);
+      file.cell.clear_safety_margin();
+      file.cell.set_no_safety_margin(true);
+    } else {
+      // The planner's guarantee: every state it samples (path::DenseCheckOptions, TCP steps of at
+      // most 5 mm = the default margin, 0.5 deg) keeps the full safety margin, so a state between
+      // two samples keeps at least half of it. The re-check samples other states (the timed
+      // points), so it holds them to half the margin: still a clearance, never contact.
       const double margin =
           collision::CollisionModelFromProto(file.robot, file.cell)->cell().safety_margin;
       if (margin > 0) {

@@ -19,7 +19,14 @@ namespace cellplan::e2e {
 // zone of the rest pose of a grasp_retreat or put_approach), with
 // half the cell's safety margin: what the planner's dense check guarantees between its samples.
 // `cell_file`: the cell the plan was made for. Returns the problems; empty = valid.
+//
+// kExactMeshes (issue 12): the same worlds with the robot's exact link meshes instead of the
+// planner's covering spheres (FCL mesh-mesh, exact BVH, as tests/e2e/mesh_recheck) and no safety
+// margin: a real contact with the cell, a present piece or the held one. A model independent of
+// the planner's checker; for a preset robot the capsules are the robot's geometry either way.
+enum class WorldRecheckModel { kPlanner, kExactMeshes };
 std::vector<std::string> CheckPlanWorld(const nlohmann::json& plan, const PlanExpectations& expect,
-                                        const std::string& cell_file);
+                                        const std::string& cell_file,
+                                        WorldRecheckModel model = WorldRecheckModel::kPlanner);
 
 }  // namespace cellplan::e2e

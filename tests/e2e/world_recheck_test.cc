@@ -106,5 +106,26 @@ TEST_F(WorldRecheck, HalfTheSafetyMarginBetweenSamples) {
   EXPECT_NE(problems[0].find("workpiece:wp1"), std::string::npos) << problems[0];
 }
 
+// Issue 12: the same worlds on the exact meshes, at contact. The fingers landing in wp1 are a real
+// contact there too; a 2 mm clearance (inside half the margin) is none.
+TEST_F(WorldRecheck, ExactMeshesSeeRealContactsOnly) {
+  const std::vector<double> above1 = Config(Down(0.30, -0.30, 0.12, M_PI / 2));
+  const json bad = Plan(above1, Config(Down(0.30, -0.30, 0.04, M_PI / 2), above1));
+  const auto problems = CheckPlanWorld(bad, expect_, kCell, WorldRecheckModel::kExactMeshes);
+  ASSERT_EQ(problems.size(), 1u);
+  EXPECT_NE(problems[0].find("workpiece:wp1"), std::string::npos) << problems[0];
+
+  const std::vector<double> above = Config(Down(0.40, -0.30, 0.12, 0));
+  const json plan = Plan(above, Config(Down(0.40, -0.30, 0.04, 0), above));
+  PlanExpectations e = expect_;
+  e.grasp_poses["wp1"] = {Row(Down(0.40, -0.30 + 0.052, 0.04, 0))};
+  EXPECT_FALSE(CheckPlanWorld(plan, e, kCell).empty());  // the planner's model, half the margin
+  EXPECT_TRUE(CheckPlanWorld(plan, e, kCell, WorldRecheckModel::kExactMeshes).empty());
+  e.grasp_poses["wp1"] = {Row(Down(0.40, -0.30 + 0.049, 0.04, 0))};  // 1 mm into a finger
+  const auto touch = CheckPlanWorld(plan, e, kCell, WorldRecheckModel::kExactMeshes);
+  ASSERT_EQ(touch.size(), 1u);
+  EXPECT_NE(touch[0].find("workpiece:wp1"), std::string::npos) << touch[0];
+}
+
 }  // namespace
 }  // namespace cellplan::e2e
