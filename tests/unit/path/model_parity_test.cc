@@ -84,6 +84,22 @@ TEST(ModelParity, UrdfRobotInTheDemoCell) {
   ExpectParity(file.robot, file.cell, 10000);
 }
 
+// The default checker the demo plans with (spheres, convex parts, robot pairs confirmed on the
+// meshes), and the second real robot in its cell (issue 12: nothing UR5-specific).
+TEST(ModelParity, RealUr5DefaultChecker) {
+  const config::CellFile file =
+      config::LoadCellFile(std::string(CELLPLAN_SOURCE_DIR) + "/deploy/demo/cell.yaml");
+  ASSERT_EQ(file.robot.collision_check(), v1::COLLISION_CHECK_SPHERES);
+  ExpectParity(file.robot, file.cell, 10000);
+}
+
+TEST(ModelParity, RealUr10InItsCell) {
+  const config::CellFile file =
+      config::LoadCellFile(std::string(CELLPLAN_SOURCE_DIR) + "/tests/data/cells/ur10_cell.yaml");
+  ASSERT_GT(file.robot.links_size(), 0);
+  ExpectParity(file.robot, file.cell, 10000);
+}
+
 TEST(ModelParity, PresetWithLinkMeshes) {
   config::CellFile file = testing::LoadDemoCell();
   v1::RobotModel robot;
