@@ -2,6 +2,7 @@
 // bad URDFs get (each naming the element at fault).
 #include <gtest/gtest.h>
 
+#include <array>
 #include <filesystem>
 #include <fstream>
 #include <random>
@@ -112,6 +113,84 @@ TEST(UrdfRobot, GripperLinkIsRigidGeometry) {
   const auto names = both->BodyNames();
   EXPECT_NE(std::find(names.begin(), names.end(), "gripper_body"), names.end());
   EXPECT_NE(std::find(names.begin(), names.end(), "gripper.finger_left"), names.end());
+}
+
+// A gripper link whose collision is an OBJ or a COLLADA (DAE) mesh (vendors ship both): read with
+// assimp by the loader, scaled as the URDF says, sent as STL, checked like any link mesh.
+TEST(UrdfRobot, ObjAndDaeMeshesAreRead) {
+  // A cube of 0.06 m edge centred on its origin (symmetric: no up-axis convention can move it).
+  const double h = 0.03;
+  std::vector<std::array<double, 3>> v;
+  for (int i = 0; i < 8; ++i) v.push_back({i & 1 ? h : -h, i & 2 ? h : -h, i & 4 ? h : -h});
+  const int tri[12][3] = {{0, 2, 1}, {1, 2, 3}, {4, 5, 6}, {5, 7, 6}, {0, 1, 4}, {1, 5, 4},
+                          {2, 6, 3}, {3, 6, 7}, {0, 4, 2}, {2, 4, 6}, {1, 3, 5}, {3, 7, 5}};
+  std::ostringstream obj, pos, idx;
+  for (const auto& p : v) {
+    obj << "v " << p[0] << " " << p[1] << " " << p[2] << "\n";
+    pos << p[0] << " " << p[1] << " " << p[2] << " ";
+  }
+  for (const auto& t : tri) {
+    obj << "f " << t[0] + 1 << " " << t[1] + 1 << " " << t[2] + 1 << "\n";
+    idx << t[0] << " " << t[1] << " " << t[2] << " ";
+  }
+  const std::string dae =
+      "<?xml version=\"1.0\" encoding=\"utf-8\"?>\n"
+      "<COLLADA xmlns=\"http://www.collada.org/2005/11/COLLADASchema\" version=\"1.4.1\">\n"
+      "<asset><unit name=\"meter\" meter=\"1\"/><up_axis>Y_UP</up_axis></asset>\n"
+      "<library_geometries><geometry id=\"cube\"><mesh>\n"
+      "<source id=\"pos\"><float_array id=\"pos-a\" count=\"24\">" + pos.str() + "</float_array>\n"
+      "<technique_common><accessor source=\"#pos-a\" count=\"8\" stride=\"3\"><param name=\"X\" "
+      "type=\"float\"/><param name=\"Y\" type=\"float\"/><param name=\"Z\" type=\"float\"/>"
+      "</accessor></technique_common></source>\n"
+      "<vertices id=\"vtx\"><input semantic=\"POSITION\" source=\"#pos\"/></vertices>\n"
+      "<triangles count=\"12\"><input semantic=\"VERTEX\" source=\"#vtx\" offset=\"0\"/><p>" +
+      idx.str() + "</p></triangles>\n</mesh></geometry></library_geometries>\n"
+      "<library_visual_scenes><visual_scene id=\"s\"><node id=\"n\"><instance_geometry url=\"#cube\"/>"
+      "</node></visual_scene></library_visual_scenes>\n"
+      "<scene><instance_visual_scene url=\"#s\"/></scene>\n</COLLADA>\n";
+  const fs::path dir = fs::path(::testing::TempDir());
+  std::ofstream(dir / "gripper_cube.obj") << obj.str();
+  std::ofstream(dir / "gripper_cube.dae") << dae;
+
+  kinematics::Joints q;
+  q << 0.3, -1.2, 1.4, -1.7, -1.57, 0;
+  for (const std::string ext : {"obj", "dae"}) {
+    SCOPED_TRACE(ext);
+    // Scaled to 0.06 x 0.06 x 0.12 and centred 0.06 m out along the tool axis: 0 .. 0.12 m.
+    const std::string urdf = Replace(
+        Ur5Urdf(), "</robot>",
+        "  <link name=\"gripper_body\"><collision><origin xyz=\"0 0 0.06\" rpy=\"0 0 0\"/>"
+        "<geometry><mesh filename=\"gripper_cube." + ext + "\" scale=\"1 1 2\"/></geometry>"
+        "</collision></link>\n"
+        "  <joint name=\"tool0-gripper\" type=\"fixed\"><parent link=\"tool0\"/>"
+        "<child link=\"gripper_body\"/><origin xyz=\"0 0 0\" rpy=\"0 0 0\"/></joint>\n</robot>");
+    const fs::path p = dir / ("ur5_gripper_" + ext + ".urdf");
+    std::ofstream(p) << urdf;
+    config::UrdfRobotSource src = testing::UrSource("ur5");
+    src.urdf_path = p.string();
+    v1::RobotModel msg;
+    config::LoadUrdfRobot(src, "robot.urdf", &msg);
+    const kinematics::RobotModel robot = kinematics::RobotFromProto(msg);
+    const Eigen::Isometry3d flange = kinematics::LinkFrames(robot, q)[kinematics::kFlangeFrame];
+    // A 0.01 m block on the tool axis across the scaled mesh's far face at 0.12 m (unscaled: 0.09 m),
+    // and 10 mm clear of it at 0.135 m.
+    const auto block_at = [&](double z) {
+      v1::CellModel cell;
+      cell.set_no_safety_margin(true);
+      auto* o = cell.add_obstacles();
+      o->set_name("block");
+      o->mutable_shape()->mutable_box()->set_x(0.01);
+      o->mutable_shape()->mutable_box()->set_y(0.01);
+      o->mutable_shape()->mutable_box()->set_z(0.01);
+      kinematics::PoseToProto(flange * Eigen::Translation3d(0, 0, z), o->mutable_pose());
+      return CollisionModelFromProto(msg, cell)->Check(q);
+    };
+    const CollisionResult hit = block_at(0.12);
+    EXPECT_TRUE(hit.in_collision);
+    EXPECT_EQ(hit.body_a, "gripper_body");
+    EXPECT_EQ(hit.body_b, "block");
+    EXPECT_FALSE(block_at(0.135).in_collision) << block_at(0.135).body_a;
+  }
 }
 
 TEST(UrdfRobot, MissingMeshNamesLinkAndFile) {
