@@ -96,7 +96,9 @@ bool Cluster::Restart(const std::string& name) {
   if (it == kExe.end()) return false;
   const std::string ep = endpoint(name);
   // Start through a shell so the new process outlives this call and writes the launcher's pid file.
-  const std::string cmd = it->second.second + "=" + ep + " CELLPLAN_PATH_CACHE_DIR=" + BinDir() +
+  std::string extra;  // the cluster's own environment (e.g. its roadmap size), as at launch
+  for (const auto& [k, v] : env_) extra += k + "='" + v + "' ";
+  const std::string cmd = extra + it->second.second + "=" + ep + " CELLPLAN_PATH_CACHE_DIR=" + BinDir() +
                           "/../e2e-roadmap-cache nohup " + BinDir() + "/" + it->second.first +
                           " >>" + run_dir_ + "/" + name + ".log 2>&1 & echo $! >" + run_dir_ +
                           "/" + name + ".pid";
