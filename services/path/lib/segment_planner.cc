@@ -164,9 +164,10 @@ SegmentResult PlanOneSegment(const PlanningSpace& space, const Roadmap* roadmap,
     return out;
   }
 
-  // Smoothing is bounded by its move counts, typically 5-25 ms; the budget is only a safety net.
-  // A tighter one would be hit under load and make the same request give another path. Not
-  // counted against the planning budget's fallback share.
+  // Smoothing is bounded by its move counts, typically 5-25 ms; the budget is only a safety net,
+  // in the thread's CPU time: a wall-clock one was hit under load (the real UR5's checks at a load
+  // of 8-15) and made the same request give another path. Not counted against the planning
+  // budget's fallback share.
   Clock::time_point t = Clock::now();
   std::vector<Joints> smoothed = out.raw_path;
   if (!request.skip_smoothing && smoothed.size() > 2) {

@@ -3,12 +3,15 @@
 #include <algorithm>
 #include <random>
 
+#include "common/concurrency/thread_cpu_clock.h"
 #include "services/path/lib/time_parameterization.h"
 
 namespace cellplan::path {
 namespace {
 
-using Clock = std::chrono::steady_clock;
+// The safety net counts this thread's CPU time: on a loaded machine the wall clock would cut the
+// passes short and the same request would get another path.
+using Clock = concurrency::ThreadCpuClock;
 
 void DropDuplicates(std::vector<Joints>* path) {
   std::vector<Joints> out;

@@ -15,6 +15,8 @@
 namespace cellplan::path {
 
 struct SmoothingOptions {
+  // A safety net in CPU time of the calling thread (not wall time, which load stretches): the
+  // move counts below are what bound the work.
   double budget_ms = 20;
   int max_shortcuts = 60;  // bound on attempts, so that the result is reproducible on fast machines
   int max_time_moves = 30;  // the same for the time-aware pass (each improving move is checked)

@@ -1,1 +1,2 @@
 cellplan_add_test(task_pool_test LABEL unit SOURCES task_pool_test.cc LIBS cellplan_concurrency)
+cellplan_add_test(thread_cpu_clock_test LABEL unit SOURCES thread_cpu_clock_test.cc LIBS cellplan_concurrency)
