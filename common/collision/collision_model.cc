@@ -205,6 +205,20 @@ bool SpheresMayTouch(const BodyGeometry& a, const Eigen::Isometry3d& ta, const B
   return true;  // no sphere test: leave it to the exact check
 }
 
+// `s`'s spheres placed by `tf` (centres as columns, radii; padding entries keep radius -1e30).
+void PlaceSpheres(const CoveringSpheres& s, const Eigen::Isometry3d& tf, Eigen::Matrix3Xd* centres,
+                  Eigen::ArrayXd* radii) {
+  constexpr int kB = CoveringSpheres::kBlock;
+  const auto& blocks = s.blocks();
+  centres->resize(3, kB * static_cast<Eigen::Index>(blocks.size()));
+  radii->resize(centres->cols());
+  const Eigen::Matrix3d rot = tf.linear();
+  for (size_t b = 0; b < blocks.size(); ++b) {
+    centres->middleCols<kB>(kB * b) = (rot * blocks[b].c).colwise() + tf.translation();
+    radii->segment<kB>(kB * b) = blocks[b].r.transpose();
+  }
+}
+
 // True when `a` has convex parts, `b` is a box, and the parts' hulls are farther than the margin
 // from it (convex_parts.h): then a's mesh is too.
 bool PartsApartFromBox(const BodyGeometry& a, const Eigen::Isometry3d& ta, const BodyGeometry& b,
@@ -726,6 +740,16 @@ CollisionResult CollisionModel::Check(const kinematics::Joints& q, const CheckOp
         hits.clear();
         const int i = ctx.bodies[x];
         index->Query({box[i].lo, box[i].hi}, m.margin, &hits);
+        if (hits.empty()) continue;
+        // A body with covering spheres (a URDF link): only the pieces its spheres come near. The
+        // others would end in NarrowPhase's first test, the spheres against the piece, which
+        // lies in its box (PieceIndex::SpheresNear): dropping them changes no answer.
+        if (const CoveringSpheres* s = m.moving[i].geometry.spheres.get()) {
+          thread_local Eigen::Matrix3Xd centres;
+          thread_local Eigen::ArrayXd radii;
+          PlaceSpheres(*s, tf[i], &centres, &radii);
+          std::erase_if(hits, [&](int k) { return !index->SpheresNear(k, centres, radii, m.margin); });
+        }
         for (int k : hits) pairs.emplace_back(k, static_cast<int>(x));
       }
       std::sort(pairs.begin(), pairs.end());
@@ -779,6 +803,21 @@ int CollisionModel::FirstCollision(std::span<const kinematics::Joints> qs, const
     }
   }
   return -1;
+}
+
+bool CollisionModel::SamePairs(const std::string& holding, uint32_t a, uint32_t b) const {
+  const Impl& m = *impl_;
+  int context = 0;
+  for (size_t k = 0; k < m.cell.workpiece_types.size(); ++k) {
+    if (m.cell.workpiece_types[k].name == holding) context = 1 + static_cast<int>(k);
+  }
+  if (!holding.empty() && context == 0) ThrowInvalidArgument("holding", "unknown workpiece type '" + holding + "'");
+  if (a >= kPhaseMasks || b >= kPhaseMasks) ThrowInvalidArgument("allow_phases", "unknown segment kind");
+  const Impl::Context& ctx = m.contexts[context];
+  // As Check picks them: mask 0 is the unconditional list.
+  const auto self = [&](uint32_t k) -> const auto& { return k ? ctx.phase_self_pairs[k] : ctx.self_pairs; };
+  const auto cell = [&](uint32_t k) -> const auto& { return k ? ctx.phase_cell_pairs[k] : ctx.cell_pairs; };
+  return self(a) == self(b) && cell(a) == cell(b);
 }
 
 PieceIndex CollisionModel::IndexPieces(const std::vector<PresentPiece>& pieces) const {

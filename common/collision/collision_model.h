@@ -60,8 +60,9 @@ struct CheckOptions {
   // touch now; 0: none, only the unconditional pairs. The caller decides when (the contact zone).
   uint32_t allow_phases = 0;
   const std::vector<PresentPiece>* pieces = nullptr;  // obstacles besides the cell; not owned
-  // Optional broad phase over `pieces` (IndexPieces(*pieces)), with a cheap exact rejection
-  // before the narrow phase; not owned. The same answer without it (the reference loop: one box
+  // Optional broad phase over `pieces` (IndexPieces(*pieces)), with cheap exact rejections
+  // before the narrow phase (a primitive body's bounding sphere, a link's covering spheres against
+  // each piece's box: PieceIndex::SpheresNear); not owned. The same answer without it (the reference loop: one box
   // test per piece and body).
   const PieceIndex* piece_index = nullptr;
   bool skip_cell = false;  // the pieces only: the cell and self pairs were checked already
@@ -91,6 +92,11 @@ class CollisionModel {
   bool IsFree(const kinematics::Joints& q, const std::string& holding = "") const {
     return !Check(q, holding).in_collision;
   }
+  // Whether a check holding `holding` tests the same pairs with the phase-limited pairs of the kinds
+  // in mask `a` allowed as with those of mask `b` (CheckOptions.allow_phases): then its answer at
+  // any configuration is the same under both (e.g. the open gripper, which no held-piece pair
+  // concerns). Throws like Check for an unknown type or mask.
+  bool SamePairs(const std::string& holding, uint32_t a, uint32_t b) const;
   // The broad phase over `pieces` for CheckOptions.piece_index (their boxes at their poses).
   PieceIndex IndexPieces(const std::vector<PresentPiece>& pieces) const;
   // The batched form (e.g. every interpolated state of an edge): the index of the first colliding

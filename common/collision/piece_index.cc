@@ -44,6 +44,20 @@ int PieceIndex::Build(int begin, int end) {
   return id;
 }
 
+bool PieceIndex::SpheresNear(int i, const Eigen::Ref<const Eigen::Matrix3Xd>& centres,
+                             const Eigen::Ref<const Eigen::ArrayXd>& radii, double margin) const {
+  constexpr double kSlack = 1e-9;  // m: rounding of the box (WorldAabb) and of the distance
+  const AxisBox& b = boxes_[i];
+  for (Eigen::Index k = 0; k < centres.cols(); ++k) {
+    const double reach = radii[k] + margin + kSlack;
+    if (reach < 0) continue;  // padding
+    const Eigen::Vector3d c = centres.col(k);
+    const Eigen::Vector3d out = (b.lo - c).cwiseMax(c - b.hi).cwiseMax(0.0);  // per axis, outside
+    if (out.squaredNorm() <= reach * reach) return true;
+  }
+  return false;
+}
+
 void PieceIndex::Query(const AxisBox& box, double margin, std::vector<int>* out) const {
   if (nodes_.empty()) return;
   int stack[64];

@@ -6,6 +6,9 @@
 //
 // Exact as a filter: a box overlaps a node's box whenever it overlaps a piece's box below it
 // (same margin test), so the pieces Query returns are exactly those whose own box test passes.
+// SpheresNear refines a hit for a body given by covering spheres (a URDF link): a sphere farther
+// than the margin from a piece's box is farther from the piece inside it, so a piece no sphere
+// comes near is one the narrow phase's sphere test would find apart too (conservative filter).
 #include <Eigen/Core>
 #include <vector>
 
@@ -30,6 +33,11 @@ class PieceIndex {
   // Appends the indices of the pieces whose box overlaps `box` (BoxesOverlap, `margin`) to *out,
   // in no particular order.
   void Query(const AxisBox& box, double margin, std::vector<int>* out) const;
+  // Whether some sphere (centres as columns, cell frame; radii, where a radius of -1e30 pads and
+  // never touches) is within `margin` of piece i's box: distance from its centre to the box at most
+  // radius + margin (+ 1 nm for rounding). False: the spheres are all apart from the piece.
+  bool SpheresNear(int i, const Eigen::Ref<const Eigen::Matrix3Xd>& centres,
+                   const Eigen::Ref<const Eigen::ArrayXd>& radii, double margin) const;
   size_t size() const { return boxes_.size(); }
   const AxisBox& box(int i) const { return boxes_[i]; }
 

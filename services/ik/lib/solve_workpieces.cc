@@ -111,37 +111,41 @@ struct LinearCheck {
   std::vector<cellplan::v1::SegmentKind> kinds;  // parallel to `holding`
 };
 
-// Tray pieces (SolveWorkpiecesRequest.tray) that the robot touches at x in the context `holding`:
-// added to *blockers and removed from *rest (so each costs one check per configuration while it
-// is not yet a blocker). The static cell is not checked here (the caller did).
-void CollectBlockers(const CellContext& ctx, const kinematics::Joints& x, const std::string& holding,
-                     std::vector<collision::PresentPiece>* rest, std::vector<std::string>* blockers) {
-  collision::CheckOptions check;
-  check.holding = holding;
-  check.released = holding.empty();  // the fingers as the path service checks them among the pieces
-  check.pieces = rest;
-  check.skip_cell = true;
-  static constexpr std::string_view kPrefix = "workpiece:";
-  while (!rest->empty()) {
-    const collision::CollisionResult hit = ctx.collision->Check(x, check);
-    if (!hit.in_collision) return;
-    const std::string id = hit.body_b.substr(kPrefix.size());
-    blockers->push_back(id);
-    std::erase_if(*rest, [&](const collision::PresentPiece& p) { return p.id == id; });
-  }
-}
-
 // The tray pieces a grasp candidate touches (the open gripper at the grasp, anything along its
 // linear moves): it stays a candidate, usable once they are picked (IkCandidate.blocked_by).
 struct TrayCheck {
   const std::vector<collision::PresentPiece>* others = nullptr;  // the tray without this piece
   mutable std::vector<collision::PresentPiece> rest;             // not yet found blocking
+  mutable collision::PieceIndex index;                           // rest's broad phase
   mutable std::vector<std::string> blockers;
-  void Reset() const {
+  void Reset(const collision::CollisionModel& model) const {
     rest = others ? *others : std::vector<collision::PresentPiece>{};
+    index = model.IndexPieces(rest);
     blockers.clear();
   }
 };
+
+// Tray pieces that the robot touches at x in the context `holding`: added to tray.blockers and
+// removed from tray.rest (so each costs one check per configuration while it is not yet a
+// blocker). The static cell is not checked here (the caller did).
+void CollectBlockers(const CellContext& ctx, const kinematics::Joints& x, const std::string& holding,
+                     const TrayCheck& tray) {
+  collision::CheckOptions check;
+  check.holding = holding;
+  check.released = holding.empty();  // the fingers as the path service checks them among the pieces
+  check.pieces = &tray.rest;
+  check.piece_index = &tray.index;
+  check.skip_cell = true;
+  static constexpr std::string_view kPrefix = "workpiece:";
+  while (!tray.rest.empty()) {
+    const collision::CollisionResult hit = ctx.collision->Check(x, check);
+    if (!hit.in_collision) return;
+    const std::string id = hit.body_b.substr(kPrefix.size());
+    tray.blockers.push_back(id);
+    std::erase_if(tray.rest, [&](const collision::PresentPiece& p) { return p.id == id; });
+    tray.index = ctx.collision->IndexPieces(tray.rest);
+  }
+}
 
 // The configuration at the far end of the move from q, or a reason. The trace is computed for one
 // 2pi variant of a branch (the geometry is the same); each variant's limits are checked by the
@@ -153,22 +157,55 @@ struct LinearOutcome {
   kinematics::Joints lo = kinematics::Joints::Zero(), hi = kinematics::Joints::Zero();  // offsets
 };
 
-LinearOutcome CheckLinear(const CellContext& ctx, const kinematics::Joints& q, const LinearCheck& m,
-                          const TrayCheck& tray) {
-  LinearOutcome out;
-  out.end = q;
-  if (m.distance <= 0) return out;
+// Where the TCP ends the move from q (its pose at q moved `distance` along the move's direction).
+Eigen::Isometry3d MoveTarget(const CellContext& ctx, const kinematics::Joints& q, const LinearCheck& m) {
   const Eigen::Vector3d dir =
       m.along_tool_z ? Eigen::Vector3d(-kinematics::ForwardKinematics(ctx.robot, q).linear().col(2))
                      : m.direction;
+  return kinematics::Displaced(ctx.robot, q, dir, m.distance);
+}
+
+kinematics::LineTrace TraceMove(const CellContext& ctx, const kinematics::Joints& q,
+                                const Eigen::Isometry3d& target) {
   kinematics::LineOptions opt;
   opt.check_limits = false;  // per variant, by the caller
-  const kinematics::LineTrace t =
-      kinematics::TraceLine(ctx.robot, q, kinematics::Displaced(ctx.robot, q, dir, m.distance), opt);
+  return kinematics::TraceLine(ctx.robot, q, target, opt);
+}
+
+// Two moves from one configuration to the same pose within 1 nm (a tool-down grasp's approach and
+// its retreat straight up) follow one line: one trace serves both.
+bool SameLine(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b) {
+  return (a.translation() - b.translation()).norm() <= 1e-9 && a.linear().isApprox(b.linear(), 1e-12);
+}
+
+// The phases allowed for context c of move m at a configuration within the contact zone.
+uint32_t NearPhases(const LinearCheck& m, size_t c) {
+  return c < m.kinds.size() ? collision::PhaseBit(m.kinds[c]) : 0u;
+}
+
+// Move m from q along its trace t, checked densely in each of its contexts. `checked`: a move on
+// the same trace already found free; m's contexts that it checked with the same pairs (same
+// holding, CollisionModel::SamePairs for their phases) cannot differ and are not checked again,
+// nor are their blockers collected again (the same configurations, in the same context).
+LinearOutcome CheckLinear(const CellContext& ctx, const kinematics::Joints& q, const LinearCheck& m,
+                          const kinematics::LineTrace& t, const TrayCheck& tray,
+                          const LinearCheck* checked = nullptr) {
+  LinearOutcome out;
+  out.end = q;
+  if (m.distance <= 0) return out;
   if (!t.ok) {
     out.ok = false;
     out.reason = std::string(m.name) + ": " + t.reason;
     return out;
+  }
+  std::vector<size_t> contexts;
+  for (size_t c = 0; c < m.holding.size(); ++c) {
+    bool done = false;
+    for (size_t d = 0; checked && !done && d < checked->holding.size(); ++d) {
+      done = checked->holding[d] == m.holding[c] &&
+             ctx.collision->SamePairs(m.holding[c], NearPhases(m, c), NearPhases(*checked, d));
+    }
+    if (!done) contexts.push_back(c);
   }
   // Densely: every traced configuration (2 mm of TCP) and no joint more than 0.5 deg between
   // two checked ones, as the path service's dense check.
@@ -177,20 +214,20 @@ LinearOutcome CheckLinear(const CellContext& ctx, const kinematics::Joints& q, c
   // The line keeps the orientation: the held piece is as far from its rest pose as the TCP.
   const Eigen::Vector3d rest = kinematics::ForwardKinematics(ctx.robot, q).translation();
   const double zone = ctx.collision->cell().contact_zone;
-  const bool free = kinematics::VisitDense(t, 0.5 * M_PI / 180, [&](const kinematics::Joints& x) {
+  const bool free = contexts.empty() || kinematics::VisitDense(t, 0.5 * M_PI / 180, [&](const kinematics::Joints& x) {
     const bool near =
         (kinematics::ForwardKinematics(ctx.robot, x).translation() - rest).norm() <= zone;
-    for (size_t c = 0; c < m.holding.size(); ++c) {
+    for (const size_t c : contexts) {
       const std::string& h = m.holding[c];
       collision::CheckOptions o;
       o.holding = h;
-      if (near && c < m.kinds.size()) o.allow_phases = collision::PhaseBit(m.kinds[c]);
+      if (near) o.allow_phases = NearPhases(m, c);
       hit = ctx.collision->Check(x, o);
       if (hit.in_collision) {
         context = h.empty() ? "gripper open" : "holding " + h;
         return false;
       }
-      if (!tray.rest.empty()) CollectBlockers(ctx, x, h, &tray.rest, &tray.blockers);
+      if (!tray.rest.empty()) CollectBlockers(ctx, x, h, tray);
     }
     return true;
   });
@@ -283,10 +320,21 @@ void SolveCandidates(const CellContext& ctx, const std::vector<Eigen::Isometry3d
           added += 12 + rej->detail().size() + config_bytes;
         } else {
           const kinematics::Joints& q0 = ik.solutions[i].q;
-          tray.Reset();
-          if (!tray.rest.empty()) CollectBlockers(ctx, q0, holding, &tray.rest, &tray.blockers);
-          const LinearOutcome in = CheckLinear(ctx, q0, approach, tray);
-          const LinearOutcome away = in.ok ? CheckLinear(ctx, q0, retreat, tray) : LinearOutcome{};
+          tray.Reset(*ctx.collision);
+          if (!tray.rest.empty()) CollectBlockers(ctx, q0, holding, tray);
+          const Eigen::Isometry3d to_in = MoveTarget(ctx, q0, approach);
+          const kinematics::LineTrace line_in =
+              approach.distance > 0 ? TraceMove(ctx, q0, to_in) : kinematics::LineTrace{};
+          const LinearOutcome in = CheckLinear(ctx, q0, approach, line_in, tray);
+          LinearOutcome away;
+          if (in.ok && retreat.distance > 0) {
+            const Eigen::Isometry3d to_away = MoveTarget(ctx, q0, retreat);
+            away = approach.distance > 0 && SameLine(to_in, to_away)
+                       ? CheckLinear(ctx, q0, retreat, line_in, tray, &approach)
+                       : CheckLinear(ctx, q0, retreat, TraceMove(ctx, q0, to_away), tray);
+          } else if (in.ok) {
+            away = CheckLinear(ctx, q0, retreat, kinematics::LineTrace{}, tray);
+          }
           std::sort(tray.blockers.begin(), tray.blockers.end());
           const auto reject_linear = [&](const kinematics::Joints& q, const std::string& why) {
             IkRejection* rej = rejected->Add();

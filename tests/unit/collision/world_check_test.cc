@@ -188,6 +188,82 @@ TEST(PieceIndex, QueryFindsExactlyTheOverlappingBoxes) {
   }
 }
 
+// The sphere-level rejection after the index (PieceIndex::SpheresNear, for links with covering
+// spheres) never calls a sphere apart from a piece it comes within the margin of: random spheres
+// against random turned boxes, the exact distance to the turned box as the reference. It does
+// reject most of the spheres whose boxes overlap, or it would buy nothing. (That it changes no
+// answer of Check is ThePieceIndexGivesTheAnswersOfThePlainLoop, on the real UR5's links.)
+TEST(PieceIndex, SpheresNearNeverMissesASphereWithinTheMargin) {
+  std::mt19937_64 rng(1515);
+  std::uniform_real_distribution<double> u(-1, 1);
+  const double margin = 0.005;
+  int near = 0, rejected = 0, box_overlap = 0;
+  for (int t = 0; t < 400; ++t) {
+    // A piece: a box turned anyhow, its cell-frame box as IndexPieces builds it.
+    const Eigen::Vector3d half(0.025 + 0.02 * u(rng), 0.015 + 0.01 * u(rng), 0.01 + 0.005 * u(rng));
+    Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+    pose.linear() = Eigen::Quaterniond(Eigen::Vector4d(u(rng), u(rng), u(rng), u(rng)).normalized()).toRotationMatrix();
+    pose.translation() = 0.1 * Eigen::Vector3d(u(rng), u(rng), u(rng));
+    const Eigen::Vector3d h = pose.linear().cwiseAbs() * half;
+    const PieceIndex index({{pose.translation() - h, pose.translation() + h}});
+    // A few spheres near it, and a padding entry that must never count.
+    const int n = 1 + t % 9;
+    Eigen::Matrix3Xd c(3, n + 1);
+    Eigen::ArrayXd r(n + 1);
+    bool want = false;
+    for (int k = 0; k < n; ++k) {
+      c.col(k) = pose.translation() + 0.09 * Eigen::Vector3d(u(rng), u(rng), u(rng));
+      r[k] = 0.005 + 0.02 * (1 + u(rng));
+      const Eigen::Vector3d local = pose.inverse() * Eigen::Vector3d(c.col(k));
+      const double d = (local - local.cwiseMax(-half).cwiseMin(half)).norm();  // to the turned box
+      want = want || d <= r[k] + margin;
+    }
+    c.col(n) = pose.translation();
+    r[n] = -1e30;
+    const bool got = index.SpheresNear(0, c, r, margin);
+    if (want) ASSERT_TRUE(got) << "a sphere within the margin was called apart, case " << t;
+    near += want;
+    Eigen::Vector3d lo = c.leftCols(n).col(0), hi = lo;
+    for (int k = 0; k < n; ++k) {
+      lo = lo.cwiseMin(Eigen::Vector3d(c.col(k)) - Eigen::Vector3d::Constant(r[k]));
+      hi = hi.cwiseMax(Eigen::Vector3d(c.col(k)) + Eigen::Vector3d::Constant(r[k]));
+    }
+    if (!want && BoxesOverlap({lo, hi}, index.box(0), margin)) {
+      ++box_overlap;
+      rejected += !got;
+    }
+  }
+  EXPECT_GT(near, 100);
+  EXPECT_GT(box_overlap, 50);
+  EXPECT_GT(rejected, box_overlap / 3);
+}
+
+// Which pairs a phase mask leaves (CollisionModel::SamePairs): the open gripper's checks are the
+// same under every grasp phase (the demo's phase-limited pairs are the held piece's), the held
+// piece's are not.
+TEST_F(WorldCheck, SamePairsTellsWhichPhasesChangeNothing) {
+  const uint32_t approach = PhaseBit(v1::SEGMENT_KIND_GRASP_APPROACH),
+                 retreat = PhaseBit(v1::SEGMENT_KIND_GRASP_RETREAT),
+                 put_in = PhaseBit(v1::SEGMENT_KIND_PUT_APPROACH),
+                 put_out = PhaseBit(v1::SEGMENT_KIND_PUT_RETREAT);
+  EXPECT_TRUE(model_->SamePairs("", approach, put_out));
+  EXPECT_TRUE(model_->SamePairs("", retreat | put_in, 0));
+  EXPECT_TRUE(model_->SamePairs("box", put_out, 0));
+  EXPECT_FALSE(model_->SamePairs("box", retreat, 0));
+  EXPECT_FALSE(model_->SamePairs("box", retreat, put_in));
+  EXPECT_TRUE(model_->SamePairs("box", retreat, retreat | put_out));
+  // And the answers agree: the grasp on the tray is free holding under the retreat's pairs only.
+  const Joints grasp = FreeConfig(testing::ToolDown({0.40, -0.30, 0.04}));
+  CheckOptions o;
+  o.holding = "box";
+  o.allow_phases = retreat;
+  EXPECT_FALSE(model_->Check(grasp, o).in_collision);
+  o.allow_phases = put_in;
+  EXPECT_TRUE(model_->Check(grasp, o).in_collision);
+  EXPECT_THROW(model_->SamePairs("sphere", 0, 0), StatusError);
+  EXPECT_THROW(model_->SamePairs("", kPhaseMasks, 0), StatusError);
+}
+
 TEST(PresentPieces, BadElementsNameTheirField) {
   CellModel cell;
   WorkpieceType t;

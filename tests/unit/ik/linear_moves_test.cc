@@ -146,5 +146,62 @@ TEST(IkLinearMoves, BadValuesNameTheField) {
   expect(no_dir, "workpieces[0].linear.retreat_direction");
 }
 
+// A tool-down grasp's approach and its retreat straight up are one line (issue #15's cost on the
+// real UR5): it is traced once and the open-handed context the approach found free is not checked
+// again. Nothing changes: the same candidates, rejections and blockers as with a retreat tilted by
+// 1e-6 rad (a line 50 nm away, traced and checked on its own), on a dense tray where many grasps
+// are blocked by neighbours.
+TEST(IkLinearMoves, ARetreatOnTheApproachLineGivesTheAnswersOfItsOwnTrace) {
+  const auto solve = [](const Eigen::Vector3d& up) {
+    std::vector<cellplan::v1::WorkpieceRequest> wps;
+    for (int i = 0; i < 16; ++i) {
+      wps.push_back(DemoWorkpiece(i));
+      *wps.back().mutable_linear() = Moves(0.05, 0.05, up);
+    }
+    SolveWorkpiecesRequest req = Request(wps);
+    for (const auto& w : wps) {
+      auto* p = req.add_tray();
+      p->set_id(w.id());
+      p->set_type("box");
+      *p->mutable_pose() = w.grasp_poses(0);
+    }
+    WorkpieceSolver solver;
+    return solver.Solve(req);
+  };
+  const auto shared = solve({0, 0, 1});
+  const auto own = solve(Eigen::Vector3d(0, 1e-6, 1).normalized());
+  ASSERT_EQ(shared.workpieces_size(), own.workpieces_size());
+  int blocked = 0, candidates = 0, linear_rejected = 0;
+  for (int w = 0; w < shared.workpieces_size(); ++w) {
+    const auto& a = shared.workpieces(w);
+    const auto& b = own.workpieces(w);
+    for (const auto& [x, y] : {std::pair{&a.grasp(), &b.grasp()}, std::pair{&a.putaway(), &b.putaway()}}) {
+      ASSERT_EQ(x->size(), y->size()) << a.id();
+      for (int c = 0; c < x->size(); ++c) {
+        EXPECT_EQ(x->Get(c).branch(), y->Get(c).branch());
+        ASSERT_EQ(x->Get(c).blocked_by_size(), y->Get(c).blocked_by_size()) << a.id();
+        for (int k = 0; k < x->Get(c).blocked_by_size(); ++k)
+          EXPECT_EQ(x->Get(c).blocked_by(k), y->Get(c).blocked_by(k));
+        EXPECT_LT((Q(x->Get(c).retreat_config()) - Q(y->Get(c).retreat_config())).cwiseAbs().maxCoeff(), 1e-4);
+        blocked += x->Get(c).blocked_by_size() > 0;
+        ++candidates;
+      }
+    }
+    for (const auto& [x, y] : {std::pair{&a.grasp_rejected(), &b.grasp_rejected()},
+                               std::pair{&a.putaway_rejected(), &b.putaway_rejected()}}) {
+      ASSERT_EQ(x->size(), y->size()) << a.id();
+      for (int r = 0; r < x->size(); ++r) {
+        EXPECT_EQ(x->Get(r).reason(), y->Get(r).reason());
+        EXPECT_EQ(x->Get(r).detail(), y->Get(r).detail());
+        linear_rejected += x->Get(r).reason() == cellplan::v1::LINEAR_MOVE;
+      }
+    }
+  }
+  // Blocked grasps occur, so the blockers along the shared line are compared too.
+  EXPECT_GT(blocked, 10);
+  EXPECT_LT(blocked, candidates);
+  (void)linear_rejected;
+}
+
 }  // namespace
 }  // namespace cellplan::ik
