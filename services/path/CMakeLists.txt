@@ -7,6 +7,7 @@ add_library(cellplan_path STATIC
   lib/ompl_joint_space.cc
   lib/rrt_connect.cc
   lib/smoothing.cc
+  lib/bump_detour.cc
   lib/blended_path.cc
   lib/path_velocity.cc
   lib/time_parameterization.cc

@@ -66,6 +66,12 @@ int main(int argc, char** argv) {
             ->envname("CELLPLAN_PATH_ESTIMATE_CACHE_MB")
             ->check(CLI::Range(0, 1 << 16))
             ->capture_default_str();
+        app.add_option("--bump-candidates", options.bump_candidates,
+                       "offsets the bump-detour search draws for a blocked straight move "
+                       "(bump_detour.h); 0 = off, the roadmap answers (A/B)")
+            ->envname("CELLPLAN_PATH_BUMP_CANDIDATES")
+            ->check(CLI::Range(0, 10000))
+            ->capture_default_str();
         app.add_option("--segment-workers", options.segment_workers,
                        "segments of one PlanSegments request planned at once")
             ->envname("CELLPLAN_PATH_SEGMENT_WORKERS")

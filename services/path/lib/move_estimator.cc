@@ -79,7 +79,9 @@ MoveEstimate MoveEstimator::Estimate(size_t from, size_t to) {
   if (!std::isfinite(best)) return out;
   out.source = EstimateSource::kRoadmap;
   // Never below the straight move, which no path beats.
-  out.time_s = std::max(straight, options_.roadmap_scale * CruiseToMoveTime(best, ramp_s_));
+  out.time_s = options_.bump_scale > 0
+                   ? std::max(straight, options_.bump_scale * straight)
+                   : std::max(straight, options_.roadmap_scale * CruiseToMoveTime(best, ramp_s_));
   return out;
 }
 

@@ -14,7 +14,9 @@
 // over v_max) timed as one straight move of that length: D + v/a when D >= v/a, else 2 sqrt(D v/a)
 // (v/a: the largest over joints), times roadmap_scale. The graph path is longer than the smoothed
 // path the planner returns; roadmap_scale = 0.8 is measured (path_bench: the unscaled estimate
-// summed to 1.25x the planned durations of 100 task-like detours).
+// summed to 1.25x the planned durations of 100 task-like detours). With bump detours on (the
+// path service's default) a blocked move lasts about as long as the straight one, and its estimate
+// is bump_scale x the straight move instead.
 //
 // Thread model: one per request, used by one thread (its per-request memo is not shared); the
 // EstimateCache it is given may be shared by any number of them (see estimate_cache.h).
@@ -41,8 +43,16 @@ struct MoveEstimatorOptions {
   int links = 5;                              // roadmap nodes each configuration is linked to
   DenseCheckOptions check = kLocateCheck;     // straight moves and links: coarse, as Locate
   double roadmap_scale = 0.8;                 // planned / graph-path time, measured (see above)
+  // > 0: the planner answers blocked moves with bump detours (bump_detour.h), which last about as
+  // long as the straight move; a blocked move the roadmap joins is then estimated as bump_scale x
+  // the straight move (measured, kBumpEstimateScale), the roadmap telling only whether one exists.
+  double bump_scale = 0;
   size_t max_cache_bytes = size_t{32} << 20;  // own caches (no shared one): per cache
 };
+
+// Executed / straight of the demo cell's blocked transfers planned with bump detours, measured
+// (tests/bench/path/detour_bench.cc, REPORT.md "Bump detours").
+inline constexpr double kBumpEstimateScale = 1.02;
 
 class MoveEstimator {
  public:

@@ -380,6 +380,7 @@ struct PathService::Impl {
     req.goal = kinematics::JointsFromProto(spec.goal(), field + ".goal");
     req.seed = opt.seed() + spec.index();
     req.skip_smoothing = opt.skip_smoothing();
+    req.bump_candidates = options.bump_candidates;
     req.timing.method = options.timing;
     req.field = field;
     req.cancel = cancel;
@@ -623,7 +624,9 @@ v1::EstimateMovesResponse PathService::EstimateMoves(const v1::EstimateMovesRequ
                            "in collision: " + sc.body_a + " touches " + sc.body_b);
     }
   }
-  MoveEstimator est(advice, *rm, std::move(qs), {}, shared, std::move(scope));
+  MoveEstimatorOptions eo;
+  if (impl_->options.bump_candidates > 0) eo.bump_scale = kBumpEstimateScale;  // as planned
+  MoveEstimator est(advice, *rm, std::move(qs), eo, shared, std::move(scope));
   for (int m = 0; m < request.moves_size(); ++m) {
     if (Clock::now() >= deadline) {
       throw StatusError(Status{StatusCode::kDeadlineExceeded,

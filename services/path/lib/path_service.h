@@ -18,6 +18,7 @@
 #include "services/path/lib/cache_dir.h"
 #include "services/path/lib/estimate_cache.h"
 #include "services/path/lib/roadmap.h"
+#include "services/path/lib/segment_planner.h"
 #include "services/path/lib/time_parameterization.h"
 
 namespace cellplan::path {
@@ -42,6 +43,9 @@ struct PathServiceOptions {
   // 0 = none (each call links its configurations again; kept for A/B benchmarks). Reserved
   // against `memory` (both LRUs) when the service starts; if that does not fit, none.
   size_t estimate_cache_bytes = size_t{32} << 20;
+  // SegmentRequest::bump_candidates of every segment: the bump-detour search's draws for a blocked
+  // straight move; 0 = off (the roadmap answers; kept for A/B benchmarks).
+  int bump_candidates = SegmentRequest{}.bump_candidates;
 };
 
 // What the cell cache holds now (for tests and the memory account).

@@ -10,6 +10,7 @@
 #include "common/limits/budget_check.h"
 #include "common/motion/motion_time.h"
 #include "common/status/status.h"
+#include "services/path/lib/bump_detour.h"
 #include "services/path/lib/dense_validator.h"
 #include "services/path/lib/rrt_connect.h"
 #include "services/path/lib/smoothing.h"
@@ -104,7 +105,29 @@ SegmentResult PlanOneSegment(const PlanningSpace& space, const Roadmap* roadmap,
     tried.push_back("direct:" + Blocked(direct));
   }
   ThrowIfCancelled(request);
-  // 2. The roadmap (lazy A*), given at most half the budget so the fallback keeps its share.
+  // 2. The straight move with a bump (bump_detour.h): a blocked move is usually passed by moving
+  //    the joints that are not the slowest out of the way and back, at almost no cost in time.
+  //    Bounded by its candidate count; the deadline (half of what is left, the roadmap and
+  //    RRTConnect keep the rest) is a safety net.
+  BumpDetour bump;
+  if (out.planner.empty() && request.bump_candidates > 0) {
+    BumpDetourOptions bo;
+    bo.seed = request.seed;
+    bo.max_candidates = request.bump_candidates;
+    bo.dense = dense;
+    bo.timing = request.timing;
+    bump = FindBumpDetour(space, request.start, request.goal, bo,
+                          Clock::now() + (deadline - Clock::now()) / 2);
+    if (!bump.path.empty() && bump.duration <= kBumpAcceptRatio * bump.straight) {
+      out.planner = "bump";
+      out.raw_path = bump.path;
+      tried.push_back("bump:ok");
+    } else {
+      tried.push_back(bump.path.empty() ? "bump:none" : "bump:slow");
+    }
+  }
+  ThrowIfCancelled(request);
+  // 3. The roadmap (lazy A*), given at most half the budget so the fallback keeps its share.
   if (out.planner.empty() && roadmap) {
     const Clock::time_point rm_deadline = Clock::now() + (deadline - Clock::now()) / 2;
     const RoadmapQueryResult q =
@@ -128,7 +151,13 @@ SegmentResult PlanOneSegment(const PlanningSpace& space, const Roadmap* roadmap,
   } else if (out.planner.empty()) {
     tried.push_back("roadmap:not-ready");
   }
-  // 3. RRTConnect within the rest of the budget; its OMPL motion check is coarser than ours, so a
+  // No roadmap path: a slower bump detour rather than RRTConnect's random one.
+  if (out.planner.empty() && !bump.path.empty()) {
+    out.planner = "bump";
+    out.raw_path = bump.path;
+    tried.push_back("bump:taken");
+  }
+  // 4. RRTConnect within the rest of the budget; its OMPL motion check is coarser than ours, so a
   //    path that fails our dense check is discarded and the planner runs again with another seed.
   for (int attempt = 0; out.planner.empty() && Clock::now() < deadline; ++attempt) {
     ThrowIfCancelled(request);
@@ -169,7 +198,8 @@ SegmentResult PlanOneSegment(const PlanningSpace& space, const Roadmap* roadmap,
   // counted against the planning budget's fallback share.
   Clock::time_point t = Clock::now();
   std::vector<Joints> smoothed = out.raw_path;
-  if (!request.skip_smoothing && smoothed.size() > 2) {
+  // A bump detour is already time-optimised by its own search.
+  if (!request.skip_smoothing && smoothed.size() > 2 && out.planner != "bump") {
     SmoothingOptions so;
     so.seed = request.seed;
     so.timing = request.timing;
@@ -182,7 +212,8 @@ SegmentResult PlanOneSegment(const PlanningSpace& space, const Roadmap* roadmap,
   t = Clock::now();
   smoothed.front() = request.start;
   smoothed.back() = request.goal;
-  if (smoothed.size() > 2 || out.planner != "direct") {
+  // FindBumpDetour's answer passed this very check already.
+  if ((smoothed.size() > 2 || out.planner != "direct") && out.planner != "bump") {
     if (!CheckPath(space, smoothed, dense).valid) {
       smoothed = out.raw_path;
       if (!CheckPath(space, smoothed, dense).valid) {
@@ -194,6 +225,17 @@ SegmentResult PlanOneSegment(const PlanningSpace& space, const Roadmap* roadmap,
   }
   out.waypoints = std::move(smoothed);
   out.trajectory = TimeParameterize(space, out.waypoints, request.timing);
+  // A slower bump detour (not taken above) still wins when the other planner's path is slower.
+  if (out.planner != "bump" && !bump.path.empty() && bump.duration < out.trajectory.duration) {
+    Trajectory tb = TimeParameterize(space, bump.path, request.timing);
+    if (tb.duration < out.trajectory.duration) {
+      out.planner = "bump";
+      out.raw_path = bump.path;
+      out.waypoints = bump.path;
+      out.trajectory = std::move(tb);
+      out.tried += ",bump:faster";
+    }
+  }
   out.validate_ms = MsSince(t);
   for (size_t i = 0; i + 1 < out.waypoints.size(); ++i) {
     out.path_length_rad += (out.waypoints[i + 1] - out.waypoints[i]).norm();

@@ -1,6 +1,7 @@
 #pragma once
-// One segment, end to end: input checks, the direct joint-space segment, the roadmap, RRTConnect as
-// fallback, smoothing, the independent dense re-check, timing. Socket-free; the service wraps it.
+// One segment, end to end: input checks, the direct joint-space segment, a bump detour of it, the
+// roadmap, RRTConnect as fallback, smoothing, the independent dense re-check, timing. Socket-free;
+// the service wraps it.
 #include <atomic>
 #include <cstdint>
 #include <string>
@@ -20,6 +21,9 @@ struct SegmentRequest {
   double time_budget_ms = 0;  // 0 = kDefaultBudgetMs
   uint64_t seed = 0;
   bool skip_smoothing = false;
+  // Offsets the bump-detour search (bump_detour.h) may draw for a blocked straight move; 0 turns
+  // it off (the roadmap, then RRTConnect, as before).
+  int bump_candidates = 120;
   // RRTConnect's share when a complete roadmap (every edge checked) has no path although start
   // and goal both link to it: they then almost always lie in separate parts of the free space
   // (an end that links to no roadmap node keeps the whole budget), and the caller is better served
@@ -32,6 +36,10 @@ struct SegmentRequest {
 };
 
 inline constexpr double kDefaultBudgetMs = 2000;
+// A bump detour within this factor of the straight move's duration is taken without asking the
+// roadmap (whose smoothed paths took 1.17 x on the demo cell's blocked transfers); a slower one is
+// kept only if it beats the roadmap's timed path.
+inline constexpr double kBumpAcceptRatio = 1.03;
 
 // What became of the segment (v1::SegmentOutcome): planning outcomes are values, not exceptions.
 enum class SegmentOutcome {
@@ -45,7 +53,7 @@ struct SegmentResult {
   SegmentOutcome outcome = SegmentOutcome::kPlanned;
   std::string detail;  // unless planned: why, and what was tried
   std::string field;   // kStartOrGoalInvalid: "segment.start" / "segments[2].goal"
-  std::string planner;  // "direct", "roadmap", "rrtconnect"
+  std::string planner;  // "direct", "bump", "roadmap", "rrtconnect"
   std::vector<Joints> raw_path;
   std::vector<Joints> waypoints;  // smoothed, validated; start and goal exactly
   Trajectory trajectory;

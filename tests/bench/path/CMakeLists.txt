@@ -17,3 +17,8 @@ add_executable(estimate_moves_bench estimate_moves_bench.cc)
 target_link_libraries(estimate_moves_bench PRIVATE cellplan_path cellplan_collision
   cellplan_kinematics cellplan_config benchmark::benchmark spdlog::spdlog)
 target_compile_definitions(estimate_moves_bench PRIVATE CELLPLAN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+# Blocked demo-cell transfers with and without the bump-detour search (prints a table).
+add_executable(detour_bench detour_bench.cc)
+target_link_libraries(detour_bench PRIVATE cellplan_path cellplan_collision cellplan_kinematics
+  cellplan_config cellplan_motion spdlog::spdlog)
+target_compile_definitions(detour_bench PRIVATE CELLPLAN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -90,7 +90,8 @@ TEST_F(PathContract, PlanSegmentOnTheDemoCell) {
   ASSERT_TRUE(s.ok()) << s.ToString();
   const v1::Segment& seg = resp.segment();
   EXPECT_EQ(seg.index(), 3u);
-  EXPECT_TRUE(seg.planner() == "direct" || seg.planner() == "roadmap" || seg.planner() == "rrtconnect");
+  EXPECT_TRUE(seg.planner() == "direct" || seg.planner() == "bump" || seg.planner() == "roadmap" ||
+              seg.planner() == "rrtconnect");
   ASSERT_GE(seg.points_size(), 2);
   for (int j = 0; j < 6; ++j) {
     EXPECT_EQ(seg.points(0).q(j), grasp_[j]);

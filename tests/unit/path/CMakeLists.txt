@@ -9,3 +9,4 @@ cellplan_add_test(path_linear_move_test LABEL unit SOURCES linear_move_test.cc
   LIBS cellplan_path cellplan_collision cellplan_kinematics cellplan_config)
 cellplan_add_test(path_task_seeds_test LABEL unit SOURCES task_seeds_test.cc
   LIBS cellplan_path cellplan_collision cellplan_kinematics cellplan_config)
+cellplan_add_test(path_bump_detour_test LABEL unit SOURCES bump_detour_test.cc LIBS cellplan_path cellplan_motion)

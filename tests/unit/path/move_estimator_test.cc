@@ -85,6 +85,26 @@ TEST_F(WallEstimates, StraightOnOneSideRoadmapAcrossTheWall) {
   EXPECT_GE(across.time_s, straight - 1e-12);
 }
 
+TEST_F(WallEstimates, WithBumpDetoursABlockedMoveIsTheScaledStraightMove) {
+  MoveEstimatorOptions o;
+  o.bump_scale = 1.02;
+  MoveEstimator bump(space_, *roadmap_, Configs(), o);
+  MoveEstimator graph(space_, *roadmap_, Configs());
+  const std::vector<Joints> c = Configs();
+  for (const auto& [from, to] : Pairs()) {
+    const MoveEstimate e = bump.Estimate(from, to);
+    const MoveEstimate g = graph.Estimate(from, to);
+    EXPECT_EQ(e.source, g.source) << from << " -> " << to;  // the roadmap still says which
+    const double straight = motion::MoveTime(c[from], c[to], space_.v_max, space_.a_max);
+    if (e.source == EstimateSource::kStraight) {
+      EXPECT_DOUBLE_EQ(e.time_s, straight);
+    } else {
+      ASSERT_EQ(e.source, EstimateSource::kRoadmap);
+      EXPECT_NEAR(e.time_s, 1.02 * straight, 1e-12) << from << " -> " << to;
+    }
+  }
+}
+
 TEST_F(WallEstimates, EvictingCachesGiveTheSameEstimates) {
   MoveEstimator unbounded(space_, *roadmap_, Configs());
   MoveEstimatorOptions tiny;
