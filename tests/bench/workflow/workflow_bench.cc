@@ -72,13 +72,16 @@ kinematics::RobotModel g_robot;  // the demo cell's, for the straight move times
 // --no-linear: approach 0 and retreat 0 in every task (transfers only), the plans commits before
 // approach/retreat (issue #15) made, so their motion times compare.
 bool g_no_linear = false;
+// --random-tray: gen-task's random layout (pieces anywhere on the tray, at most 24).
+bool g_random_tray = false;
 
 Run PlanOnce(rpc::Client& client, const config::CellFile& cell, int n, uint64_t seed,
              const Ask& ask = {}) {
   v1::PlanRequest request;
   *request.mutable_robot() = cell.robot;
   *request.mutable_cell() = cell.cell;
-  *request.mutable_task() = client::GenerateDemoTask({n, seed});
+  *request.mutable_task() = client::GenerateDemoTask(
+      {n, seed, g_random_tray ? client::TrayLayout::kRandom : client::TrayLayout::kGrid});
   if (g_no_linear) {
     request.mutable_task()->mutable_linear()->set_approach(0);
     request.mutable_task()->mutable_linear()->set_retreat(0);
@@ -311,6 +314,8 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(1.0, 10000.0));
   app.add_flag("--no-linear", g_no_linear,
                "approach 0 and retreat 0 in every task (transfers only, as before issue #15)");
+  app.add_flag("--random-tray", g_random_tray,
+               "gen-task --layout random (pieces anywhere on the tray; sizes up to 24)");
   CLI11_PARSE(app, argc, argv);
   if (seeds == 0) seeds = quick ? 3 : 10;
 
