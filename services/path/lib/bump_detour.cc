@@ -65,6 +65,7 @@ BumpDetour FindBumpDetour(const PlanningSpace& space, const Joints& a, const Joi
     const double best = found.empty() ? std::numeric_limits<double>::infinity()
                                       : found.back().duration;
     if (best <= options.good_enough * out.straight) break;
+    if (found.empty() && out.candidates >= options.max_candidates_without_detour) break;
     ++out.candidates;
     const bool local = !found.empty() && unit(rng) < options.local_share;
     Joints d;

@@ -30,6 +30,9 @@ namespace cellplan::path {
 
 struct BumpDetourOptions {
   int max_candidates = 120;  // offsets drawn, in all (each costs a blended duration at least)
+  // Give up after this many draws without any coarse-valid detour: the obstacle is not one a bump
+  // passes (e.g. the arm folding onto itself), and the roadmap should have the time.
+  int max_candidates_without_detour = 40;
   int max_dense_checks = 3;  // coarse-valid candidates dense-checked at most
   uint64_t seed = 1;
   // Largest offset per joint, rad (sized on the UR5: shoulder and elbow move most, the base and

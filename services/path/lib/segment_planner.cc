@@ -107,7 +107,7 @@ SegmentResult PlanOneSegment(const PlanningSpace& space, const Roadmap* roadmap,
   ThrowIfCancelled(request);
   // 2. The straight move with a bump (bump_detour.h): a blocked move is usually passed by moving
   //    the joints that are not the slowest out of the way and back, at almost no cost in time.
-  //    Bounded by its candidate count; the deadline (half of what is left, the roadmap and
+  //    Bounded by its candidate counts; the deadline (a quarter of what is left, the roadmap and
   //    RRTConnect keep the rest) is a safety net.
   BumpDetour bump;
   if (out.planner.empty() && request.bump_candidates > 0) {
@@ -117,7 +117,7 @@ SegmentResult PlanOneSegment(const PlanningSpace& space, const Roadmap* roadmap,
     bo.dense = dense;
     bo.timing = request.timing;
     bump = FindBumpDetour(space, request.start, request.goal, bo,
-                          Clock::now() + (deadline - Clock::now()) / 2);
+                          Clock::now() + (deadline - Clock::now()) / 4);
     if (!bump.path.empty() && bump.duration <= kBumpAcceptRatio * bump.straight) {
       out.planner = "bump";
       out.raw_path = bump.path;

@@ -37,9 +37,10 @@ struct SegmentRequest {
 
 inline constexpr double kDefaultBudgetMs = 2000;
 // A bump detour within this factor of the straight move's duration is taken without asking the
-// roadmap (whose smoothed paths took 1.17 x on the demo cell's blocked transfers); a slower one is
-// kept only if it beats the roadmap's timed path.
-inline constexpr double kBumpAcceptRatio = 1.03;
+// roadmap (whose smoothed paths took 1.17-1.21 x on the demo cell's blocked transfers, and
+// 100-270 ms to plan and smooth under load); a slower one is kept only if it beats the roadmap's
+// timed path. Measured in the workflow A/B (REPORT.md "Bump detours").
+inline constexpr double kBumpAcceptRatio = 1.10;
 
 // What became of the segment (v1::SegmentOutcome): planning outcomes are values, not exceptions.
 enum class SegmentOutcome {

@@ -87,10 +87,11 @@ TEST(BumpDetour, NoneWhenNoOffsetWithinTheRangeClearsTheObstacle) {
     return std::abs(q[0]) < 0.2 ? StateCheck{false, "forearm", "wall"} : StateCheck{};
   };
   BumpDetourOptions o;
-  o.max_candidates = 40;
+  o.max_candidates = 100;
+  o.max_candidates_without_detour = 30;  // gives up early: nothing found in 30 draws
   const BumpDetour d = FindBumpDetour(s, J(-1, 0), J(1, 0), o, Far());
   EXPECT_TRUE(d.path.empty());
-  EXPECT_EQ(d.candidates, 40);
+  EXPECT_EQ(d.candidates, 30);
   EXPECT_EQ(d.dense_checked, 0);
 }
 
@@ -100,6 +101,7 @@ TEST(BumpDetour, ViaPointsStayWithinTheJointLimits) {
   s.lower[1] = -0.1;
   BumpDetourOptions o;
   o.seed = 5;
+  o.max_candidates = o.max_candidates_without_detour = 400;  // the lifts that fit are few
   const BumpDetour d = FindBumpDetour(s, J(-1, 0), J(1, 0), o, Far());
   ASSERT_FALSE(d.path.empty());
   for (const Joints& q : d.path) EXPECT_TRUE(s.WithinLimits(q));
