@@ -5,16 +5,15 @@
 // move (the demo cell's post) can usually be passed by moving the other joints out of the way and
 // back while the slowest one travels, so the bumped move lasts about as long as the straight one.
 // A roadmap path goes around the obstacle and is then smoothed locally, which does not find this:
-// on the demo cell's blocked tray <-> fixture transfers its plans took 1.17 x the straight move,
-// the bump 1.01 x (tests/bench/path/detour_bench.cc, REPORT.md).
+// on the demo cell's blocked tray <-> fixture transfers its plans took 1.15 x the straight move,
+// the bump 1.03 x (median 1.12 / 1.01; tests/bench/path/detour_bench.cc, REPORT.md).
 //
 // Search: a bounded number of random offsets d (seeded; uniform within `range` per joint, or,
 // once a detour is found, perturbations of the best one). A candidate's blended duration is
 // computed first (BlendedDuration with every blend allowed, microseconds) and only a faster one is
 // collision-checked: a few spot states on every segment, then coarsely (`screen`, bisection
-// order: blocked ones fail after a few states),
-// then timed with its blend arcs checked as coarsely (a blend cutting into the obstacle shrinks,
-// which is slower). The search stops when a detour is within `good_enough` of the straight move.
+// order: blocked ones fail after a few states), then timed with its blend arcs checked as
+// coarsely (a blend cutting into the obstacle shrinks, which is slower). The search stops when a detour is within `good_enough` of the straight move.
 // The fastest coarse-valid candidates are then checked as every planned path is (the polyline by
 // `dense`, its blends by TimeParameterize at `dense`), fastest first: the fastest that passes is
 // the answer. Deterministic for a given seed unless the deadline (a safety net) cuts it.
