@@ -42,7 +42,7 @@ bool SpotChecksFree(const PlanningSpace& space, const std::vector<Joints>& path)
 
 BumpDetour FindBumpDetour(const PlanningSpace& space, const Joints& a, const Joints& b,
                           const BumpDetourOptions& options,
-                          std::chrono::steady_clock::time_point deadline) {
+                          concurrency::ThreadCpuClock::time_point cpu_deadline) {
   BumpDetour out;
   TimingOptions timing = options.timing;
   timing.sample_period = 1e9;  // durations only
@@ -61,7 +61,7 @@ BumpDetour FindBumpDetour(const PlanningSpace& space, const Joints& a, const Joi
   Joints best_d = Joints::Zero();
   int best_shape = 0;
   while (out.candidates < options.max_candidates &&
-         std::chrono::steady_clock::now() < deadline) {
+         concurrency::ThreadCpuClock::now() < cpu_deadline) {
     const double best = found.empty() ? std::numeric_limits<double>::infinity()
                                       : found.back().duration;
     if (best <= options.good_enough * out.straight) break;

@@ -16,10 +16,13 @@
 // coarsely (a blend cutting into the obstacle shrinks, which is slower). The search stops when a detour is within `good_enough` of the straight move.
 // The fastest coarse-valid candidates are then checked as every planned path is (the polyline by
 // `dense`, its blends by TimeParameterize at `dense`), fastest first: the fastest that passes is
-// the answer. Deterministic for a given seed unless the deadline (a safety net) cuts it.
+// the answer. Deterministic for a given seed unless the CPU budget (a safety net, in this thread's
+// CPU time so that load does not cut it) does.
 #include <chrono>
 #include <cstdint>
 #include <vector>
+
+#include "common/concurrency/thread_cpu_clock.h"
 
 #include "services/path/lib/dense_validator.h"
 #include "services/path/lib/planning_space.h"
@@ -58,6 +61,6 @@ struct BumpDetour {
 // move first: every candidate has via points).
 BumpDetour FindBumpDetour(const PlanningSpace& space, const Joints& a, const Joints& b,
                           const BumpDetourOptions& options,
-                          std::chrono::steady_clock::time_point deadline);
+                          concurrency::ThreadCpuClock::time_point cpu_deadline);
 
 }  // namespace cellplan::path

@@ -107,8 +107,9 @@ SegmentResult PlanOneSegment(const PlanningSpace& space, const Roadmap* roadmap,
   ThrowIfCancelled(request);
   // 2. The straight move with a bump (bump_detour.h): a blocked move is usually passed by moving
   //    the joints that are not the slowest out of the way and back, at almost no cost in time.
-  //    Bounded by its candidate counts, like the smoothing; the segment's deadline is only a
-  //    safety net: a tighter one is hit under load and makes the same request give another path.
+  //    Bounded by its candidate counts, like the smoothing; the segment's budget, in this
+  //    thread's CPU time, is only a safety net: a wall-clock one is hit under load and makes the
+  //    same request give another path.
   BumpDetour bump;
   if (out.planner.empty() && request.bump_candidates > 0) {
     BumpDetourOptions bo;
@@ -116,7 +117,9 @@ SegmentResult PlanOneSegment(const PlanningSpace& space, const Roadmap* roadmap,
     bo.max_candidates = request.bump_candidates;
     bo.dense = dense;
     bo.timing = request.timing;
-    bump = FindBumpDetour(space, request.start, request.goal, bo, deadline);
+    bump = FindBumpDetour(space, request.start, request.goal, bo,
+                          concurrency::ThreadCpuClock::now() +
+                              std::chrono::microseconds(static_cast<int64_t>(budget * 1000)));
     if (!bump.path.empty() && bump.duration <= kBumpAcceptRatio * bump.straight) {
       out.planner = "bump";
       out.raw_path = bump.path;

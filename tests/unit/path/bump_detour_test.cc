@@ -13,7 +13,7 @@
 namespace cellplan::path {
 namespace {
 
-using Clock = std::chrono::steady_clock;
+using Clock = concurrency::ThreadCpuClock;
 
 PlanningSpace PostSpace() {
   PlanningSpace s;
@@ -107,7 +107,7 @@ TEST(BumpDetour, ViaPointsStayWithinTheJointLimits) {
   for (const Joints& q : d.path) EXPECT_TRUE(s.WithinLimits(q));
 }
 
-TEST(BumpDetour, AnExpiredDeadlineDrawsNothing) {
+TEST(BumpDetour, AnExpiredCpuBudgetDrawsNothing) {
   const BumpDetour d =
       FindBumpDetour(PostSpace(), J(-1, 0), J(1, 0), BumpDetourOptions{}, Clock::now());
   EXPECT_TRUE(d.path.empty());
