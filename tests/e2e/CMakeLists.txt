@@ -7,7 +7,7 @@ target_compile_definitions(cellplan_e2e_support PRIVATE
   CELLPLAN_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}"
   CELLPLAN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_link_libraries(cellplan_e2e_support PUBLIC nlohmann_json::nlohmann_json cellplan_kinematics
-  PRIVATE cellplan_config cellplan_collision cellplan_path cellplan_test_support)
+  PRIVATE cellplan_config cellplan_collision cellplan_path cellplan_test_support yaml-cpp)
 
 # Every cluster test requires the roadmaps of the cells it plans in, built once into the shared cache.
 cellplan_add_test(roadmap_cache_setup_test LABEL e2e TIMEOUT 900 LOCK e2e_cluster FIXTURE_SETUP e2e_roadmaps

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <set>
 #include <sstream>
+#include <yaml-cpp/yaml.h>
 
 #include "common/config/cell_file.h"
 #include "common/kinematics/forward_kinematics.h"
@@ -261,6 +262,27 @@ PlanExpectations ExpectationsFromTextTask(const std::string& text) {
     e.grasp_poses[id] = {rows[i]};
     e.putaway_poses[id] = {rows[i + 1]};
   }
+  return e;
+}
+
+PlanExpectations ExpectationsFromYamlTask(const std::string& text, const std::string& cell_file) {
+  PlanExpectations e;
+  const YAML::Node root = YAML::Load(text);
+  e.start = root["start"].as<std::vector<double>>();
+  e.end = root["end"].as<std::vector<double>>();
+  for (const auto& wp : root["workpieces"]) {
+    const std::string id = wp["id"].as<std::string>();
+    e.workpiece_ids.push_back(id);
+    for (const auto& g : wp["grasp_poses"]) e.grasp_poses[id].push_back(g.as<std::vector<double>>());
+    for (const auto& g : wp["putaway_poses"]) e.putaway_poses[id].push_back(g.as<std::vector<double>>());
+  }
+  if (root["precedence"]) {
+    for (const auto& p : root["precedence"]) {
+      if (p.IsSequence()) e.precedence.emplace_back(p[0].as<std::string>(), p[1].as<std::string>());
+      else e.precedence.emplace_back(p["before"].as<std::string>(), p["after"].as<std::string>());
+    }
+  }
+  e.cell_file = cell_file;
   return e;
 }
 

@@ -31,4 +31,8 @@ std::vector<std::string> CheckPlan(const nlohmann::json& plan, const PlanExpecta
 // Reads the thesis's text task format back (for expectations).
 PlanExpectations ExpectationsFromTextTask(const std::string& text);
 
+// Reads a YAML task (start, end, workpieces' grasp and put-down poses, precedence) for a plan made
+// in `cell_file`, which is set as the expectations' cell (FK on its robot, every segment's world).
+PlanExpectations ExpectationsFromYamlTask(const std::string& text, const std::string& cell_file);
+
 }  // namespace cellplan::e2e

@@ -54,23 +54,7 @@ class PlanE2E : public ::testing::Test {
   }
 
   static PlanExpectations FromYaml(const std::string& text) {
-    PlanExpectations e;
-    const YAML::Node root = YAML::Load(text);
-    e.start = root["start"].as<std::vector<double>>();
-    e.end = root["end"].as<std::vector<double>>();
-    for (const auto& wp : root["workpieces"]) {
-      const std::string id = wp["id"].as<std::string>();
-      e.workpiece_ids.push_back(id);
-      for (const auto& g : wp["grasp_poses"]) e.grasp_poses[id].push_back(g.as<std::vector<double>>());
-    }
-    e.cell_file = SourceDir() + "/deploy/demo/cell.yaml";  // and re-check every segment's world
-    if (root["precedence"]) {
-      for (const auto& p : root["precedence"]) {
-        if (p.IsSequence()) e.precedence.emplace_back(p[0].as<std::string>(), p[1].as<std::string>());
-        else e.precedence.emplace_back(p["before"].as<std::string>(), p["after"].as<std::string>());
-      }
-    }
-    return e;
+    return ExpectationsFromYamlTask(text, SourceDir() + "/deploy/demo/cell.yaml");
   }
 
   void PlanYamlAndCheck(int n, int seed) {

@@ -60,20 +60,8 @@ class Ur10E2E : public ::testing::Test {
     return r;
   }
 
-  static PlanExpectations Expect(const std::string& text) {
-    PlanExpectations e;
-    const YAML::Node root = YAML::Load(text);
-    e.start = root["start"].as<std::vector<double>>();
-    e.end = root["end"].as<std::vector<double>>();
-    for (const auto& wp : root["workpieces"]) {
-      const std::string id = wp["id"].as<std::string>();
-      e.workpiece_ids.push_back(id);
-      for (const auto& g : wp["grasp_poses"]) e.grasp_poses[id].push_back(g.as<std::vector<double>>());
-      for (const auto& g : wp["putaway_poses"]) e.putaway_poses[id].push_back(g.as<std::vector<double>>());
-    }
-    e.cell_file = Ur10Cell();  // FK on the UR10's chain; every segment's world (planner's model)
-    return e;
-  }
+  // FK on the UR10's chain; every segment's world (planner's model).
+  static PlanExpectations Expect(const std::string& text) { return ExpectationsFromYamlTask(text, Ur10Cell()); }
 
   // Every check of a UR10 plan.
   void CheckUr10Plan(const json& plan, const PlanExpectations& expect) {

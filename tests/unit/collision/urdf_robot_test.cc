@@ -49,6 +49,22 @@ std::string LoadError(const std::string& urdf, const std::string& name) {
   return "";
 }
 
+// The real UR5 with a rigid gripper link fixed to tool0 (`collision`: its <collision> body),
+// written to `file` beside the real one's meshes and loaded.
+v1::RobotModel Ur5WithGripperLink(const std::string& collision, const fs::path& file) {
+  const std::string urdf = Replace(
+      Ur5Urdf(), "</robot>",
+      "  <link name=\"gripper_body\"><collision>" + collision + "</collision></link>\n"
+      "  <joint name=\"tool0-gripper\" type=\"fixed\"><parent link=\"tool0\"/>"
+      "<child link=\"gripper_body\"/><origin xyz=\"0 0 0\" rpy=\"0 0 0\"/></joint>\n</robot>");
+  std::ofstream(file) << urdf;
+  config::UrdfRobotSource src = testing::UrSource("ur5");
+  src.urdf_path = file.string();
+  v1::RobotModel msg;
+  config::LoadUrdfRobot(src, "robot.urdf", &msg);
+  return msg;
+}
+
 TEST(UrdfRobot, BodiesAreTheUrdfLinks) {
   const auto model = CollisionModelFromProto(testing::LoadUrRobot("ur5"), v1::CellModel());
   std::vector<std::string> names = model->BodyNames();
@@ -75,18 +91,9 @@ TEST(UrdfRobot, FoldedArmSelfCollidesWithLinkNames) {
 // A gripper body in the URDF (fixed to tool0) is rigid geometry of the robot; the cell's gripper
 // block adds its fingers; both count.
 TEST(UrdfRobot, GripperLinkIsRigidGeometry) {
-  const std::string urdf = Replace(
-      Ur5Urdf(), "</robot>",
-      "  <link name=\"gripper_body\"><collision><origin xyz=\"0 0 0.05\" rpy=\"0 0 0\"/>"
-      "<geometry><box size=\"0.06 0.06 0.1\"/></geometry></collision></link>\n"
-      "  <joint name=\"tool0-gripper\" type=\"fixed\"><parent link=\"tool0\"/>"
-      "<child link=\"gripper_body\"/><origin xyz=\"0 0 0\" rpy=\"0 0 0\"/></joint>\n</robot>");
-  const fs::path p = fs::path(::testing::TempDir()) / "ur5_gripper.urdf";
-  std::ofstream(p) << urdf;
-  config::UrdfRobotSource src = testing::UrSource("ur5");
-  src.urdf_path = p.string();
-  v1::RobotModel msg;
-  config::LoadUrdfRobot(src, "robot.urdf", &msg);
+  const v1::RobotModel msg = Ur5WithGripperLink(
+      "<origin xyz=\"0 0 0.05\" rpy=\"0 0 0\"/><geometry><box size=\"0.06 0.06 0.1\"/></geometry>",
+      fs::path(::testing::TempDir()) / "ur5_gripper.urdf");
   const kinematics::RobotModel robot = kinematics::RobotFromProto(msg);
 
   kinematics::Joints q;
@@ -157,19 +164,10 @@ TEST(UrdfRobot, ObjAndDaeMeshesAreRead) {
   for (const std::string ext : {"obj", "dae"}) {
     SCOPED_TRACE(ext);
     // Scaled to 0.06 x 0.06 x 0.12 and centred 0.06 m out along the tool axis: 0 .. 0.12 m.
-    const std::string urdf = Replace(
-        Ur5Urdf(), "</robot>",
-        "  <link name=\"gripper_body\"><collision><origin xyz=\"0 0 0.06\" rpy=\"0 0 0\"/>"
-        "<geometry><mesh filename=\"gripper_cube." + ext + "\" scale=\"1 1 2\"/></geometry>"
-        "</collision></link>\n"
-        "  <joint name=\"tool0-gripper\" type=\"fixed\"><parent link=\"tool0\"/>"
-        "<child link=\"gripper_body\"/><origin xyz=\"0 0 0\" rpy=\"0 0 0\"/></joint>\n</robot>");
-    const fs::path p = dir / ("ur5_gripper_" + ext + ".urdf");
-    std::ofstream(p) << urdf;
-    config::UrdfRobotSource src = testing::UrSource("ur5");
-    src.urdf_path = p.string();
-    v1::RobotModel msg;
-    config::LoadUrdfRobot(src, "robot.urdf", &msg);
+    const v1::RobotModel msg = Ur5WithGripperLink(
+        "<origin xyz=\"0 0 0.06\" rpy=\"0 0 0\"/>"
+        "<geometry><mesh filename=\"gripper_cube." + ext + "\" scale=\"1 1 2\"/></geometry>",
+        dir / ("ur5_gripper_" + ext + ".urdf"));
     const kinematics::RobotModel robot = kinematics::RobotFromProto(msg);
     const Eigen::Isometry3d flange = kinematics::LinkFrames(robot, q)[kinematics::kFlangeFrame];
     // A 0.01 m block on the tool axis across the scaled mesh's far face at 0.12 m (unscaled: 0.09 m),
