@@ -74,9 +74,8 @@ void ExpectParity(const v1::RobotModel& robot, const v1::CellModel& cell, int n)
 }
 
 TEST(ModelParity, UrdfRobotInTheDemoCell) {
-  // The exact verdict (pinned spheres confirmed on the meshes), as before the spheres were pinned:
-  // the spheres alone call 98 % of these configurations colliding, which leaves the parity check
-  // too few free ones to mean something.
+  // The exact verdict (pinned spheres confirmed on the meshes); RealUr5DefaultChecker below runs
+  // the default one (spheres, then convex parts).
   config::CellFile file =
       config::LoadCellFile(std::string(CELLPLAN_SOURCE_DIR) + "/deploy/demo/cell.yaml");
   file.robot.set_collision_check(v1::COLLISION_CHECK_EXACT);
