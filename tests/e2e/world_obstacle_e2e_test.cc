@@ -111,6 +111,16 @@ std::set<std::string> StraightMoveHits(const collision::CollisionModel& model,
   return hits;
 }
 
+// The hits of the straight carry (holding a box) between the ends of the plan's segment `carry`,
+// with `present` the pieces in the world then.
+std::set<std::string> StraightCarryHits(const json& carry, const std::vector<v1::PresentWorkpiece>& present) {
+  v1::SegmentSpec spec;
+  spec.set_holding("box");
+  for (const auto& w : present) *spec.add_present() = w;
+  return StraightMoveHits(*RecheckModel(), spec, PointQ(carry.at("points").front()),
+                          PointQ(carry.at("points").back()));
+}
+
 std::string Join(const std::set<std::string>& s) {
   std::string out;
   for (const auto& x : s) out += (out.empty() ? "" : "; ") + x;
@@ -171,12 +181,7 @@ TEST_F(WorldObstacleE2E, AStraightMoveThroughAPlacedPieceIsGoneAroundOrAvoidedBy
   const json* carry = FindSegment(plan, "transfer", "grasp:wp1", "putaway:wp1");
   ASSERT_NE(carry, nullptr);
   // The straight carry of wp1 between the ends the plan chose, with wp0 placed.
-  const auto model = RecheckModel();
-  v1::SegmentSpec spec;
-  spec.set_holding("box");
-  *spec.add_present() = Present("wp0", PutawayPose(plan, "wp0"));
-  const std::set<std::string> hits =
-      StraightMoveHits(*model, spec, PointQ(carry->at("points").front()), PointQ(carry->at("points").back()));
+  const std::set<std::string> hits = StraightCarryHits(*carry, {Present("wp0", PutawayPose(plan, "wp0"))});
   // It hits wp0 and nothing else: without wp0 in the world it would be the plan's carry.
   ASSERT_FALSE(hits.empty()) << "the straight carry does not reach wp0";
   for (const std::string& h : hits) EXPECT_NE(h.find("touches workpiece:wp0"), std::string::npos) << h;
@@ -199,11 +204,7 @@ TEST_F(WorldObstacleE2E, ACarryDraggingTheHeldPieceThroughTheFixtureIsRejected) 
   ASSERT_EQ(plan.at("status"), "OK");
   const json* carry = FindSegment(plan, "transfer", "grasp:wp0", "putaway:wp0");
   ASSERT_NE(carry, nullptr);
-  const auto model = RecheckModel();
-  v1::SegmentSpec spec;
-  spec.set_holding("box");
-  const std::set<std::string> hits =
-      StraightMoveHits(*model, spec, PointQ(carry->at("points").front()), PointQ(carry->at("points").back()));
+  const std::set<std::string> hits = StraightCarryHits(*carry, {});
   std::printf("the straight carry hits: %s; planned by %s\n", Join(hits).c_str(),
               carry->value("planner", std::string("?")).c_str());
   // Only the held piece, only the fixture: with the held piece allowed to touch the fixture
